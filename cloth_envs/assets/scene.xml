@@ -1,0 +1,20 @@
+<!-- The one scene asset. cloth_envs.simulator adds the cloth, grippers and grasp equalities with MjSpec. -->
+<mujoco model="cloth_scene">
+  <!-- Flex elasticity runs only under the discrete integrator; CG beat Newton on contact-heavy folds. -->
+  <option timestep="0.01" integrator="discrete" solver="CG" tolerance="1e-5" cone="pyramidal"/>
+  <visual>
+    <!-- No shadow map: 5-40x faster offscreen on llvmpipe, diffuse shading still shows wrinkles. -->
+    <quality shadowsize="0" offsamples="0"/>
+    <global offwidth="640" offheight="480"/>
+    <headlight ambient="0.25 0.25 0.25" diffuse="0.35 0.35 0.35" specular="0 0 0"/>
+  </visual>
+  <asset>
+    <material name="table_mat" rgba="0.74 0.68 0.6 1" specular="0" shininess="0"/>
+  </asset>
+  <worldbody>
+    <!-- A low, slanted key light makes folds and wrinkles visible as diffuse shading. -->
+    <light name="key" directional="true" pos="0 0 1" dir="0.35 0.45 -0.82" diffuse="0.75 0.75 0.75" specular="0 0 0" castshadow="false"/>
+    <geom name="table" type="plane" size="1.5 1.5 0.05" material="table_mat" friction="1 0.005 0.0001"/>
+    <camera name="main" mode="fixed" pos="0 -0.55 0.75" xyaxes="1 0 0 0 0.8 0.6" fovy="45"/>
+  </worldbody>
+</mujoco>

@@ -1,0 +1,245 @@
+"""The task-side base class shared by every cloth environment.
+
+A task subclass defines its initial state and goal (:meth:`ClothEnv._setup_episode`), its metric
+(:meth:`ClothEnv._performance`) and success test, and the waypoints of its scripted expert. This
+class handles the rest of the Gymnasium contract: spaces, action checks, observations, goal
+images, normalised performance, instability handling and rendering.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from cloth_envs.materials import Material, Randomization, get_material
+from cloth_envs.mesh import square_grid
+from cloth_envs.simulator import ROBOT_GRIPPERS, ClothSimulator, SimConfig, VisualRandomization, check_image_size
+
+OBS_MODES = ("rgb", "rgb_goal", "state")
+
+
+def _image_shape(size: int | tuple[int, int]) -> tuple[int, int]:
+    height, width = (size, size) if isinstance(size, (int, np.integer)) else tuple(size)
+    return int(height), int(width)
+
+
+class ClothEnv(gym.Env, EzPickle):
+    """Base of the cloth tasks. See each task's docstring for its goal, metric and success.
+
+    Common arguments:
+
+    :param obs_mode: ``"rgb"`` (HxWx3 uint8 image), ``"rgb_goal"`` (Dict ``image``, ``goal_image``)
+        or ``"state"`` (float32 gripper, keypoint and particle positions).
+    :param image_size: observation image size, an int or (height, width), up to 480x640.
+    :param render_mode: ``None`` or ``"rgb_array"``.
+    :param render_size: (height, width) of :meth:`render` frames.
+    :param cloth_count: vertices per side of the square cloth (default 12: 144 vertices).
+    :param cloth_size: side of the square cloth, metres.
+    :param material: a preset name (``"stretchable"``, ``"unstretchable"``, ``"towel"``) or a Material.
+    :param randomize_physics: draw stiffness, damping, mass and friction per episode.
+    :param physics_ranges: the ranges for ``randomize_physics`` (default :class:`Randomization`).
+    :param randomize_visuals: vary cloth colour, light direction and camera position per episode.
+    :param max_step: metres a gripper moves per step at action 1.
+    :param frame_skip: physics steps per control step.
+    :param timestep: physics timestep, seconds (control rate = 1 / (timestep * frame_skip)).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    default_material: ClassVar[str] = "unstretchable"
+    robot_grippers: ClassVar[tuple[str, ...]] = tuple(g.name for g in ROBOT_GRIPPERS)
+
+    def __init__(
+        self,
+        obs_mode: str = "rgb",
+        image_size: int | tuple[int, int] = 128,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (480, 640),
+        cloth_count: int = 12,
+        cloth_size: float = 0.4,
+        material: str | Material | None = None,
+        randomize_physics: bool = False,
+        physics_ranges: Randomization | None = None,
+        randomize_visuals: bool = False,
+        max_step: float = 0.02,
+        frame_skip: int = 10,
+        timestep: float = 0.01,
+    ) -> None:
+        EzPickle.__init__(
+            self, obs_mode=obs_mode, image_size=image_size, render_mode=render_mode,
+            render_size=render_size, cloth_count=cloth_count, cloth_size=cloth_size, material=material,
+            randomize_physics=randomize_physics, physics_ranges=physics_ranges,
+            randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
+            timestep=timestep,
+        )
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"unknown obs_mode {obs_mode!r}; choose one of {OBS_MODES}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r}; supported: {self.metadata['render_modes']}")
+        if not max_step > 0 or frame_skip < 1 or not timestep > 0:
+            raise ValueError("max_step and timestep must be positive and frame_skip >= 1")
+        self.obs_mode = obs_mode
+        self.image_shape = _image_shape(image_size)
+        self.render_mode = render_mode
+        self.render_size = _image_shape(render_size)
+        self.max_step = float(max_step)
+        self.frame_skip = int(frame_skip)
+        self.randomize_physics = randomize_physics
+        self.physics_ranges = physics_ranges or Randomization()
+        self.visual_ranges = VisualRandomization() if randomize_visuals else None
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / (timestep * frame_skip))}
+        self.sim = ClothSimulator(self._sim_config(SimConfig(
+            mesh=square_grid(cloth_size, cloth_count),
+            material=get_material(material or self.default_material),
+            timestep=timestep,
+        )))
+        for size in (self.image_shape, self.render_size):
+            check_image_size(*size)
+        self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
+        self.action_space = spaces.Box(-1.0, 1.0, (2 * 3,), np.float32)
+        self.observation_space = self._make_observation_space()
+        self.goal_image: np.ndarray | None = None
+        self.goal_particles: np.ndarray | None = None
+        self.goal_gripper_positions: np.ndarray | None = None
+        self._last_good_state: np.ndarray | None = None
+        self._p0 = 0.0
+        self._elapsed = 0
+
+    # ----------------------------------------------------------------- task hooks
+    def _sim_config(self, config: SimConfig) -> SimConfig:
+        """Edit the scene for this task (e.g. add a human gripper). Default: unchanged."""
+        return config
+
+    def _setup_episode(self) -> None:
+        """Place cloth and grippers, and set ``goal_particles`` and ``goal_gripper_positions``."""
+        raise NotImplementedError
+
+    def _performance(self) -> tuple[float, dict[str, float]]:
+        """(performance p, higher is better; named metric terms for ``info``)."""
+        raise NotImplementedError
+
+    def _performance_max(self) -> float:
+        return 0.0
+
+    def _is_success(self, terms: dict[str, float]) -> bool:
+        raise NotImplementedError
+
+    def expert_waypoints(self) -> list[np.ndarray]:
+        """Privileged waypoints (each (2, 3): the robot grippers) for the scripted expert."""
+        raise NotImplementedError
+
+    def _other_gripper_targets(self) -> np.ndarray | None:
+        """Targets (k, 3) of non-robot grippers for the coming step (the scripted human)."""
+        return None
+
+    # ----------------------------------------------------------------- spaces and observations
+    def _make_observation_space(self) -> spaces.Space:
+        image = spaces.Box(0, 255, (*self.image_shape, 3), np.uint8)
+        if self.obs_mode == "rgb":
+            return image
+        if self.obs_mode == "rgb_goal":
+            return spaces.Dict({"image": image, "goal_image": image})
+        n = 3 * (self.sim.n_grippers + len(self.sim.mesh.keypoints) + self.sim.mesh.n_vertices)
+        return spaces.Box(-np.inf, np.inf, (n,), np.float32)
+
+    def _observation(self) -> np.ndarray | dict[str, np.ndarray]:
+        if self.obs_mode == "state":
+            sim = self.sim
+            parts = [sim.gripper_positions(), sim.keypoint_positions(), sim.particle_positions()]
+            return np.concatenate([p.ravel() for p in parts]).astype(np.float32)
+        image = self.sim.render(*self.image_shape)
+        if self.obs_mode == "rgb_goal":
+            return {"image": image, "goal_image": self.goal_image.copy()}
+        return image
+
+    def robot_gripper_positions(self) -> np.ndarray:
+        """(2, 3) positions of the robot's end-effectors: the configuration r."""
+        return self.sim.gripper_positions()[self._robot_idx]
+
+    # ----------------------------------------------------------------- Gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; this env takes none")
+        sim = self.sim
+        sim.reset()
+        if self.randomize_physics:
+            sim.set_material(self.physics_ranges.sample(sim.base_material, self.np_random))
+        sim.set_visuals(self.np_random, self.visual_ranges)
+        self._setup_episode()
+        self.goal_image = sim.render_configuration(self.goal_particles, self._all_goal_grippers(),
+                                                   *self.image_shape)
+        self._elapsed = 0
+        self._last_good_state = sim.get_state()
+        self._p0, _ = self._performance()
+        info = self._info(unstable=False)
+        info["goal_image"] = self.goal_image.copy()
+        info["goal_gripper_positions"] = self.goal_gripper_positions.copy()
+        return self._observation(), info
+
+    def _all_goal_grippers(self) -> np.ndarray:
+        grippers = self.sim.gripper_positions()
+        grippers[self._robot_idx] = self.goal_gripper_positions
+        return grippers
+
+    def step(self, action: np.ndarray):
+        if self._last_good_state is None:
+            raise RuntimeError("call reset() before step()")
+        action = self._check_action(action)
+        sim = self.sim
+        targets = sim.gripper_positions()
+        targets[self._robot_idx] += action.reshape(2, 3) * self.max_step
+        others = self._other_gripper_targets()
+        if others is not None:
+            other_idx = [i for i in range(sim.n_grippers) if i not in self._robot_idx]
+            targets[other_idx] = others
+        stable = sim.step(targets, self.frame_skip)
+        self._elapsed += 1
+        if stable:
+            self._last_good_state = sim.get_state()
+        else:  # end cleanly from the last finite state rather than hand NaN to the caller
+            sim.set_state(self._last_good_state)
+        info = self._info(unstable=not stable)
+        reward = float(info["normalized_performance"])
+        return self._observation(), reward, False, not stable, info
+
+    def _check_action(self, action: np.ndarray) -> np.ndarray:
+        try:
+            action = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"action must be numeric, got {type(action).__name__}") from err
+        if action.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {action.shape}")
+        if not np.isfinite(action).all():
+            raise ValueError(f"action contains NaN or inf: {action}")
+        return np.clip(action, -1.0, 1.0)
+
+    def _info(self, unstable: bool) -> dict[str, Any]:
+        p, terms = self._performance()
+        span = self._performance_max() - self._p0
+        normalized = (p - self._p0) / span if abs(span) > 1e-9 else 1.0
+        return {
+            **terms,
+            "performance": p,
+            "normalized_performance": float(np.clip(normalized, -10.0, 1.0)),
+            "is_success": bool(self._is_success(terms)),
+            "gripper_positions": self.robot_gripper_positions().astype(np.float32),
+            "sim_unstable": unstable,
+        }
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode == "rgb_array":
+            return self.sim.render(*self.render_size)
+        return None
+
+    def close(self) -> None:
+        self.sim.close()
+
+    # ----------------------------------------------------------------- helpers for tasks
+    def _hold(self, keypoints: tuple[str, ...]) -> None:
+        """The robot grippers grasp ``keypoints`` (one each, in order)."""
+        for gripper, key in zip(self.robot_grippers, keypoints):
+            self.sim.grasp(gripper, key)

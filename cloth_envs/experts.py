@@ -1,0 +1,79 @@
+"""Privileged scripted experts: waypoint followers driven by each task's ``expert_waypoints``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+
+def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: np.ndarray,
+                       cloth_length: float, lift: float) -> list[np.ndarray]:
+    """Lift the held edge, carry it past the goal and lay the cloth down flat while pulling back.
+
+    The hanging cloth touches the table first at the far side; moving the held edge back to its goal
+    while lowering it at the same rate lays one metre of cloth per metre travelled.
+
+    :param current: (2, 3) gripper positions now.
+    :param goal: (2, 3) goal positions of the held corners.
+    :param toward_far_edge: (2,) unit vector on the table from the held edge to the opposite edge.
+    :param cloth_length: distance between the held edge and the far edge, metres.
+    :param lift: height to carry the cloth at, metres.
+    """
+    offset = np.append(np.asarray(toward_far_edge) * cloth_length * 0.9, 0.0)
+    up = current.copy()
+    up[:, 2] = lift
+    above_far = goal + offset
+    above_far[:, 2] = lift
+    return [up, above_far, goal.copy()]
+
+
+class ScriptedExpert:
+    """Follows the waypoints of ``env.unwrapped.expert_waypoints()`` at full speed.
+
+    Both grippers move in straight lines and arrive at each waypoint together; after the last
+    waypoint the expert holds still. Call :meth:`reset` after every ``env.reset``.
+    """
+
+    def __init__(self, env: gym.Env, tolerance: float = 2e-3) -> None:
+        self.env = env.unwrapped
+        self.tolerance = tolerance
+        self._waypoints: list[np.ndarray] = []
+
+    def reset(self) -> None:
+        self._waypoints = [np.asarray(w, dtype=np.float64) for w in self.env.expert_waypoints()]
+
+    def act(self) -> np.ndarray:
+        env = self.env
+        position = env.robot_gripper_positions()
+        while self._waypoints:
+            delta = env.sim.workspace.clip(self._waypoints[0]) - position
+            if np.abs(delta).max() > self.tolerance:
+                break
+            self._waypoints.pop(0)
+        else:
+            return np.zeros(6, np.float32)
+        # The same scale for both grippers keeps them in step, so the held edge stays straight.
+        scale = max(float(np.linalg.norm(delta, axis=1).max()) / env.max_step, 1.0)
+        return (delta / (scale * env.max_step)).ravel().astype(np.float32)
+
+    def predict(self, observation: Any = None, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, None]:
+        """SB3-style call for a single (not vectorised) env; the observation is not used."""
+        return self.act(), None
+
+
+def rollout(env: gym.Env, policy: Any, seed: int) -> dict[str, Any]:
+    """Run one episode with ``policy`` (a ScriptedExpert, or any object with ``predict``)."""
+    observation, info = env.reset(seed=seed)
+    if isinstance(policy, ScriptedExpert):
+        policy.reset()
+    total, steps, done = 0.0, 0, False
+    while not done:
+        action, _ = policy.predict(observation, deterministic=True)
+        observation, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        steps += 1
+        done = terminated or truncated
+    return {"return": total, "steps": steps, **{k: v for k, v in info.items() if np.isscalar(v)}}

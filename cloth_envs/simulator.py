@@ -1,0 +1,346 @@
+"""The physics side: builds the MuJoCo cloth scene and gives named access to it.
+
+Tasks (initial state, reward, success) live in :mod:`cloth_envs.tasks`; nothing here knows about
+them. The model is the one asset ``assets/scene.xml`` (table, light, camera) edited in code: the
+cloth flex from a :class:`~cloth_envs.mesh.ClothMesh`, one mocap body per gripper (robot or human),
+and one switchable ``connect`` equality per (gripper, keypoint) pair, so that grasps are part of
+``mj_getState`` and any number of grippers fits.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Sequence
+
+import mujoco
+import numpy as np
+
+from cloth_envs.materials import Material, get_material
+from cloth_envs.mesh import ClothMesh, square_grid
+
+# mj_getState with full physics plus mocap poses and equality switches (the grasps).
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+MAX_IMAGE_SIZE = (480, 640)  # (height, width) of the offscreen buffer in scene.xml
+# A vertex moving faster than this (m/s) means the solver has blown up.
+UNSTABLE_SPEED = 50.0
+
+
+def check_image_size(height: int, width: int) -> None:
+    """Raise ValueError unless the offscreen buffer can hold a (height, width) image."""
+    if not (16 <= height <= MAX_IMAGE_SIZE[0] and 16 <= width <= MAX_IMAGE_SIZE[1]):
+        raise ValueError(f"image size (height, width)={(height, width)} must lie within 16x16 and "
+                         f"{MAX_IMAGE_SIZE[0]}x{MAX_IMAGE_SIZE[1]}")
+
+
+@dataclass(frozen=True)
+class GripperSpec:
+    """A point gripper: a mocap body that holds cloth keypoints through equality constraints."""
+
+    name: str
+    rgba: tuple[float, float, float, float] = (0.85, 0.2, 0.2, 1.0)
+    radius: float = 0.012
+
+
+ROBOT_GRIPPERS = (
+    GripperSpec("robot0", (0.85, 0.2, 0.2, 1.0)),
+    GripperSpec("robot1", (0.2, 0.75, 0.25, 1.0)),
+)
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Axis-aligned box the grippers are kept in, metres."""
+
+    low: tuple[float, float, float] = (-0.45, -0.45, 0.005)
+    high: tuple[float, float, float] = (0.45, 0.45, 0.45)
+
+    def clip(self, points: np.ndarray) -> np.ndarray:
+        return np.clip(points, self.low, self.high)
+
+
+@dataclass(frozen=True)
+class VisualRandomization:
+    """Per-episode visual variation: cloth colour, key-light direction and camera jitter."""
+
+    hue_shift: float = 0.08
+    brightness: tuple[float, float] = (0.8, 1.15)
+    light_jitter: float = 0.25
+    camera_jitter: float = 0.01  # metres
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything that defines a cloth scene. Variants are made by ``dataclasses.replace``."""
+
+    mesh: ClothMesh = field(default_factory=square_grid)
+    material: Material | str = "unstretchable"
+    grippers: tuple[GripperSpec, ...] = ROBOT_GRIPPERS
+    timestep: float = 0.01
+    vertex_radius: float = 0.004
+    self_collision: bool = True
+    cloth_rgba: tuple[float, float, float, float] = (0.15, 0.35, 0.75, 1.0)
+    workspace: Workspace = field(default_factory=Workspace)
+
+
+class ClothSimulator:
+    """A cloth on a table, grippers that grasp its keypoints, and an offscreen camera.
+
+    :param config: the scene definition.
+    """
+
+    def __init__(self, config: SimConfig | None = None) -> None:
+        self.config = config or SimConfig()
+        self.mesh = self.config.mesh
+        self.base_material = get_material(self.config.material)
+        self.workspace = self.config.workspace
+        self.model = mujoco.MjModel.from_xml_string(self._build_xml())
+        self.data = mujoco.MjData(self.model)
+        self._index_model()
+        self._nominal = {
+            "stiffness": self.model.flex_stiffness.copy(),
+            "bending": self.model.flex_bending.copy(),
+            "body_mass": self.model.body_mass.copy(),
+            "body_inertia": self.model.body_inertia.copy(),
+            "light_dir": self.model.light_dir.copy(),
+            "cam_pos": self.model.cam_pos.copy(),
+        }
+        self.material = self.base_material
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        mujoco.mj_forward(self.model, self.data)
+
+    # ----------------------------------------------------------------- model building
+    def _build_xml(self) -> str:
+        cfg, mesh, mat = self.config, self.mesh, self.base_material
+        root = ET.fromstring(resources.files("cloth_envs").joinpath("assets/scene.xml").read_text())
+        root.find("option").set("timestep", repr(cfg.timestep))
+        worldbody = root.find("worldbody")
+        height = cfg.vertex_radius + 5e-4
+        for grip in cfg.grippers:
+            body = ET.SubElement(worldbody, "body", name=grip.name, mocap="true", pos=f"0 0 {height}")
+            ET.SubElement(body, "geom", name=f"{grip.name}_geom", type="sphere", size=repr(grip.radius),
+                          rgba=" ".join(map(repr, grip.rgba)), contype="0", conaffinity="0")
+        points = np.column_stack([mesh.vertices, np.full(mesh.n_vertices, height)])
+        flex = ET.SubElement(
+            worldbody, "flexcomp", name="cloth", type="direct", dim="2",
+            point=" ".join(f"{v:.6f}" for v in points.ravel()),
+            element=" ".join(map(str, mesh.faces.ravel())),
+            radius=repr(cfg.vertex_radius), mass=repr(mat.mass),
+            rgba=" ".join(map(repr, cfg.cloth_rgba)),
+        )
+        ET.SubElement(flex, "elasticity", young=repr(mat.young), poisson=repr(mat.poisson),
+                      thickness=repr(mat.thickness), damping=repr(mat.damping), elastic2d="both")
+        friction = f"{mat.friction} 0.005 0.0001"
+        ET.SubElement(flex, "contact", condim="3", friction=friction,
+                      selfcollide="auto" if cfg.self_collision else "none")
+        root.find("worldbody/geom[@name='table']").set("friction", friction)
+        equality = ET.SubElement(root, "equality")
+        for grip in cfg.grippers:
+            for key, vertex in mesh.keypoints.items():
+                ET.SubElement(equality, "connect", name=f"grasp_{grip.name}_{key}", body1=grip.name,
+                              body2=f"cloth_{vertex}", anchor="0 0 0", active="false")
+        return ET.tostring(root, encoding="unicode")
+
+    def _index_model(self) -> None:
+        m = self.model
+        self.vertex_body_ids = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"cloth_{i}") for i in range(self.mesh.n_vertices)]
+        )
+        adr = m.body_jntadr[self.vertex_body_ids]
+        self.vertex_qpos_idx = m.jnt_qposadr[adr][:, None] + np.arange(3)
+        self.vertex_dof_idx = m.jnt_dofadr[adr][:, None] + np.arange(3)
+        self.vertex_rest = m.body_pos[self.vertex_body_ids].copy()
+        self.gripper_names = [g.name for g in self.config.grippers]
+        self.mocap_ids = np.array(
+            [m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)] for n in self.gripper_names]
+        )
+        self._grasp_eq: dict[tuple[str, str], int] = {}
+        for g in self.gripper_names:
+            for key in self.mesh.keypoints:
+                self._grasp_eq[(g, key)] = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp_{g}_{key}")
+        self._grasp_eq_ids = np.array(list(self._grasp_eq.values()))
+        self._centre_grasp_anchors()
+        self.camera_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, "main")
+        self.cloth_height = float(self.vertex_rest[0, 2])
+
+    def _centre_grasp_anchors(self) -> None:
+        # The compiler (and mj_setConst) puts the body2 anchor where the gripper was at qpos0;
+        # grasps must hold the vertex centre instead.
+        self.model.eq_data[self._grasp_eq_ids, 3:6] = 0.0
+
+    # ----------------------------------------------------------------- named accessors
+    @property
+    def n_grippers(self) -> int:
+        return len(self.gripper_names)
+
+    def particle_positions(self) -> np.ndarray:
+        """(n_vertices, 3) world positions of the cloth vertices."""
+        return self.data.qpos[self.vertex_qpos_idx] + self.vertex_rest
+
+    def particle_velocities(self) -> np.ndarray:
+        return self.data.qvel[self.vertex_dof_idx].copy()
+
+    def set_particle_positions(self, positions: np.ndarray) -> None:
+        """Place the cloth vertices (n_vertices, 3) at rest."""
+        positions = np.asarray(positions, dtype=np.float64)
+        if positions.shape != (self.mesh.n_vertices, 3):
+            raise ValueError(f"positions must have shape {(self.mesh.n_vertices, 3)}, got {positions.shape}")
+        self.data.qpos[self.vertex_qpos_idx] = positions - self.vertex_rest
+        self.data.qvel[self.vertex_dof_idx] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def keypoint_positions(self, names: Sequence[str] | None = None) -> np.ndarray:
+        """(k, 3) positions of the named keypoints (all, in mesh order, by default)."""
+        names = list(self.mesh.keypoints) if names is None else names
+        return self.particle_positions()[[self.mesh.keypoints[n] for n in names]]
+
+    def gripper_positions(self) -> np.ndarray:
+        """(n_grippers, 3) gripper positions."""
+        return self.data.mocap_pos[self.mocap_ids].copy()
+
+    def set_gripper_positions(self, positions: np.ndarray) -> None:
+        self.data.mocap_pos[self.mocap_ids] = self.workspace.clip(np.asarray(positions, dtype=np.float64))
+        mujoco.mj_forward(self.model, self.data)
+
+    def flat_configuration(self, center: Sequence[float] = (0.0, 0.0), yaw: float = 0.0,
+                           height: float | None = None) -> np.ndarray:
+        """Vertex positions of the mesh lying flat, rotated by ``yaw`` and centred at ``center``."""
+        c, s = np.cos(yaw), np.sin(yaw)
+        xy = self.mesh.vertices @ np.array([[c, s], [-s, c]]) + np.asarray(center, dtype=np.float64)
+        z = np.full(self.mesh.n_vertices, self.cloth_height if height is None else height)
+        return np.column_stack([xy, z])
+
+    # ----------------------------------------------------------------- grasping
+    def grasp(self, gripper: str, keypoint: str, snap: bool = True) -> None:
+        """Attach ``keypoint`` to ``gripper``; with ``snap`` the gripper first moves onto the point."""
+        if (gripper, keypoint) not in self._grasp_eq:
+            raise ValueError(f"cannot grasp {keypoint!r} with {gripper!r}: grippers {self.gripper_names}, "
+                             f"keypoints {list(self.mesh.keypoints)}")
+        if snap:
+            g = self.gripper_names.index(gripper)
+            self.data.mocap_pos[self.mocap_ids[g]] = self.particle_positions()[self.mesh.keypoints[keypoint]]
+        self.data.eq_active[self._grasp_eq[(gripper, keypoint)]] = 1
+        mujoco.mj_forward(self.model, self.data)
+
+    def release(self, gripper: str) -> None:
+        """Let go of everything ``gripper`` holds."""
+        for (g, _), eq in self._grasp_eq.items():
+            if g == gripper:
+                self.data.eq_active[eq] = 0
+
+    def grasped(self, gripper: str) -> list[str]:
+        """Keypoints ``gripper`` holds now."""
+        return [k for (g, k), eq in self._grasp_eq.items() if g == gripper and self.data.eq_active[eq]]
+
+    # ----------------------------------------------------------------- dynamics
+    def reset(self) -> None:
+        """Cloth flat at the origin, grippers holding nothing, material back to the preset."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.set_material(self.base_material)
+        mujoco.mj_forward(self.model, self.data)
+
+    def step(self, gripper_targets: np.ndarray, n_substeps: int) -> bool:
+        """Move grippers linearly to ``gripper_targets`` over ``n_substeps`` physics steps.
+
+        Returns False (and stops early) if the simulation became unstable.
+        """
+        start = self.gripper_positions()
+        target = self.workspace.clip(np.asarray(gripper_targets, dtype=np.float64))
+        for k in range(1, n_substeps + 1):
+            self.data.mocap_pos[self.mocap_ids] = start + (target - start) * (k / n_substeps)
+            mujoco.mj_step(self.model, self.data)
+            if not self.is_stable():
+                return False
+        return True
+
+    def settle(self, n_substeps: int) -> bool:
+        """Let the cloth rest with the grippers where they are."""
+        return self.step(self.gripper_positions(), n_substeps)
+
+    def is_stable(self) -> bool:
+        """False if the state is non-finite, a vertex flies off, or MuJoCo flagged bad accelerations."""
+        d = self.data
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            return False
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            return False
+        return float(np.abs(d.qvel).max(initial=0.0)) < UNSTABLE_SPEED
+
+    def get_state(self) -> np.ndarray:
+        """Full physics state, mocap poses and grasp switches (``mj_getState``)."""
+        state = np.empty(mujoco.mj_stateSize(self.model, STATE_SPEC))
+        mujoco.mj_getState(self.model, self.data, state, STATE_SPEC)
+        return state
+
+    def set_state(self, state: np.ndarray) -> None:
+        state = np.asarray(state, dtype=np.float64)
+        expected = mujoco.mj_stateSize(self.model, STATE_SPEC)
+        if state.shape != (expected,):
+            raise ValueError(f"state must have shape ({expected},), got {state.shape}")
+        mujoco.mj_setState(self.model, self.data, state, STATE_SPEC)
+        self.data.warning.number[:] = 0
+        mujoco.mj_forward(self.model, self.data)
+
+    # ----------------------------------------------------------------- material
+    def set_material(self, material: Material) -> None:
+        """Change the cloth's physics in place (no recompile).
+
+        Elastic and bending stiffness are linear in Young's modulus (checked against a recompile),
+        so they are rescaled from the compiled preset. Poisson ratio and thickness stay the preset's.
+        """
+        m, base = self.model, self.base_material
+        m.flex_stiffness[:] = self._nominal["stiffness"] * (material.young / base.young)
+        m.flex_bending[:] = self._nominal["bending"] * (material.young / base.young)
+        m.flex_damping[:] = material.damping
+        mass_scale = material.mass / base.mass
+        bodies = self.vertex_body_ids
+        m.body_mass[bodies] = self._nominal["body_mass"][bodies] * mass_scale
+        m.body_inertia[bodies] = self._nominal["body_inertia"][bodies] * mass_scale
+        m.flex_friction[:, 0] = material.friction
+        m.geom_friction[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table"), 0] = material.friction
+        mujoco.mj_setConst(m, self.data)
+        self._centre_grasp_anchors()
+        self.material = material
+
+    # ----------------------------------------------------------------- rendering
+    def set_visuals(self, rng: np.random.Generator | None, randomization: VisualRandomization | None) -> None:
+        """Nominal look, or a random variation of it when both arguments are given."""
+        m = self.model
+        m.light_dir[:] = self._nominal["light_dir"]
+        m.cam_pos[:] = self._nominal["cam_pos"]
+        rgba = np.array(self.config.cloth_rgba)
+        if rng is not None and randomization is not None:
+            r = randomization
+            rgb = np.roll(rgba[:3], int(rng.integers(0, 3))) if rng.random() < 0.3 else rgba[:3]
+            rgb = np.clip(rgb * rng.uniform(*r.brightness) + rng.uniform(-r.hue_shift, r.hue_shift, 3), 0, 1)
+            rgba = np.append(rgb, 1.0)
+            light = m.light_dir[0] + rng.uniform(-r.light_jitter, r.light_jitter, 3) * [1, 1, 0]
+            m.light_dir[0] = light / np.linalg.norm(light)
+            m.cam_pos[self.camera_id] += rng.uniform(-r.camera_jitter, r.camera_jitter, 3)
+        m.flex_rgba[0] = rgba
+
+    def render(self, height: int = 128, width: int = 128) -> np.ndarray:
+        """RGB uint8 image (height, width, 3) from the fixed camera."""
+        check_image_size(height, width)
+        renderer = self._renderers.get((height, width))
+        if renderer is None:  # created lazily: EGL contexts do not survive pickling into subprocesses
+            renderer = self._renderers[(height, width)] = mujoco.Renderer(self.model, height, width)
+        renderer.update_scene(self.data, camera=self.camera_id)
+        return renderer.render()
+
+    def render_configuration(self, particles: np.ndarray, grippers: np.ndarray,
+                             height: int = 128, width: int = 128) -> np.ndarray:
+        """Image of the cloth and grippers placed at given positions; the current state is kept."""
+        state = self.get_state()
+        self.data.qpos[self.vertex_qpos_idx] = np.asarray(particles) - self.vertex_rest
+        self.data.mocap_pos[self.mocap_ids] = grippers
+        mujoco.mj_forward(self.model, self.data)
+        image = self.render(height, width)
+        self.set_state(state)
+        return image
+
+    def close(self) -> None:
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers.clear()

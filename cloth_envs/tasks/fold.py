@@ -1,0 +1,80 @@
+"""ClothFold-v0: fold a flat cloth in half (the seed paper's benchmark 6)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import EzPickle
+
+from cloth_envs.common import ClothEnv
+from cloth_envs.metrics import fold_distance
+
+HELD = ("corner_mp", "corner_pp")  # the far edge (+y in the cloth frame) folds onto the near one
+
+
+class ClothFoldEnv(ClothEnv):
+    """Fold a cloth lying flat on the table in half onto itself.
+
+    The robot holds two adjacent corners of a flat stretchable cloth placed with a small random
+    offset and rotation; the goal is that half of the cloth lying on the other half.
+
+    - Action: ``Box(-1, 1, (6,), float32)``, the displacement of both grippers (x, y, z each) in units
+      of ``max_step`` (0.02 m) per step at 10 Hz; values outside [-1, 1] are clipped, NaN/inf or a
+      wrong shape raise ``ValueError``.
+    - Observation: a 128x128x3 uint8 image by default (see ``obs_mode``).
+    - Reward: ``normalized_performance`` of the fold metric at every step.
+    - Metric: SoftGym's fold distance (m): mean distance between mirrored particle pairs plus 1.2 x
+      the mean drift of the half that should stay (``info["fold_distance"]``, ``"pair_distance"``,
+      ``"fixed_drift"``). Performance p = -fold_distance, p_max = 0.
+    - Success: ``fold_distance < success_threshold``.
+    - Termination: none; episodes end by the registered time limit (60 steps) or, with
+      ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
+    - Goal: ``goal_image``, ``goal_particles`` (moving half on its mirror partners, one layer up) and
+      ``goal_gripper_positions`` r*; also in the reset info.
+
+    :param success_threshold: fold distance counted as success, metres.
+    :param position_noise: half-range of the random start offset, metres.
+    :param yaw_noise: half-range of the random start rotation, radians.
+    Other arguments: see :class:`cloth_envs.common.ClothEnv`.
+    """
+
+    default_material = "stretchable"
+
+    def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03,
+                 yaw_noise: float = 0.2, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        EzPickle.__init__(self, success_threshold=success_threshold, position_noise=position_noise,
+                          yaw_noise=yaw_noise, **kwargs)
+        self.success_threshold = success_threshold
+        self.position_noise = position_noise
+        self.yaw_noise = yaw_noise
+        self._moving, self._fixed = self.sim.mesh.mirror_pairs(axis=1)
+
+    def _setup_episode(self) -> None:
+        rng, sim = self.np_random, self.sim
+        center = rng.uniform(-self.position_noise, self.position_noise, 2)
+        flat = sim.flat_configuration(center, rng.uniform(-self.yaw_noise, self.yaw_noise))
+        sim.set_particle_positions(flat)
+        self._hold(HELD)
+        self._fixed_initial = flat[self._fixed]
+        goal = flat.copy()
+        goal[self._moving] = flat[self._fixed] + [0.0, 0.0, 2 * sim.config.vertex_radius]
+        self.goal_particles = goal
+        self.goal_gripper_positions = goal[[sim.mesh.keypoints[k] for k in HELD]]
+
+    def _performance(self) -> tuple[float, dict[str, float]]:
+        total, pair, drift = fold_distance(self.sim.particle_positions(), self._moving, self._fixed,
+                                           self._fixed_initial)
+        return -total, {"fold_distance": total, "pair_distance": pair, "fixed_drift": drift}
+
+    def _is_success(self, terms: dict[str, float]) -> bool:
+        return terms["fold_distance"] < self.success_threshold
+
+    def expert_waypoints(self) -> list[np.ndarray]:
+        start, goal = self.robot_gripper_positions(), self.goal_gripper_positions
+        arc = 0.55 * start + 0.45 * goal
+        arc[:, 2] = 0.12
+        over = goal + 0.04 * (goal - start) / np.linalg.norm(goal - start, axis=1, keepdims=True)
+        over[:, 2] = 0.03
+        return [arc, over, goal + [0.0, 0.0, 0.004]]
