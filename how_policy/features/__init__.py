@@ -1,0 +1,120 @@
+"""Image features of the HOW visual-feedback-dictionary controller.
+
+Blocks (each L2-normalised, concatenated in the order named):
+
+* ``"how"``: histogram of oriented wrinkles (Jia et al. 2018, Algorithm 1): colour-GMM foreground mask,
+  Gabor bank energies (3 wavelengths x 4 orientations), grids 1, 2, 4, 8 -> 1020 values.
+* ``"hog"``: ``cv2.HOGDescriptor`` on a 128x128 grayscale resize -> 1764 values.
+* ``"color"``: hue-saturation histogram (16 x 8) of the foreground pixels -> 128 values.
+
+Any ``"+"``-combination is accepted, e.g. ``"how+hog"`` (2784 values) or ``"how+hog+color"`` (2912).
+Dimensions do not depend on the image size.
+
+Example::
+
+    feat = make_feature("how+hog", method="fast")
+    feat.fit(calibration_images)       # optional: fits the foreground colour mixture
+    s = feat(image)                    # (H, W, 3) uint8 RGB -> float32 vector of length feat.dim(image.shape)
+    same = feature_from_config(json.loads(json.dumps(feat.config())))
+
+Parameters (keyword arguments of :func:`make_feature`; each applies to the blocks that use it):
+
+* HOW: ``wavelengths=(4.0, 8.0, 16.0)`` (pixels of a 128-px image), ``orientations=4``, ``sigma=0.56``
+  (x wavelength), ``gamma=0.5``, ``kernel_radius=3.0``, ``window_sigmas=3.0``, ``samples_per_cell=4``,
+  ``grids=(1, 2, 4, 8)``, ``method="fast"`` or ``"reference"``.
+* HOG: ``hog_size=128``, ``hog_cell=16``, ``hog_block_cells=2``, ``hog_stride_cells=1``, ``hog_bins=9``.
+* colour: ``color_bins=(16, 8)``.
+* foreground (HOW and colour): ``fg_components=3``, ``fg_size=64``, ``fg_bits=5``, ``fg_max_pixels=20000``,
+  ``fg_border=0.05``, ``fg_reg_covar=16.0``, ``seed=0`` (see :mod:`how_policy.features.foreground`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from how_policy.features.base import (
+    FOREGROUND_PARAMS,
+    MIN_SIZE,
+    CompositeFeature,
+    Feature,
+    FeatureBlock,
+    validate_image,
+)
+from how_policy.features.color import ColorBlock
+from how_policy.features.foreground import ForegroundGMM
+from how_policy.features.gabor import GaborBank
+from how_policy.features.hog import HOGBlock
+from how_policy.features.how import HOWBlock
+
+__all__ = [
+    "Feature",
+    "CompositeFeature",
+    "FeatureBlock",
+    "ForegroundGMM",
+    "GaborBank",
+    "HOWBlock",
+    "HOGBlock",
+    "ColorBlock",
+    "MIN_SIZE",
+    "make_feature",
+    "available_features",
+    "feature_from_config",
+    "validate_image",
+]
+
+_BLOCKS: dict[str, type[FeatureBlock]] = {"how": HOWBlock, "hog": HOGBlock, "color": ColorBlock}
+_PAPER_COMBINATIONS = ["how+hog", "how+hog+color"]
+
+
+def available_features() -> list[str]:
+    """Base block names plus the combinations used in the paper; any ``"+"``-combination of the base
+    names (each at most once) is accepted by :func:`make_feature`."""
+    return list(_BLOCKS) + _PAPER_COMBINATIONS
+
+
+def _parse_name(name: str) -> list[str]:
+    if not isinstance(name, str) or not name.strip():
+        raise ValueError(f"feature name must be a non-empty string such as 'how+hog', got {name!r}")
+    parts = [p.strip().lower() for p in name.split("+")]
+    for p in parts:
+        if p not in _BLOCKS:
+            raise ValueError(
+                f"unknown feature {p!r} in {name!r}; available blocks: {sorted(_BLOCKS)} "
+                "(combine with '+', e.g. 'how+hog')"
+            )
+    if len(set(parts)) != len(parts):
+        raise ValueError(f"feature name {name!r} repeats a block")
+    return parts
+
+
+def make_feature(name: str, **params: Any) -> CompositeFeature:
+    """Build a feature from its name (``"how"``, ``"hog"``, ``"color"`` or a ``"+"``-combination).
+
+    :param name: block names joined by ``"+"``; the output concatenates them in this order.
+    :param params: parameters of the blocks (see the module docstring); unknown names raise ``ValueError``.
+    :return: the feature (unfitted: its foreground mixture is fitted by ``fit`` or on the first image).
+    """
+    parts = _parse_name(name)
+    classes = [_BLOCKS[p] for p in parts]
+    accepted: dict[str, Any] = {}
+    for cls in classes:
+        accepted.update(cls.PARAMS)
+    if any(cls.uses_foreground for cls in classes):
+        accepted.update(FOREGROUND_PARAMS)
+    unknown = sorted(set(params) - set(accepted))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {unknown} for feature {name!r}; accepted: {sorted(accepted)}")
+    full = {**accepted, **params}
+    blocks = [cls(**{k: full[k] for k in cls.PARAMS}) for cls in classes]
+    return CompositeFeature("+".join(parts), blocks, full)
+
+
+def feature_from_config(cfg: dict[str, Any]) -> CompositeFeature:
+    """Rebuild a feature from :meth:`Feature.config` (also after a JSON round trip); outputs are identical."""
+    if not isinstance(cfg, dict) or "name" not in cfg:
+        raise ValueError("config must be a dict with a 'name' (as produced by Feature.config())")
+    feat = make_feature(cfg["name"], **cfg.get("params", {}))
+    state = (cfg.get("state") or {}).get("foreground")
+    if feat.foreground is not None:
+        feat.foreground.load_state(state)
+    return feat
