@@ -9,19 +9,22 @@ import numpy as np
 
 
 def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: np.ndarray,
-                       cloth_length: float, lift: float) -> list[np.ndarray]:
+                       cloth_length: float, lift: float, overshoot: float = 1.3) -> list[np.ndarray]:
     """Lift the held edge, carry it past the goal and lay the cloth down flat while pulling back.
 
     The hanging cloth touches the table first at the far side; moving the held edge back to its goal
-    while lowering it at the same rate lays one metre of cloth per metre travelled.
+    while lowering it lays the cloth down behind it. Starting ``overshoot`` cloth lengths beyond
+    the goal drags the laid part taut (1.3 and the highest lift measured best: coverage about 1.0
+    on stretchable cloth, against 0.7-0.8 at 0.9).
 
     :param current: (2, 3) gripper positions now.
     :param goal: (2, 3) goal positions of the held corners.
     :param toward_far_edge: (2,) unit vector on the table from the held edge to the opposite edge.
     :param cloth_length: distance between the held edge and the far edge, metres.
     :param lift: height to carry the cloth at, metres.
+    :param overshoot: how far beyond the goal the lay-down starts, in cloth lengths.
     """
-    offset = np.append(np.asarray(toward_far_edge) * cloth_length * 0.9, 0.0)
+    offset = np.append(np.asarray(toward_far_edge) * cloth_length * overshoot, 0.0)
     up = current.copy()
     up[:, 2] = lift
     above_far = goal + offset

@@ -19,7 +19,8 @@ def covered_area(positions: np.ndarray, faces: np.ndarray) -> float:
     xy = (np.asarray(positions)[:, :2] + _COVERAGE_EXTENT) * scale
     triangles = np.round(xy[faces] * 16).astype(np.int32)  # 4 fractional bits for cv2 subpixel
     canvas = np.zeros((_COVERAGE_CELLS, _COVERAGE_CELLS), np.uint8)
-    cv2.fillPoly(canvas, list(triangles), 1, lineType=cv2.LINE_8, shift=4)
+    for triangle in triangles:  # one call per triangle: fillPoly over many would XOR the overlaps
+        cv2.fillConvexPoly(canvas, triangle, 1, lineType=cv2.LINE_8, shift=4)
     return float(canvas.sum()) / scale**2
 
 

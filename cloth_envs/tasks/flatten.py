@@ -1,0 +1,97 @@
+"""ClothFlatten-v0: spread a crumpled cloth flat (the seed paper's benchmark 4)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import EzPickle
+
+from cloth_envs.common import ClothEnv
+from cloth_envs.experts import lay_down_waypoints
+from cloth_envs.metrics import covered_area
+
+HELD = ("corner_mm", "corner_pm")  # the edge nearest the camera
+FAR = ("corner_mp", "corner_pp")
+
+
+class ClothFlattenEnv(ClothEnv):
+    """Flatten a crumpled stretchable cloth held at two adjacent corners.
+
+    At reset the cloth lies flat, the robot grasps two adjacent corners and a seeded random
+    motion (lift, bring the corners together, move, lower) crumples it on the table. The goal is the
+    flat cloth with the held corners where they were before crumpling.
+
+    - Action: ``Box(-1, 1, (6,), float32)``, the displacement of both grippers (x, y, z each) in units
+      of ``max_step`` (0.02 m) per step at 10 Hz; values outside [-1, 1] are clipped, NaN/inf or a
+      wrong shape raise ``ValueError``.
+    - Observation: a 128x128x3 uint8 image by default (see ``obs_mode``).
+    - Reward: ``normalized_performance`` of the coverage at every step.
+    - Metric: ``info["coverage"]``, the table area covered by the cloth seen from above relative to
+      the flat cloth (overlaps count once). Performance p = coverage, p_max = 1.
+    - Success: ``coverage > success_threshold``.
+    - Termination: none; episodes end by the registered time limit (100 steps) or, with
+      ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
+    - Goal: ``goal_image``, ``goal_particles`` (the flat cloth) and ``goal_gripper_positions`` r*.
+
+    :param success_threshold: coverage counted as success.
+    :param crumple_height: (low, high) height range the corners are lifted to while crumpling, m.
+    Other arguments: see :class:`cloth_envs.common.ClothEnv`.
+    """
+
+    default_material = "stretchable"
+
+    def __init__(self, success_threshold: float = 0.95,
+                 crumple_height: tuple[float, float] = (0.08, 0.25), **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        EzPickle.__init__(self, success_threshold=success_threshold, crumple_height=crumple_height, **kwargs)
+        self.success_threshold = success_threshold
+        self.crumple_height = crumple_height
+        self._flat_area = covered_area(self.sim.flat_configuration(), self.sim.mesh.faces)
+
+    def _setup_episode(self) -> None:
+        rng, sim = self.np_random, self.sim
+        flat = sim.flat_configuration((0.0, 0.0), rng.uniform(-0.15, 0.15))
+        sim.set_particle_positions(flat)
+        self._hold(HELD)
+        self.goal_particles = flat
+        self.goal_gripper_positions = flat[[sim.mesh.keypoints[k] for k in HELD]]
+        # Crumple: lift, draw the corners together over a random spot, lower, let it settle.
+        start = sim.gripper_positions()
+        middle = start.mean(axis=0)
+        spot = middle + np.append(rng.uniform(-0.1, 0.1, 2), 0.0)
+        gap = rng.uniform(0.03, 0.15)
+        direction = (start[1] - start[0]) / np.linalg.norm(start[1] - start[0])
+        together = spot + np.outer([-0.5, 0.5], direction * gap)
+        lifted = together.copy()
+        lifted[:, 2] = rng.uniform(*self.crumple_height)
+        lowered = together.copy()
+        lowered[:, 2] = sim.cloth_height + rng.uniform(0.0, 0.03)
+        for targets, substeps in ((lifted, 40), (lowered, 40)):
+            sim.step(targets, substeps)
+        sim.settle(40)
+
+    def _performance(self) -> tuple[float, dict[str, float]]:
+        coverage = covered_area(self.sim.particle_positions(), self.sim.mesh.faces) / self._flat_area
+        return coverage, {"coverage": coverage}
+
+    def _performance_max(self) -> float:
+        return 1.0
+
+    def _is_success(self, terms: dict[str, float]) -> bool:
+        return terms["coverage"] > self.success_threshold
+
+    def expert_waypoints(self) -> list[np.ndarray]:
+        return _lay_down(self)
+
+
+def _lay_down(env: ClothEnv) -> list[np.ndarray]:
+    """The lay-down primitive toward ``env.goal_particles`` for tasks holding the HELD edge."""
+    keys = env.sim.mesh.keypoints
+    goal = env.goal_particles
+    held_mid = goal[[keys[k] for k in HELD]].mean(axis=0)
+    far_mid = goal[[keys[k] for k in FAR]].mean(axis=0)
+    toward = (far_mid - held_mid)[:2]
+    length = float(np.linalg.norm(toward))
+    return lay_down_waypoints(env.robot_gripper_positions(), env.goal_gripper_positions,
+                              toward / length, length, lift=env.sim.workspace.high[2])

@@ -1,0 +1,79 @@
+"""ClothPlace-v0: lay a held cloth flat at a target pose (the seed paper's benchmark 5)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import EzPickle
+
+from cloth_envs.common import ClothEnv
+from cloth_envs.metrics import mean_distance
+from cloth_envs.tasks.flatten import HELD, _lay_down
+
+
+class ClothPlaceEnv(ClothEnv):
+    """Place a cloth held in the air flat at a randomly drawn position and orientation.
+
+    At reset the cloth lies flat at a random pose, the robot grasps two adjacent corners and lifts
+    them to a random height, so the cloth hangs from the grippers. The goal is the flat cloth at
+    another random pose on the table.
+
+    - Action: ``Box(-1, 1, (6,), float32)``, the displacement of both grippers (x, y, z each) in units
+      of ``max_step`` (0.02 m) per step at 10 Hz; values outside [-1, 1] are clipped, NaN/inf or a
+      wrong shape raise ``ValueError``.
+    - Observation: a 128x128x3 uint8 image by default (see ``obs_mode``).
+    - Reward: ``normalized_performance`` of the placement distance at every step.
+    - Metric: ``info["placement_distance"]``, the mean distance (m) of the particles to their target
+      positions. Performance p = -placement_distance, p_max = 0.
+    - Success: ``placement_distance < success_threshold``.
+    - Termination: none; episodes end by the registered time limit (100 steps) or, with
+      ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
+    - Goal: ``goal_image``, ``goal_particles`` (the flat cloth at the target pose),
+      ``goal_gripper_positions`` r*, and ``target_pose`` (x, y, yaw).
+
+    :param success_threshold: placement distance counted as success, metres.
+    :param target_range: half-range of the target centre on the table, metres.
+    :param yaw_range: half-range of start and target rotation, radians.
+    Other arguments: see :class:`cloth_envs.common.ClothEnv`.
+    """
+
+    default_material = "stretchable"
+
+    def __init__(self, success_threshold: float = 0.035, target_range: float = 0.12,
+                 yaw_range: float = 0.6, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        EzPickle.__init__(self, success_threshold=success_threshold, target_range=target_range,
+                          yaw_range=yaw_range, **kwargs)
+        self.success_threshold = success_threshold
+        self.target_range = target_range
+        self.yaw_range = yaw_range
+        self.target_pose = np.zeros(3)
+
+    def _setup_episode(self) -> None:
+        rng, sim = self.np_random, self.sim
+        start_center = rng.uniform(-self.target_range, self.target_range, 2)
+        sim.set_particle_positions(sim.flat_configuration(start_center, rng.uniform(-self.yaw_range, self.yaw_range)))
+        self._hold(HELD)
+        lifted = sim.gripper_positions()
+        lifted[:, 2] = rng.uniform(0.08, 0.2)
+        sim.step(lifted, 40)
+        sim.settle(30)
+        while True:  # the target differs from the start by at least 8 cm
+            center = rng.uniform(-self.target_range, self.target_range, 2)
+            if np.linalg.norm(center - start_center) > 0.08:
+                break
+        yaw = rng.uniform(-self.yaw_range, self.yaw_range)
+        self.target_pose = np.array([*center, yaw])
+        self.goal_particles = sim.flat_configuration(center, yaw)
+        self.goal_gripper_positions = self.goal_particles[[sim.mesh.keypoints[k] for k in HELD]]
+
+    def _performance(self) -> tuple[float, dict[str, float]]:
+        distance = mean_distance(self.sim.particle_positions(), self.goal_particles)
+        return -distance, {"placement_distance": distance}
+
+    def _is_success(self, terms: dict[str, float]) -> bool:
+        return terms["placement_distance"] < self.success_threshold
+
+    def expert_waypoints(self) -> list[np.ndarray]:
+        return _lay_down(self)
