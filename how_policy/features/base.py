@@ -19,7 +19,7 @@ MIN_SIZE = 32
 #: Parameters of the shared foreground segmenter (``fg_*`` and ``seed``) with their defaults.
 FOREGROUND_PARAMS: dict[str, Any] = {
     "fg_components": 3,
-    "fg_size": 64,
+    "fg_size": 128,
     "fg_bits": 5,
     "fg_max_pixels": 20000,
     "fg_border": 0.05,

@@ -51,7 +51,7 @@ class ForegroundGMM:
     def __init__(
         self,
         components: int = 3,
-        size: int = 64,
+        size: int = 128,
         bits: int = 5,
         max_pixels: int = 20000,
         border: float = 0.05,
