@@ -1,0 +1,88 @@
+"""Speed benchmark of the image features on one core, plus the fast-vs-reference HOW agreement.
+
+Targets: ``how+hog`` at >= 1000 frames/s at 128x128 and >= 60 frames/s at 480x640 on one core.
+
+Usage::
+
+    python -m benchmarks.perf_features [--repeats 5] [--frames 200] [--no-reference]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import cv2
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from how_policy.features import make_feature
+from how_policy.features.synthetic import cloth_image
+
+FEATURES = ["how", "hog", "color", "how+hog", "how+hog+color"]
+SIZES = [(128, 128), (480, 640)]
+TARGET_FPS = {(128, 128): 1000.0, (480, 640): 60.0}
+TARGET_FEATURE = "how+hog"
+
+
+def _images(h: int, w: int, n: int, seed: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return [cloth_image(rng, h, w, wrinkles=int(rng.integers(3, 12))) for _ in range(n)]
+
+
+def _time_feature(name: str, images: list[np.ndarray], frames: int, repeats: int) -> float:
+    """Best (over ``repeats``) mean seconds per frame of ``frames`` calls, after a warm-up."""
+    feat = make_feature(name).fit(images[:2])
+    for img in images:  # warm-up: plans, caches
+        feat(img)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for i in range(frames):
+            feat(images[i % len(images)])
+        best = min(best, (time.perf_counter() - t0) / frames)
+    return best
+
+
+def _agreement(h: int, w: int, seed: int) -> tuple[float, float]:
+    """(cosine, relative L2 error) between the fast and reference HOW vectors."""
+    img = _images(h, w, 1, seed)[0]
+    a = make_feature("how", method="fast").fit([img])(img)
+    b = make_feature("how", method="reference").fit([img])(img)
+    cos = float(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return cos, float(np.linalg.norm(a - b) / np.linalg.norm(b))
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the benchmark and print a table."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeats", type=int, default=5, help="timing repeats (best is kept)")
+    parser.add_argument("--frames", type=int, default=200, help="frames per repeat at 128x128 (fewer at 480x640)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-reference", action="store_true", help="skip the fast-vs-reference check")
+    args = parser.parse_args(argv)
+
+    cv2.setNumThreads(1)
+    with threadpool_limits(1):
+        print(f"one thread; best of {args.repeats} repeats; OpenCV {cv2.__version__}, numpy {np.__version__}")
+        print(f"{'feature':<15}{'size':>9}{'dim':>7}{'ms/frame':>10}{'frames/s':>10}{'target':>8}{'ratio':>7}")
+        for h, w in SIZES:
+            images = _images(h, w, 8, args.seed)
+            frames = max(20, args.frames * 128 * 128 // (h * w))
+            for name in FEATURES:
+                sec = _time_feature(name, images, frames, args.repeats)
+                fps = 1.0 / sec
+                target = TARGET_FPS[(h, w)]
+                mark = f"{fps / target:7.2f}" if name == TARGET_FEATURE else f"{'':>7}"
+                dim = make_feature(name).dim((h, w, 3))
+                tgt = f"{target:8.0f}" if name == TARGET_FEATURE else f"{'':>8}"
+                print(f"{name:<15}{f'{h}x{w}':>9}{dim:>7}{sec * 1e3:10.3f}{fps:10.0f}{tgt}{mark}")
+        if not args.no_reference:
+            print("fast vs reference HOW vector (target: cosine >= 0.999, relative L2 <= 3 %):")
+            for h, w in SIZES + [(96, 160)]:
+                cos, rel = _agreement(h, w, args.seed + 1)
+                print(f"  {h}x{w}: cosine {cos:.5f}, relative L2 error {100 * rel:.2f} %")
+
+
+if __name__ == "__main__":
+    main()
