@@ -71,8 +71,8 @@ def test_fit_on_first_image_when_not_fitted() -> None:
 
 
 def test_brightness_invariance() -> None:
-    # Measured over 8 seeds x (128x128, 96x160) x (+3 %, -3 %): min cosine how 0.9987, hog 0.9970,
-    # how+hog 0.9982, how+hog+color 0.9987. Tolerance: cosine >= 0.99.
+    # Measured over 8 seeds x (128x128, 96x160) x (+3 %, -3 %): min cosine how 0.9986, hog 0.9970,
+    # color 0.9999, how+hog 0.9981, how+hog+color 0.9987. Tolerance: cosine >= 0.99.
     for name in NAMES:
         for seed, (h, w) in [(5, (128, 128)), (6, (96, 160))]:
             img = _img(seed, h, w)
@@ -85,7 +85,7 @@ def test_brightness_invariance() -> None:
 
 def test_fast_path_matches_reference() -> None:
     # Measured on the final (normalised) HOW vector at 128x128 and 96x160: cosine >= 0.9998,
-    # relative L2 error 0.8-1.5 %. Tolerance: cosine >= 0.999 and relative L2 <= 3 %.
+    # relative L2 error 0.8-1.6 % (6 seeds). Tolerance: cosine >= 0.999 and relative L2 <= 3 %.
     for seed, (h, w) in [(7, (128, 128)), (8, (96, 160))]:
         img = _img(seed, h, w)
         fast = make_feature("how", method="fast").fit([img])
@@ -142,7 +142,7 @@ def test_bad_images_raise_clear_errors() -> None:
 
 
 def test_how_responds_to_wrinkles() -> None:
-    # Measured: wrinkled vs flat 0.51-0.75, flat vs flat shifted by one pixel 0.05-0.06 (unit vectors).
+    # Measured: wrinkled vs flat 0.54-0.75, flat vs flat shifted by one pixel 0.046-0.060 (unit vectors).
     for seed in (12, 13):
         flat = _img(seed, wrinkles=0)
         wrinkled = _img(seed, wrinkles=8)

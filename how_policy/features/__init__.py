@@ -24,7 +24,7 @@ Parameters (keyword arguments of :func:`make_feature`; each applies to the block
   ``grids=(1, 2, 4, 8)``, ``method="fast"`` or ``"reference"``.
 * HOG: ``hog_size=128``, ``hog_cell=16``, ``hog_block_cells=2``, ``hog_stride_cells=1``, ``hog_bins=9``.
 * colour: ``color_bins=(16, 8)``.
-* foreground (HOW and colour): ``fg_components=3``, ``fg_size=128``, ``fg_bits=5``, ``fg_max_pixels=20000``,
+* foreground (HOW and colour): ``fg_components=3``, ``fg_size=128``, ``fg_bits=5``, ``fg_max_pixels=5000``,
   ``fg_border=0.05``, ``fg_reg_covar=16.0``, ``seed=0`` (see :mod:`how_policy.features.foreground`).
 """
 

@@ -21,7 +21,7 @@ FOREGROUND_PARAMS: dict[str, Any] = {
     "fg_components": 3,
     "fg_size": 128,
     "fg_bits": 5,
-    "fg_max_pixels": 20000,
+    "fg_max_pixels": 5000,
     "fg_border": 0.05,
     "fg_reg_covar": 16.0,
     "seed": 0,

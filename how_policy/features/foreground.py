@@ -53,7 +53,7 @@ class ForegroundGMM:
         components: int = 3,
         size: int = 128,
         bits: int = 5,
-        max_pixels: int = 20000,
+        max_pixels: int = 5000,
         border: float = 0.05,
         reg_covar: float = 16.0,
         seed: int = 0,
