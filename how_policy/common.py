@@ -1,0 +1,530 @@
+"""Shared helpers for the servo controllers: input checks, observation batching, action
+conversion, goal handling and an SB3-style ``predict`` base class.
+
+Conventions used by every controller in this package:
+
+* ``r`` is the end-effector configuration (``n_dof`` values, 6 in the cloth envs); a velocity
+  ``v`` is in configuration units per second.
+* The env action is a displacement per control step in units of ``max_step``:
+  ``action = (v / control_rate) / max_step``, saturated to ``[-1, 1]`` and returned as float32.
+* Features ``s(I)`` come from a feature object (``feat(image) -> 1-D float32``, ``feat.config()``);
+  controllers work on ``e = s - s*``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
+
+import numpy as np
+
+__all__ = [
+    "Feature",
+    "GOAL_MODES",
+    "as_float_array",
+    "as_image_batch",
+    "canonical_json",
+    "feature_config_of",
+    "velocity_to_action",
+    "ServoPolicyBase",
+]
+
+GOAL_MODES = ("single", "set", "sequence")
+
+
+@runtime_checkable
+class Feature(Protocol):
+    """The feature interface the controllers use (implemented in ``how_policy.features``)."""
+
+    name: str
+
+    def __call__(self, image: np.ndarray) -> np.ndarray: ...
+
+    def config(self) -> dict: ...
+
+
+# --------------------------------------------------------------------------------------------
+# Input checks
+# --------------------------------------------------------------------------------------------
+
+
+def as_float_array(
+    x: Any,
+    name: str,
+    *,
+    ndim: int | tuple[int, ...] | None = None,
+    shape: tuple[int | None, ...] | None = None,
+    dtype: Any = np.float64,
+    finite: bool = True,
+) -> np.ndarray:
+    """Convert ``x`` to a float array and check dimensions, shape and finiteness.
+
+    ``shape`` may contain ``None`` for free axes. Raises ``ValueError`` with ``name`` in the
+    message on any violation.
+    """
+    try:
+        arr = np.asarray(x)
+    except Exception as exc:  # pragma: no cover - exotic inputs
+        raise ValueError(f"{name}: cannot convert to an array ({exc})") from exc
+    if arr.dtype == object or not (
+        np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_
+    ):
+        raise ValueError(f"{name}: expected a numeric array, got dtype {arr.dtype}")
+    if np.iscomplexobj(arr):
+        raise ValueError(f"{name}: complex values are not supported")
+    arr = arr.astype(dtype, copy=False)
+    if ndim is not None:
+        allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
+        if arr.ndim not in allowed:
+            raise ValueError(f"{name}: expected {' or '.join(map(str, allowed))}-D, got shape {arr.shape}")
+    if shape is not None:
+        if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
+            want = "(" + ", ".join("?" if s is None else str(s) for s in shape) + ")"
+            raise ValueError(f"{name}: expected shape {want}, got {arr.shape}")
+    if finite and arr.size and not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: contains NaN or infinite values")
+    return arr
+
+
+def as_image_batch(obs: Any, name: str = "observation") -> tuple[np.ndarray, bool]:
+    """Return ``(images (B, H, W, 3) uint8, was_single)`` from HWC, CHW, BHWC or BCHW input.
+
+    A trailing axis of size 3 means channel-last; otherwise an axis of size 3 in the channel
+    position (axis 0 for 3-D, axis 1 for 4-D) means channel-first. Integer arrays outside
+    ``[0, 255]`` and float arrays are refused (pass uint8 images).
+    """
+    arr = np.asarray(obs)
+    if arr.ndim == 3:
+        single = True
+        arr = arr[None]
+    elif arr.ndim == 4:
+        single = False
+    else:
+        raise ValueError(f"{name}: expected an image (H,W,3)/(3,H,W) or a batch (B,H,W,3)/(B,3,H,W), got shape {arr.shape}")
+    if arr.shape[-1] != 3:
+        if arr.shape[1] == 3:
+            arr = np.moveaxis(arr, 1, -1)
+        else:
+            raise ValueError(f"{name}: no channel axis of size 3 in shape {np.asarray(obs).shape}")
+    if arr.shape[0] == 0:
+        raise ValueError(f"{name}: empty batch")
+    if arr.dtype != np.uint8:
+        if not np.issubdtype(arr.dtype, np.integer):
+            raise ValueError(f"{name}: expected uint8 images, got dtype {arr.dtype}")
+        if arr.size and (arr.min() < 0 or arr.max() > 255):
+            raise ValueError(f"{name}: integer image values outside [0, 255]")
+        arr = arr.astype(np.uint8)
+    return np.ascontiguousarray(arr), single
+
+
+def canonical_json(obj: Any) -> str:
+    """JSON text with sorted keys after a JSON round trip (tuples become lists)."""
+    try:
+        return json.dumps(json.loads(json.dumps(obj)), sort_keys=True, separators=(",", ":"))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"not JSON-serialisable: {exc}") from exc
+
+
+def feature_config_of(feature_or_config: Any) -> dict:
+    """``feature.config()`` for a feature object, or the dict itself."""
+    if isinstance(feature_or_config, Mapping):
+        return dict(feature_or_config)
+    cfg = getattr(feature_or_config, "config", None)
+    if not callable(cfg):
+        raise ValueError("expected a feature object with .config() or a feature config dict")
+    out = cfg()
+    if not isinstance(out, Mapping):
+        raise ValueError("feature.config() must return a dict")
+    return dict(out)
+
+
+# --------------------------------------------------------------------------------------------
+# Action conversion
+# --------------------------------------------------------------------------------------------
+
+
+def velocity_to_action(
+    velocity: np.ndarray,
+    control_rate: float,
+    max_step: float | np.ndarray,
+    saturation: str = "scale",
+) -> np.ndarray:
+    """Convert velocities ``(..., n_dof)`` (units/s) into env actions in ``[-1, 1]`` (float32).
+
+    ``displacement = v / control_rate``; ``action = displacement / max_step``. ``saturation``:
+    ``"scale"`` shrinks each action vector uniformly until its largest component is 1 (keeps
+    the direction), ``"clip"`` clips components independently.
+    """
+    v = np.asarray(velocity, dtype=np.float64)
+    act = v / float(control_rate) / np.asarray(max_step, dtype=np.float64)
+    if saturation == "scale":
+        peak = np.max(np.abs(act), axis=-1, keepdims=True)
+        act = act / np.maximum(peak, 1.0)
+    elif saturation != "clip":
+        raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
+    return np.clip(act, -1.0, 1.0).astype(np.float32)
+
+
+# --------------------------------------------------------------------------------------------
+# SB3-style policy base with goal handling
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class _EnvState:
+    """Per-environment episode state."""
+
+    remaining: np.ndarray | None = None  # bool (M,), goals not yet reached (sequence mode)
+    initial_error: np.ndarray | None = None  # (M,), |s - s*_i| at the first step
+    active: int | None = None  # goal index used at the last step
+    reached: list[int] = field(default_factory=list)  # goals removed, in order
+    goal_key: bytes | None = None  # cache for a per-observation goal image
+    goal_feature: np.ndarray | None = None
+    steps: int = 0
+    extra: dict = field(default_factory=dict)  # controller-specific state
+
+
+class ServoPolicyBase:
+    """Feature-space servo controller with SB3's ``predict`` interface.
+
+    Subclasses implement :meth:`_velocity_batch` (error ``e = s - s*`` -> velocity) and may use
+    the hooks :meth:`_reset_env`, :meth:`_before_step` and :meth:`_after_step`.
+
+    Goal modes (paper, section "Goal Configuration and Mapping"):
+
+    * ``"single"``: ``s* = s(I*)`` for the one goal image.
+    * ``"set"`` (eq. f_h1, ``v = -λ min_i F(s - s_i)``): read as "servo towards the goal with the
+      smallest feature error ``|s - s_i|``", re-chosen every step.
+    * ``"sequence"`` (eq. f_h2, ``i* = argmin_i (c(m_i) - λ F(s - s_i))``): a cost plus a vector
+      cannot be minimised literally; we read the second term as the goal's current error, made
+      dimensionless by its error at the first step of the episode:
+      ``i* = argmin_{i remaining} (c_i + |s - s_i| / |s_0 - s_i|)``. Without costs the goals
+      are visited strictly in the given order (``c_i = i * ∞``). When the chosen goal's relative
+      error falls below ``reach_tol`` it is removed and the choice is redone in the same step;
+      when every goal is removed the last one stays the target (the controller holds there).
+
+    A dict observation with a ``"goal_image"`` entry gives each batch element its own single goal
+    and overrides the goals set with :meth:`set_goals`.
+    """
+
+    def __init__(
+        self,
+        feature: Any | None,
+        *,
+        n_dof: int,
+        gain: float,
+        max_step: float | np.ndarray = 0.015,
+        control_rate: float = 10.0,
+        goal_mode: str = "single",
+        goal_images: Sequence[np.ndarray] | np.ndarray | None = None,
+        goal_costs: Sequence[float] | np.ndarray | None = None,
+        reach_tol: float = 0.1,
+        saturation: str = "scale",
+    ) -> None:
+        if goal_mode not in GOAL_MODES:
+            raise ValueError(f"goal_mode must be one of {GOAL_MODES}, got {goal_mode!r}")
+        for nm, val in (("gain", gain), ("control_rate", control_rate)):
+            if not np.isfinite(val) or val <= 0:
+                raise ValueError(f"{nm} must be a positive finite number, got {val}")
+        if not np.isfinite(reach_tol) or reach_tol < 0:
+            raise ValueError(f"reach_tol must be >= 0, got {reach_tol}")
+        if saturation not in ("scale", "clip"):
+            raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
+        ms = as_float_array(max_step, "max_step", ndim=(0, 1))
+        if ms.ndim == 1 and ms.shape != (n_dof,):
+            raise ValueError(f"max_step: expected a scalar or shape ({n_dof},), got {ms.shape}")
+        if np.any(ms <= 0):
+            raise ValueError("max_step must be positive")
+        self.feature = feature
+        self.n_dof = int(n_dof)
+        self.gain = float(gain)
+        self.max_step = ms if ms.ndim else float(ms)
+        self.control_rate = float(control_rate)
+        self.goal_mode = goal_mode
+        self.reach_tol = float(reach_tol)
+        self.saturation = saturation
+        self.goal_features: np.ndarray | None = None
+        self.goal_costs: np.ndarray | None = None
+        self._envs: list[_EnvState] = []
+        if goal_images is not None:
+            self.set_goals(goal_images, goal_costs)
+        elif goal_costs is not None:
+            raise ValueError("goal_costs given without goal_images")
+
+    # ---------------------------------------------------------------- abstract / hooks
+    @property
+    def feature_dim(self) -> int | None:
+        """Feature dimension expected by the controller (None: any)."""
+        return None
+
+    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None) -> np.ndarray:
+        """Velocities ``(B, n_dof)`` for errors ``(B, D)``; ``env_ids`` None: stateless."""
+        raise NotImplementedError
+
+    def _reset_env(self, i: int, st: _EnvState) -> None:
+        """Reset controller-specific state of env ``i``."""
+
+    def _before_step(self, features: np.ndarray, env_ids: np.ndarray, fresh: np.ndarray) -> None:
+        """Called with the current features before the velocity is computed."""
+
+    def _after_step(self, features: np.ndarray, actions: np.ndarray, env_ids: np.ndarray) -> None:
+        """Called with the returned actions (float32, ``[-1, 1]``)."""
+
+    # ---------------------------------------------------------------- features and goals
+    def _require_feature(self) -> Any:
+        if self.feature is None:
+            raise ValueError("this controller has no feature: pass feature=... or use predict_features()")
+        return self.feature
+
+    def extract_features(self, images: np.ndarray) -> np.ndarray:
+        """Features ``(B, D)`` float32 of a uint8 image batch ``(B, H, W, 3)``."""
+        feat = self._require_feature()
+        out = [np.asarray(feat(img), dtype=np.float32).ravel() for img in images]
+        dims = {o.shape[0] for o in out}
+        if len(dims) != 1:
+            raise ValueError(f"feature returned vectors of different lengths {sorted(dims)}")
+        arr = np.stack(out)
+        self._check_feature_array(arr, "feature output")
+        return arr
+
+    def _check_feature_array(self, arr: np.ndarray, name: str) -> None:
+        d = self.feature_dim
+        if d is not None and arr.shape[-1] != d:
+            raise ValueError(f"{name}: dimension {arr.shape[-1]} does not match the controller's {d}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name}: contains NaN or infinite values")
+
+    def set_goals(
+        self,
+        images: Sequence[np.ndarray] | np.ndarray,
+        costs: Sequence[float] | np.ndarray | None = None,
+    ) -> None:
+        """Set goal images (one for ``"single"``; several for ``"set"``/``"sequence"``)."""
+        if isinstance(images, np.ndarray):
+            batch, _ = as_image_batch(images, "goal_images")
+        else:
+            imgs = list(images)
+            if not imgs:
+                raise ValueError("goal_images: no goal given")
+            batch = np.concatenate([as_image_batch(im, f"goal_images[{i}]")[0] for i, im in enumerate(imgs)])
+        self.set_goal_features(self.extract_features(batch), costs)
+
+    def set_goal_features(
+        self,
+        features: np.ndarray,
+        costs: Sequence[float] | np.ndarray | None = None,
+    ) -> None:
+        """Set goals directly as feature vectors ``(M, D)`` (or ``(D,)`` for one goal)."""
+        g = as_float_array(features, "goal features", ndim=(1, 2), dtype=np.float32)
+        if g.ndim == 1:
+            g = g[None]
+        if g.shape[0] == 0:
+            raise ValueError("goal features: no goal given")
+        self._check_feature_array(g, "goal features")
+        if self.goal_mode == "single" and g.shape[0] != 1:
+            raise ValueError(f"goal_mode='single' takes one goal, got {g.shape[0]}; use 'set' or 'sequence'")
+        c = None
+        if costs is not None:
+            if self.goal_mode != "sequence":
+                raise ValueError("goal costs are only used with goal_mode='sequence'")
+            c = as_float_array(costs, "goal costs", shape=(g.shape[0],))
+        self.goal_features = np.ascontiguousarray(g)
+        self.goal_costs = c
+        self.reset()
+
+    # ---------------------------------------------------------------- episode state
+    def reset(self, env_ids: Sequence[int] | None = None) -> None:
+        """Reset the episode state of the given envs (all if None)."""
+        if env_ids is None:
+            self._envs = []
+            return
+        for i in env_ids:
+            if 0 <= i < len(self._envs):
+                self._envs[i] = _EnvState()
+                self._reset_env(int(i), self._envs[i])
+
+    def _ensure_envs(self, n: int, episode_start: Any) -> np.ndarray:
+        """Create/reset per-env states; return a bool mask of envs starting an episode."""
+        fresh = np.zeros(n, dtype=bool)
+        if episode_start is not None:
+            es = np.asarray(episode_start).reshape(-1)
+            if es.shape[0] != n:
+                raise ValueError(f"episode_start: expected {n} entries, got {es.shape[0]}")
+            fresh |= es.astype(bool)
+        if len(self._envs) != n:
+            self._envs = [_EnvState() for _ in range(n)]
+            fresh[:] = True
+        for i in np.flatnonzero(fresh):
+            self._envs[i] = _EnvState()
+            self._reset_env(int(i), self._envs[i])
+        return fresh
+
+    def remaining_goals(self, env_id: int = 0) -> np.ndarray:
+        """Indices of the goals not yet reached by env ``env_id`` (sequence mode)."""
+        st = self._state(env_id)
+        if st.remaining is None:
+            n = 0 if self.goal_features is None else self.goal_features.shape[0]
+            return np.arange(n)
+        return np.flatnonzero(st.remaining)
+
+    def active_goal(self, env_id: int = 0) -> int | None:
+        """Index of the goal used at the last step of env ``env_id`` (None: not stepped yet)."""
+        return self._state(env_id).active
+
+    def reached_goals(self, env_id: int = 0) -> list[int]:
+        """Goals removed as reached by env ``env_id``, in order."""
+        return list(self._state(env_id).reached)
+
+    def _state(self, env_id: int) -> _EnvState:
+        if not 0 <= env_id < len(self._envs):
+            raise ValueError(f"no episode state for env {env_id} (call predict first)")
+        return self._envs[env_id]
+
+    # ---------------------------------------------------------------- goal selection
+    def _goal_targets(self, features: np.ndarray, fresh: np.ndarray) -> np.ndarray:
+        """Target features ``(B, D)`` from the goal set and mode, updating episode state."""
+        G = self.goal_features
+        if G is None:
+            raise ValueError(
+                "no goal: pass a dict observation with 'goal_image', or call set_goals() / "
+                "set_goal_features(), or give goal_images to the constructor"
+            )
+        B, M = features.shape[0], G.shape[0]
+        if M == 1:
+            for st in self._envs[:B]:
+                st.active = 0
+            return np.broadcast_to(G[0], features.shape)
+        diff = features[:, None, :].astype(np.float64) - G[None, :, :]
+        err = np.sqrt(np.einsum("bmd,bmd->bm", diff, diff))  # (B, M)
+        idx = np.empty(B, dtype=np.intp)
+        for b in range(B):
+            st = self._envs[b]
+            if self.goal_mode == "set":
+                idx[b] = int(np.argmin(err[b]))
+            else:  # sequence
+                if st.remaining is None or fresh[b]:
+                    st.remaining = np.ones(M, dtype=bool)
+                    st.initial_error = err[b].copy()
+                rel = err[b] / np.maximum(st.initial_error, 1e-30)
+                while True:
+                    live = np.flatnonzero(st.remaining)
+                    if live.size == 0:
+                        i_star = st.reached[-1]
+                        break
+                    if self.goal_costs is None:
+                        i_star = int(live[0])
+                    else:
+                        i_star = int(live[np.argmin(self.goal_costs[live] + rel[live])])
+                    if rel[i_star] < self.reach_tol and live.size > 1:
+                        st.remaining[i_star] = False
+                        st.reached.append(i_star)
+                        continue
+                    if rel[i_star] < self.reach_tol:  # the last goal is reached: hold on it
+                        st.remaining[i_star] = False
+                        st.reached.append(i_star)
+                    break
+                idx[b] = i_star
+            st.active = int(idx[b])
+        return G[idx]
+
+    def _obs_goal_features(self, goal_images: np.ndarray) -> np.ndarray:
+        """Features of per-observation goal images, cached per env by the image bytes."""
+        out = []
+        for b, img in enumerate(goal_images):
+            st = self._envs[b]
+            key = img.tobytes()
+            if st.goal_key != key:
+                st.goal_feature = self.extract_features(img[None])[0]
+                st.goal_key = key
+            out.append(st.goal_feature)
+        return np.stack(out)
+
+    # ---------------------------------------------------------------- public API
+    def velocity(self, features: np.ndarray, goal_features: np.ndarray) -> np.ndarray:
+        """Stateless velocity ``v`` (units/s) for features and goal features (``(D,)`` or ``(B, D)``)."""
+        s = as_float_array(features, "features", ndim=(1, 2), dtype=np.float32)
+        g = as_float_array(goal_features, "goal_features", ndim=(1, 2), dtype=np.float32)
+        single = s.ndim == 1
+        s2, g2 = np.atleast_2d(s), np.atleast_2d(g)
+        if g2.shape[0] == 1 and s2.shape[0] > 1:
+            g2 = np.broadcast_to(g2, s2.shape)
+        if s2.shape != g2.shape:
+            raise ValueError(f"features {s.shape} and goal_features {g.shape} do not match")
+        self._check_feature_array(s2, "features")
+        v = self.gain * -self._velocity_batch(s2 - g2, None)
+        return v[0] if single else v
+
+    def predict_features(
+        self,
+        features: np.ndarray,
+        goal_features: np.ndarray | None = None,
+        episode_start: Any = None,
+    ) -> np.ndarray:
+        """Actions for feature vectors ``(D,)``/``(B, D)``; per-element goals optional."""
+        s = as_float_array(features, "features", ndim=(1, 2), dtype=np.float32)
+        single = s.ndim == 1
+        s2 = np.ascontiguousarray(np.atleast_2d(s))
+        self._check_feature_array(s2, "features")
+        g2 = None
+        if goal_features is not None:
+            g = as_float_array(goal_features, "goal_features", ndim=(1, 2), dtype=np.float32)
+            g2 = np.atleast_2d(g)
+            if g2.shape != s2.shape:
+                raise ValueError(f"goal_features {g.shape} do not match features {s.shape}")
+        fresh = self._ensure_envs(s2.shape[0], episode_start)
+        act = self._step(s2, g2, fresh)
+        return act[0] if single else act
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        """SB3-style ``predict``: actions ``(n_dof,)`` or ``(B, n_dof)`` float32 and ``None``.
+
+        ``observation``: an image (HWC/CHW uint8), a batch (BHWC/BCHW), or a dict with
+        ``"image"`` and optionally ``"goal_image"`` (single or batched). ``state`` is ignored
+        (episode state is kept per batch index and reset where ``episode_start`` is true);
+        the controller is deterministic.
+        """
+        goal_imgs = None
+        if isinstance(observation, Mapping):
+            if "image" not in observation:
+                raise ValueError(f"dict observation needs an 'image' key, got keys {sorted(observation)}")
+            images, single = as_image_batch(observation["image"], "observation['image']")
+            if observation.get("goal_image") is not None:
+                goal_imgs, gsingle = as_image_batch(observation["goal_image"], "observation['goal_image']")
+                if goal_imgs.shape[0] != images.shape[0]:
+                    raise ValueError(
+                        f"goal_image batch {goal_imgs.shape[0]} does not match image batch {images.shape[0]}"
+                    )
+        else:
+            images, single = as_image_batch(observation)
+        feats = self.extract_features(images)
+        fresh = self._ensure_envs(images.shape[0], episode_start)
+        goals = self._obs_goal_features(goal_imgs) if goal_imgs is not None else None
+        act = self._step(feats, goals, fresh)
+        return (act[0] if single else act), None
+
+    def _step(self, feats: np.ndarray, goals: np.ndarray | None, fresh: np.ndarray) -> np.ndarray:
+        B = feats.shape[0]
+        env_ids = np.arange(B)
+        if goals is None:
+            goals = self._goal_targets(feats, fresh)
+        else:
+            for st in self._envs[:B]:
+                st.active = 0
+        self._before_step(feats, env_ids, fresh)
+        v = -self.gain * self._velocity_batch(feats - goals, env_ids)
+        act = velocity_to_action(v, self.control_rate, self.max_step, self.saturation)
+        self._after_step(feats, act, env_ids)
+        for st in self._envs[:B]:
+            st.steps += 1
+        return act
+
+    def displacement(self, actions: np.ndarray) -> np.ndarray:
+        """The displacement (configuration units) an env executes for ``actions``."""
+        return np.asarray(actions, dtype=np.float64) * np.asarray(self.max_step, dtype=np.float64)

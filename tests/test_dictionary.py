@@ -1,0 +1,255 @@
+"""Visual feedback dictionary (Algorithm 2), its file format, and the sparse coder."""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+from sklearn.linear_model import Lasso
+
+from how_policy.dictionary import FORMAT_VERSION, VisualFeedbackDictionary, build_dictionary, sample_word_pairs
+from how_policy.sparse import SparseCoder, lasso_gram_homotopy, lasso_gram_lars
+
+D, NDOF = 120, 6
+FEATURE_CFG = {"name": "linear_test", "dim": D, "seed": 3, "blocks": [1, 2]}
+
+
+def linear_trajectories(rng: np.random.Generator, A: np.ndarray, n_traj: int = 4, T: int = 30, noise: float = 0.0):
+    """Random-walk configurations r_t and features s_t = A r_t (+ noise)."""
+    feats, confs = [], []
+    for _ in range(n_traj):
+        r = np.cumsum(rng.standard_normal((T, A.shape[1])) * 0.02, axis=0)
+        s = r @ A.T + noise * rng.standard_normal((T, A.shape[0]))
+        feats.append(s.astype(np.float32))
+        confs.append(r)
+    return feats, confs
+
+
+def small_dictionary(seed: int = 0, n_pairs: int = 300, n_words: int = 40) -> VisualFeedbackDictionary:
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((D, NDOF)) / np.sqrt(D)
+    feats, confs = linear_trajectories(rng, A)
+    return build_dictionary(feats, confs, n_pairs, n_words, 10.0, rng, FEATURE_CFG)
+
+
+# ----------------------------------------------------------------------------- building
+
+
+def test_words_follow_the_papers_normalisation():
+    rng = np.random.default_rng(1)
+    A = rng.standard_normal((D, NDOF))
+    feats, confs = linear_trajectories(rng, A)
+    vfd = build_dictionary(feats, confs, n_pairs=200, n_words=200, frame_rate=25.0, rng=rng)
+    # noise-free linear data: every word satisfies Δs = A Δr, with Δr = (r_p - r_q) / ((p - q) / C_fr)
+    np.testing.assert_allclose(vfd.delta_s, vfd.delta_r.astype(np.float64) @ A.T, rtol=1e-3, atol=1e-3)
+    # and Δr is a velocity: its scale grows with the frame rate (steps of ~0.02 per frame at 25 fps)
+    typical = np.median(np.abs(vfd.delta_r))
+    assert 0.05 < typical < 0.6
+    assert vfd.delta_s.dtype == np.float32 and vfd.delta_r.dtype == np.float32
+    assert vfd.meta["n_pairs"] == 200 and vfd.meta["frame_rate"] == 25.0
+
+
+def test_kmeans_keeps_distinct_sampled_words():
+    vfd = small_dictionary(n_pairs=300, n_words=40)
+    assert vfd.delta_s.shape == (40, D) and vfd.delta_r.shape == (40, NDOF)
+    assert np.unique(vfd.delta_s, axis=0).shape[0] == 40
+    assert vfd.meta["n_words"] == 40 and vfd.feature_config == FEATURE_CFG
+
+
+def test_build_is_reproducible_from_the_generator():
+    a, b, c = small_dictionary(5), small_dictionary(5), small_dictionary(6)
+    assert np.array_equal(a.delta_s, b.delta_s) and np.array_equal(a.delta_r, b.delta_r)
+    assert not np.array_equal(a.delta_s, c.delta_s)
+
+
+def test_pairs_stay_inside_one_trajectory_and_differ():
+    rng = np.random.default_rng(0)
+    k, p, q = sample_word_pairs([1, 5, 3], 2000, rng)
+    lengths = np.array([1, 5, 3])
+    assert np.all(k != 0)  # a one-frame trajectory has no pair
+    assert np.all(p != q) and np.all(p < lengths[k]) and np.all(q < lengths[k])
+    assert abs(np.mean(k == 1) - 20 / 26) < 0.05  # uniform over ordered pairs: 20 vs 6
+
+
+def test_build_rejects_bad_input():
+    rng = np.random.default_rng(0)
+    f = [np.zeros((10, 4), np.float32)]
+    c = [np.zeros((10, 6))]
+    with pytest.raises(ValueError, match="n_words"):
+        build_dictionary(f, c, 5, 10, 10.0, rng)
+    with pytest.raises(ValueError, match="configurations"):
+        build_dictionary(f, [np.zeros((9, 6))], 20, 5, 10.0, rng)
+    bad = [np.full((10, 4), np.nan, np.float32)]
+    with pytest.raises(ValueError, match="NaN"):
+        build_dictionary(bad, c, 20, 5, 10.0, rng)
+    with pytest.raises(ValueError, match="frame_rate"):
+        build_dictionary(f, c, 20, 5, 0.0, rng)
+
+
+# ----------------------------------------------------------------------------- file format
+
+
+def test_save_load_round_trip_is_bit_exact(tmp_path):
+    vfd = small_dictionary()
+    path = tmp_path / "dict.npz"
+    vfd.save(path)
+    back = VisualFeedbackDictionary.load(path, feature=FEATURE_CFG)
+    assert back.delta_s.tobytes() == vfd.delta_s.tobytes()
+    assert back.delta_r.tobytes() == vfd.delta_r.tobytes()
+    assert back.feature_config == vfd.feature_config and back.meta == vfd.meta
+
+
+def _write_npz(path, **arrays):
+    with open(path, "wb") as fh:
+        np.savez(fh, **arrays)
+
+
+def _parts(vfd: VisualFeedbackDictionary):
+    return {"delta_s": vfd.delta_s, "delta_r": vfd.delta_r, "header": np.array(json.dumps(vfd.header()))}
+
+
+def test_load_rejects_corrupt_and_truncated_files(tmp_path):
+    vfd = small_dictionary()
+    good = tmp_path / "good.npz"
+    vfd.save(good)
+    raw = good.read_bytes()
+    garbage = tmp_path / "garbage.npz"
+    garbage.write_bytes(b"this is not a zip file at all")
+    with pytest.raises(ValueError, match="corrupt"):
+        VisualFeedbackDictionary.load(garbage)
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(ValueError, match="corrupt"):
+        VisualFeedbackDictionary.load(truncated)
+
+
+def test_load_rejects_wrong_version_missing_keys_shapes_and_nan(tmp_path):
+    vfd = small_dictionary()
+    parts = _parts(vfd)
+    header = vfd.header()
+
+    p = tmp_path / "version.npz"
+    _write_npz(p, **{**parts, "header": np.array(json.dumps({**header, "format_version": FORMAT_VERSION + 1}))})
+    with pytest.raises(ValueError, match="format version"):
+        VisualFeedbackDictionary.load(p)
+
+    p = tmp_path / "nokey.npz"
+    _write_npz(p, delta_s=parts["delta_s"], header=parts["header"])
+    with pytest.raises(ValueError, match="missing key"):
+        VisualFeedbackDictionary.load(p)
+
+    p = tmp_path / "noheaderkey.npz"
+    h = dict(header)
+    del h["feature_config"]
+    _write_npz(p, **{**parts, "header": np.array(json.dumps(h))})
+    with pytest.raises(ValueError, match="missing key 'feature_config'"):
+        VisualFeedbackDictionary.load(p)
+
+    p = tmp_path / "shape.npz"
+    _write_npz(p, **{**parts, "delta_r": parts["delta_r"][:-1]})
+    with pytest.raises(ValueError, match="inconsistent shapes"):
+        VisualFeedbackDictionary.load(p)
+
+    p = tmp_path / "nan.npz"
+    ds = parts["delta_s"].copy()
+    ds[0, 0] = np.nan
+    _write_npz(p, **{**parts, "delta_s": ds})
+    with pytest.raises(ValueError, match="NaN"):
+        VisualFeedbackDictionary.load(p)
+
+    p = tmp_path / "tampered.npz"
+    ds = parts["delta_s"].copy()
+    ds[0, 0] += 1.0
+    _write_npz(p, **{**parts, "delta_s": ds})
+    with pytest.raises(ValueError, match="checksum"):
+        VisualFeedbackDictionary.load(p)
+
+
+def test_feature_config_mismatch_is_refused(tmp_path):
+    vfd = small_dictionary()
+    path = tmp_path / "d.npz"
+    vfd.save(path)
+
+    class OtherFeature:
+        name = "linear_test"
+
+        def config(self):
+            return {**FEATURE_CFG, "dim": D + 1}
+
+    with pytest.raises(ValueError, match="feature config does not match.*dim"):
+        VisualFeedbackDictionary.load(path, feature=OtherFeature())
+    with pytest.raises(ValueError, match="does not match"):
+        vfd.check_feature({"name": "hog"})
+    vfd.check_feature({**FEATURE_CFG, "blocks": (1, 2)})  # a tuple equals its JSON list
+
+
+# ----------------------------------------------------------------------------- sparse coding
+
+
+def test_homotopy_solves_the_unscaled_lasso_like_sklearn():
+    rng = np.random.default_rng(2)
+    for trial in range(6):
+        n_feat, n_atoms = 60, 45
+        S = rng.standard_normal((n_atoms, n_feat))
+        if trial % 2:  # highly correlated atoms
+            S = rng.standard_normal((n_atoms, 3)) @ rng.standard_normal((3, n_feat)) + 0.05 * S
+        atoms = S / np.linalg.norm(S, axis=1, keepdims=True)
+        e = rng.standard_normal(n_feat)
+        q = atoms @ e
+        alpha = 0.05 * np.abs(q).max()
+        beta = lasso_gram_homotopy(atoms @ atoms.T, q, alpha)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            # scikit-learn divides the data term by n_samples (= n_feat here)
+            ref = Lasso(alpha=alpha / n_feat, fit_intercept=False, tol=1e-12, max_iter=100000).fit(atoms.T, e).coef_
+        np.testing.assert_allclose(beta, ref, atol=1e-6)
+        np.testing.assert_allclose(beta, lasso_gram_lars(atoms @ atoms.T, q, alpha), atol=1e-8)
+        assert 0 < np.count_nonzero(beta) < n_atoms
+
+
+def test_warm_start_gives_the_same_solution():
+    rng = np.random.default_rng(3)
+    S = rng.standard_normal((80, 50))
+    atoms = S / np.linalg.norm(S, axis=1, keepdims=True)
+    G = atoms @ atoms.T
+    e = rng.standard_normal(50)
+    state = None
+    for _ in range(8):
+        e = 0.8 * e + 0.1 * rng.standard_normal(50)
+        q = atoms @ e
+        alpha = 0.1 * np.abs(q).max()
+        warm, state = lasso_gram_homotopy(G, q, alpha, start=state, return_state=True)
+        np.testing.assert_allclose(warm, lasso_gram_homotopy(G, q, alpha), atol=1e-9)
+
+
+def test_relative_alpha_has_no_dead_zone_but_fixed_alpha_does():
+    rng = np.random.default_rng(4)
+    A = rng.standard_normal((D, NDOF)) / np.sqrt(D)
+    dr = rng.standard_normal((60, NDOF))
+    ds = dr @ A.T + 0.01 * rng.standard_normal((60, D))
+    rel = SparseCoder(ds, dr, rho=0.1)
+    fixed = SparseCoder(ds, dr, alpha=0.05)
+    e = A @ rng.standard_normal(NDOF)
+    big_rel, big_fixed = rel.decode(e), fixed.decode(e)
+    assert np.linalg.norm(big_fixed) > 0
+    for scale in (1e-1, 1e-3):
+        # relative alpha: the answer scales with the error (a proportional controller)
+        np.testing.assert_allclose(rel.decode(scale * e), scale * big_rel, rtol=1e-4, atol=1e-12)
+    assert np.all(fixed.decode(1e-3 * e) == 0.0)  # fixed alpha stalls near the goal
+
+
+def test_atom_rescale_is_applied_to_the_labels():
+    rng = np.random.default_rng(5)
+    ds = rng.standard_normal((30, 40))
+    dr = rng.standard_normal((30, NDOF))
+    scale = rng.uniform(0.1, 10.0, size=(30, 1))
+    e = rng.standard_normal(40)
+    a = SparseCoder(ds, dr, rho=0.05).decode(e)
+    b = SparseCoder(ds * scale, dr * scale, rho=0.05).decode(e)  # same words, other lengths
+    np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-9)
+    with pytest.raises(ValueError, match="rho"):
+        SparseCoder(ds, dr, rho=1.5)
+    with pytest.raises(ValueError, match="dimension"):
+        SparseCoder(ds, dr).decode(np.zeros(41))
