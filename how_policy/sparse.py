@@ -29,6 +29,8 @@ import numpy as np
 
 from .common import as_float_array
 
+_TINY = 1e-300  # positive stand-in for zero (slacks, just-added coefficients)
+
 __all__ = ["LassoState", "SparseCoder", "lasso_gram_homotopy", "lasso_gram_lars"]
 
 
@@ -41,6 +43,8 @@ class LassoState:
     coef: np.ndarray  # (k,) coefficients (nonzero)
     q: np.ndarray  # (N,) the q it solves
     alpha: float
+    inv: np.ndarray | None = None  # inverse of G[active, active], if known
+    capped: bool = False  # stopped at max_atoms (alpha was raised)
 
 
 def lasso_gram_homotopy(
@@ -51,6 +55,7 @@ def lasso_gram_homotopy(
     usable: np.ndarray | None = None,
     start: LassoState | None = None,
     max_steps: int | None = None,
+    max_atoms: int | None = None,
     return_state: bool = False,
 ) -> np.ndarray | tuple[np.ndarray, LassoState]:
     """Exact Lasso ``argmin ½βᵀGβ - qᵀβ + α|β|₁`` by a homotopy on a Gram matrix.
@@ -66,6 +71,11 @@ def lasso_gram_homotopy(
     loop) costs a few breakpoints. The result does not depend on the start (it is the exact
     solution; the KKT conditions are verified after a warm start, falling back to a cold start).
 
+    ``max_atoms``: stop the cold path when one more atom would enter; the result is then the
+    exact Lasso solution for the larger penalty ``α' > alpha`` reached there (stored in the state),
+    i.e. ``α_eff = max(alpha, λ_K)`` with ``λ_K`` the knot where atom ``K+1`` enters. This bounds
+    the work per frame (about ``max_atoms`` breakpoints).
+
     Implementation: each atom has two "sides" (it enters with sign + when ``c_j = α``, with
     sign - when ``c_j = -α``, ``c = q - Gβ``); their slacks are kept in one 2N vector (``inf``
     when closed), and ``G[A, A]⁻¹`` is updated by Schur complements on each add/drop.
@@ -74,11 +84,11 @@ def lasso_gram_homotopy(
     N = q.shape[0]
     alpha = float(alpha)
     blocked = np.zeros(N, dtype=bool) if usable is None else ~np.asarray(usable, dtype=bool)
-    if start is not None and start.active.size and start.q.shape == q.shape:
-        out = _homotopy(G, q, alpha, blocked, start, max_steps)
+    if start is not None and start.active.size and start.q.shape == q.shape and not start.capped:
+        out = _homotopy(G, q, alpha, blocked, start, max_steps, max_atoms)
         if out is not None:
             return out if return_state else out[0]
-    out = _homotopy(G, q, alpha, blocked, None, max_steps)
+    out = _homotopy(G, q, alpha, blocked, None, max_steps, max_atoms)
     if out is None:  # pragma: no cover - numerical safety net, not expected
         beta = lasso_gram_lars(G, q, alpha, usable=~blocked)
         A = np.flatnonzero(beta)
@@ -93,6 +103,7 @@ def _homotopy(
     blocked: np.ndarray,
     start: LassoState | None,
     max_steps: int | None,
+    max_atoms: int | None = None,
 ) -> tuple[np.ndarray, LassoState] | None:
     """Path from a known solution to the one at ``(q1, alpha1)``; None if it fails."""
     N = q1.shape[0]
@@ -106,7 +117,7 @@ def _homotopy(
             return np.zeros(N), LassoState(np.zeros(0, np.intp), np.zeros(0), np.zeros(0), q1.copy(), alpha1)
         A0 = np.array([j])
         s0 = np.array([1.0 if q1[j] > 0 else -1.0])
-        b0 = np.zeros(1)
+        b0 = s0 * _TINY
         q0, alpha0 = q1, lam
     else:
         A0, s0, b0 = start.active, start.signs, start.coef
@@ -118,10 +129,15 @@ def _homotopy(
     rows = np.empty((cap, N))  # G rows of the active atoms
     rows[:k] = G[A0]
     Minv = np.empty((cap, cap))  # inverse of G[A, A]
-    try:
-        Minv[:k, :k] = np.linalg.inv(rows[:k][:, A0])
-    except np.linalg.LinAlgError:
-        return None
+    if start is None:
+        Minv[0, 0] = 1.0 / G[A0[0], A0[0]]
+    elif start.inv is not None and start.inv.shape == (k, k):
+        Minv[:k, :k] = start.inv
+    else:
+        try:
+            Minv[:k, :k] = np.linalg.inv(rows[:k][:, A0])
+        except np.linalg.LinAlgError:
+            return None
     act = np.empty(N, dtype=np.intp)
     sgn = np.empty(N)
     betaA = np.empty(N)
@@ -135,37 +151,43 @@ def _homotopy(
     scale = max(alpha0, alpha1, 1e-300)
     if start is not None and np.any(u2 < -1e-9 * scale):  # start is not optimal for its q
         return None
-    np.maximum(u2, 0.0, out=u2)
+    np.maximum(u2, _TINY, out=u2)  # kept > 0 so that rate / slack is never 0/0
     r2 = np.empty(2 * N)  # rate at which each slack shrinks
-    t2 = np.empty(2 * N)
+    t2 = np.empty(2 * N)  # rate / slack = 1 / (time to reach the boundary)
     t = 0.0  # line parameter, 0 -> 1
     pending, pending_u = -1, 0.0
-    max_steps = 8 * N + 8 if max_steps is None else int(max_steps)
+    if max_steps is None:  # a warm start that needs more breakpoints than a cold one is dropped
+        max_steps = 8 * N + 8 if start is None else k + 4
     steps = 0
+    capped = False
     while True:
         steps += 1
         if steps > max_steps:
             return None
         d = Minv[:k, :k] @ (dq[act[:k]] - dal * sgn[:k])  # dβ_A/dt
-        cdot = dq - d @ rows[:k]  # dc/dt
-        np.subtract(cdot, dal, out=r2[:N])  # side +: slack α - c
-        np.subtract(-dal, cdot, out=r2[N:])  # side -: slack α + c
-        t2.fill(inf)
-        np.divide(u2, r2, out=t2, where=r2 > 0.0)
-        je2 = int(np.argmin(t2))
-        t_enter = max(float(t2[je2]), 0.0)
+        a = d @ rows[:k]  # d(Gβ)/dt; dc/dt = dq - a
+        np.subtract(dq, a, out=r2[:N])
+        np.negative(r2[:N], out=r2[N:])
+        r2 -= dal  # side +: slack α - c shrinks at dc/dt - dα/dt; side -: at -dc/dt - dα/dt
+        np.divide(r2, u2, out=t2)  # largest positive ratio enters first; closed sides give 0
+        je2 = int(t2.argmax())
+        inv_enter = float(t2[je2])
+        t_enter = 1.0 / inv_enter if inv_enter > 0.0 else inf
         bk = betaA[:k]
-        td = np.full(k, inf)
-        np.divide(-bk, d, out=td, where=(bk * d) < 0.0)  # coefficients heading to zero
-        jd = int(np.argmin(td))
-        t_drop = float(td[jd])
+        if k:
+            ratio = d / bk  # negative: heading to zero, at time -1/ratio
+            jd = int(ratio.argmin())
+            t_drop = -1.0 / float(ratio[jd]) if ratio[jd] < 0.0 else inf
+        else:
+            jd, t_drop = 0, inf
         t_rem = 1.0 - t
         tau = min(t_rem, t_enter, t_drop)
         bk += tau * d
         u2 -= tau * r2
+        np.maximum(u2, _TINY, out=u2)
         t += tau
         if pending >= 0:  # re-open the side closed at the last drop
-            u2[pending] = max(pending_u - tau * r2[pending], 0.0)
+            u2[pending] = max(pending_u - tau * r2[pending], _TINY)
             pending = -1
         if tau == t_rem:
             break
@@ -181,7 +203,7 @@ def _homotopy(
                 Minv[[jd, last], :k] = Minv[[last, jd], :k]
                 Minv[:k, [jd, last]] = Minv[:k, [last, jd]]
             m = Minv[:last, last].copy()
-            Minv[:last, :last] -= np.outer(m, m) / Minv[last, last]
+            Minv[:last, :last] -= m[:, None] * (m / Minv[last, last])
             k = last
             al_now = alpha0 + t * dal
             same, opp = (col, col + N) if s_old > 0 else (col + N, col)
@@ -190,6 +212,12 @@ def _homotopy(
             pending, pending_u = same, 0.0
             continue
         je = je2 % N
+        if max_atoms is not None and k >= max_atoms:
+            if start is not None:
+                return None  # a capped warm path would stop at another q: use a cold start
+            alpha1 = alpha0 + t * dal  # exact solution for this larger penalty
+            capped = True
+            break
         # add atom je (block inverse update via the Schur complement)
         b = rows[:k, je]
         uvec = Minv[:k, :k] @ b
@@ -203,28 +231,31 @@ def _homotopy(
             M2 = np.empty((cap, cap))
             M2[:k, :k] = Minv[:k, :k]
             Minv = M2
-        Minv[:k, :k] += np.outer(uvec, uvec) / schur
+        Minv[:k, :k] += uvec[:, None] * (uvec / schur)
         Minv[:k, k] = -uvec / schur
         Minv[k, :k] = -uvec / schur
         Minv[k, k] = 1.0 / schur
         rows[k] = G[je]
-        act[k], sgn[k], betaA[k] = je, (1.0 if je2 < N else -1.0), 0.0
+        act[k], sgn[k] = je, (1.0 if je2 < N else -1.0)
+        betaA[k] = sgn[k] * _TINY  # "zero" with the entering sign, so it is not dropped at once
         k += 1
     A = act[:k].copy()
     s = sgn[:k].copy()
     coef = betaA[:k].copy()
-    # polish: exact solution for the final active set and signs (removes update drift)
+    # polish: solve G[A, A] β = q_A - α s for the final active set and signs, with one step of
+    # iterative refinement on the maintained inverse (removes the drift of the path updates)
+    inv = Minv[:k, :k].copy() if k else None
     if k:
-        try:
-            exact = np.linalg.solve(G[np.ix_(A, A)], q1[A] - alpha1 * s)
-            if np.all(np.sign(exact) == s):
-                coef = exact
-        except np.linalg.LinAlgError:  # pragma: no cover
-            pass
+        rhs = q1[A] - alpha1 * s
+        exact = inv @ rhs
+        exact += inv @ (rhs - G[np.ix_(A, A)] @ exact)
+        if np.all(np.sign(exact) == s):
+            coef = exact
     keep = coef != 0.0
-    A, s, coef = A[keep], s[keep], coef[keep]
+    if not keep.all():
+        A, s, coef, inv = A[keep], s[keep], coef[keep], None
     if start is not None:  # verify the KKT conditions (cheap) before trusting a warm start
-        cc = q1 - coef @ rows[:k][keep]
+        cc = q1 - coef @ rows[:k][keep] if not keep.all() else q1 - coef @ rows[:k]
         viol = np.abs(cc)
         viol[A] = 0.0
         viol[blocked] = 0.0
@@ -232,7 +263,7 @@ def _homotopy(
             return None
     beta = np.zeros(N)
     beta[A] = coef
-    return beta, LassoState(A, s, coef, q1.copy(), alpha1)
+    return beta, LassoState(A, s, coef, q1.copy(), alpha1, inv, capped)
 
 
 def lasso_gram_lars(
@@ -261,6 +292,8 @@ class SparseCoder:
     ``rho`` (default 0.1): relative penalty ``α_t = rho |Dᵀe_t|_∞``, in ``(0, 1)``.
     ``alpha``: a fixed penalty instead (unscaled units, see the module docstring); has a dead zone.
     ``solver``: ``"homotopy"`` (numpy, default) or ``"lars"`` (scikit-learn reference).
+    ``max_atoms``: at most this many nonzero coefficients (the penalty is raised to the path knot
+    where one more would enter; bounds the per-frame cost). None: exact Lasso at ``α_t``.
     """
 
     def __init__(
@@ -271,8 +304,13 @@ class SparseCoder:
         rho: float = 0.1,
         alpha: float | None = None,
         solver: str = "homotopy",
+        max_atoms: int | None = None,
         min_atom_norm: float = 1e-12,
     ) -> None:
+        if max_atoms is not None and (int(max_atoms) != max_atoms or max_atoms < 1):
+            raise ValueError(f"max_atoms must be a positive integer or None, got {max_atoms}")
+        if max_atoms is not None and solver == "lars":
+            raise ValueError("max_atoms needs solver='homotopy'")
         S = as_float_array(delta_s, "delta_s", ndim=2, dtype=np.float64)
         R = as_float_array(delta_r, "delta_r", ndim=2, dtype=np.float64)
         if S.shape[0] != R.shape[0] or S.shape[0] == 0:
@@ -297,6 +335,7 @@ class SparseCoder:
         self.rho = float(rho)
         self.alpha = None if alpha is None else float(alpha)
         self.solver = solver
+        self.max_atoms = None if max_atoms is None else int(max_atoms)
 
     @property
     def n_atoms(self) -> int:
@@ -344,7 +383,8 @@ class SparseCoder:
                 continue
             start = None if warm is None else warm[b]
             out[b], state = lasso_gram_homotopy(
-                self.gram, q[b], float(alphas[b]), usable=self.usable, start=start, return_state=True
+                self.gram, q[b], float(alphas[b]), usable=self.usable, start=start,
+                max_atoms=self.max_atoms, return_state=True,
             )
             if warm is not None:
                 warm[b] = state

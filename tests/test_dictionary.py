@@ -224,6 +224,20 @@ def test_warm_start_gives_the_same_solution():
         np.testing.assert_allclose(warm, lasso_gram_homotopy(G, q, alpha), atol=1e-9)
 
 
+def test_max_atoms_gives_the_exact_lasso_at_a_raised_penalty():
+    rng = np.random.default_rng(6)
+    S = rng.standard_normal((90, 70))
+    atoms = S / np.linalg.norm(S, axis=1, keepdims=True)
+    G = atoms @ atoms.T
+    q = atoms @ rng.standard_normal(70)
+    alpha = 0.01 * np.abs(q).max()
+    full = lasso_gram_homotopy(G, q, alpha)
+    capped, state = lasso_gram_homotopy(G, q, alpha, max_atoms=8, return_state=True)
+    assert np.count_nonzero(full) > 8 and np.count_nonzero(capped) == 8
+    assert state.capped and state.alpha > alpha
+    np.testing.assert_allclose(capped, lasso_gram_lars(G, q, state.alpha), atol=1e-9)
+
+
 def test_relative_alpha_has_no_dead_zone_but_fixed_alpha_does():
     rng = np.random.default_rng(4)
     A = rng.standard_normal((D, NDOF)) / np.sqrt(D)

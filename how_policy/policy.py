@@ -1,0 +1,148 @@
+"""The visual-feedback-dictionary servo (Jia et al. 2018) as an SB3-style policy.
+
+Per step: ``e = s(I) - s*``; sparse-code ``e`` over the dictionary words Δs (Lasso, see
+:mod:`how_policy.sparse`); ``v = -λ Σ_i β_i Δr_i``; env action
+``clip((v / control_rate) / max_step, -1, 1)`` as float32. Goal handling (single / set /
+sequence) and the SB3 ``predict`` interface live in :class:`how_policy.common.ServoPolicyBase`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from .common import ServoPolicyBase, as_float_array
+from .dictionary import VisualFeedbackDictionary
+from .sparse import SparseCoder
+
+__all__ = ["DictionaryServoPolicy", "direction_accuracy"]
+
+
+class DictionaryServoPolicy(ServoPolicyBase):
+    """Visual servo driven by sparse coding over a :class:`VisualFeedbackDictionary`.
+
+    Parameters
+    ----------
+    dictionary: the words ``{Δs_i, Δr_i}``; its feature config is checked against ``feature``.
+    feature: callable ``image (H,W,3) uint8 -> 1-D float32`` with ``config()``; may be None when
+        only :meth:`predict_features` / :meth:`velocity` are used.
+    gain: λ in 1/s. ``v = -λ Σ β_i Δr_i`` estimates ``-λ (r - r*)``; with ``rho`` > 0 the L1
+        shrinkage lowers the effective gain a little (about 10-15% at ``rho=0.1``).
+    rho: relative L1 penalty, ``α_t = rho * |Dᵀe_t|_∞`` (scale-free, no dead zone).
+    alpha: fixed L1 penalty instead of ``rho`` (unit-norm atoms, objective
+        ``½|e - Dβ|² + α|β|₁``; scikit-learn's ``Lasso`` alpha is ``α / n_features``). Gives
+        exactly zero velocity once ``|Dᵀe|_∞ <= α`` (a dead zone near the goal).
+    max_step: metres (env units) per step for action 1.0; scalar or per-DOF array.
+    control_rate: control steps per second.
+    goal_mode, goal_images, goal_costs, reach_tol: see :class:`ServoPolicyBase`.
+    max_atoms: at most this many words per solve (the penalty is raised to the path knot where one
+        more would enter); bounds the per-step latency. None: the exact Lasso at ``α_t``.
+    warm_start: reuse each env's previous Lasso solution as the start of the next solve (only
+        speed changes; the solution is exact either way).
+    saturation: ``"scale"`` (keep the direction) or ``"clip"`` (per component).
+    """
+
+    def __init__(
+        self,
+        dictionary: VisualFeedbackDictionary,
+        feature: Any | None = None,
+        gain: float = 2.0,
+        rho: float = 0.1,
+        max_step: float | np.ndarray = 0.015,
+        control_rate: float = 10.0,
+        goal_mode: str = "single",
+        goal_images: Sequence[np.ndarray] | np.ndarray | None = None,
+        goal_costs: Sequence[float] | np.ndarray | None = None,
+        reach_tol: float = 0.1,
+        *,
+        alpha: float | None = None,
+        solver: str = "homotopy",
+        max_atoms: int | None = 32,
+        warm_start: bool = True,
+        saturation: str = "scale",
+    ) -> None:
+        if not isinstance(dictionary, VisualFeedbackDictionary):
+            raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
+        if feature is not None:
+            dictionary.check_feature(feature)
+        self.dictionary = dictionary
+        self.coder = SparseCoder(
+            dictionary.delta_s, dictionary.delta_r, rho=rho, alpha=alpha, solver=solver, max_atoms=max_atoms
+        )
+        self.rho = float(rho)
+        self.alpha = alpha
+        self.warm_start = bool(warm_start)
+        super().__init__(
+            feature,
+            n_dof=dictionary.n_dof,
+            gain=gain,
+            max_step=max_step,
+            control_rate=control_rate,
+            goal_mode=goal_mode,
+            goal_images=goal_images,
+            goal_costs=goal_costs,
+            reach_tol=reach_tol,
+            saturation=saturation,
+        )
+
+    @property
+    def feature_dim(self) -> int:
+        return self.dictionary.feature_dim
+
+    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None) -> np.ndarray:
+        if env_ids is None or not self.warm_start:
+            return self.coder.decode(errors)
+        warm = [self._envs[i].extra.get("lasso") for i in env_ids]
+        out = self.coder.decode(errors, warm)
+        for i, st in zip(env_ids, warm):
+            self._envs[i].extra["lasso"] = st
+        return out
+
+    def coefficients(self, features: np.ndarray, goal_features: np.ndarray) -> np.ndarray:
+        """Sparse coefficients β on the original words for ``e = s - s*`` (``(N,)`` or ``(B, N)``)."""
+        s = as_float_array(features, "features", ndim=(1, 2), dtype=np.float32)
+        g = as_float_array(goal_features, "goal_features", ndim=(1, 2), dtype=np.float32)
+        return self.coder.coefficients(s - g)
+
+
+def direction_accuracy(
+    controller: Any,
+    features: Sequence[np.ndarray],
+    configs: Sequence[np.ndarray],
+    goal_features: Sequence[np.ndarray] | None = None,
+    goal_configs: Sequence[np.ndarray] | None = None,
+    min_distance: float = 1e-9,
+) -> float:
+    """Fraction of held-out frames whose predicted velocity points towards the goal.
+
+    For each trajectory ``k`` with frames ``(s_t, r_t)`` and a goal ``(s*, r*)`` (default: its
+    last frame), counts frames where ``cos(v(s_t, s*), r* - r_t) > 0``; frames with
+    ``|r* - r_t| <= min_distance`` are skipped. ``controller`` is any object with
+    ``velocity(features (B, D), goal_features (B, D)) -> (B, n_dof)`` (the policies here).
+    """
+    if len(features) != len(configs) or len(features) == 0:
+        raise ValueError("need the same nonzero number of feature and config trajectories")
+    if (goal_features is None) != (goal_configs is None):
+        raise ValueError("give both goal_features and goal_configs, or neither")
+    hits = total = 0
+    for k, (f, c) in enumerate(zip(features, configs)):
+        s = as_float_array(f, f"features[{k}]", ndim=2, dtype=np.float32)
+        r = as_float_array(c, f"configs[{k}]", ndim=2)
+        if s.shape[0] != r.shape[0]:
+            raise ValueError(f"trajectory {k}: {s.shape[0]} feature frames but {r.shape[0]} configurations")
+        if goal_features is None:
+            gs, gr = s[-1], r[-1]
+        else:
+            gs = as_float_array(goal_features[k], f"goal_features[{k}]", shape=(s.shape[1],), dtype=np.float32)
+            gr = as_float_array(goal_configs[k], f"goal_configs[{k}]", shape=(r.shape[1],))
+        to_goal = gr[None] - r
+        keep = np.linalg.norm(to_goal, axis=1) > min_distance
+        if not keep.any():
+            continue
+        v = np.asarray(controller.velocity(s[keep], np.broadcast_to(gs, s[keep].shape)), dtype=np.float64)
+        hits += int(np.sum(np.einsum("bi,bi->b", v, to_goal[keep]) > 0))
+        total += int(keep.sum())
+    if total == 0:
+        raise ValueError("no frame away from its goal configuration")
+    return hits / total

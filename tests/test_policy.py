@@ -1,0 +1,314 @@
+"""The dictionary servo as an SB3-style policy: direction recovery, predict(), goal modes,
+evaluate_policy on a tiny test env, and the offline direction metric."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+
+from how_policy.dictionary import build_dictionary
+from how_policy.policy import DictionaryServoPolicy, direction_accuracy
+
+NDOF = 6
+H = W = 8
+MAX_STEP = 0.015
+
+
+class ProjFeature:
+    """Stand-in feature: fixed random linear projection of the centred image."""
+
+    name = "proj_test"
+
+    def __init__(self, dim: int = 64, seed: int = 0) -> None:
+        self.dim, self.seed = dim, seed
+        self.P = np.random.default_rng(seed).standard_normal((dim, H * W * 3)).astype(np.float32) / np.sqrt(H * W * 3)
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        return self.P @ (image.reshape(-1).astype(np.float32) / 255.0 - 0.5)
+
+    def config(self) -> dict:
+        return {"name": self.name, "dim": self.dim, "seed": self.seed}
+
+    def fit(self, images):
+        return self
+
+
+_M = np.random.default_rng(123).standard_normal((H * W * 3, NDOF)) / np.sqrt(NDOF)
+
+
+def render(r: np.ndarray) -> np.ndarray:
+    """An "image" whose pixels encode the configuration linearly (until they saturate)."""
+    return np.clip(np.rint(128.0 + 400.0 * (_M @ r)), 0, 255).astype(np.uint8).reshape(H, W, 3)
+
+
+class PointEnv(gym.Env):
+    """r in R^6 moved by action * MAX_STEP; reward -|r - r*|; the image shows r."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, obs_mode: str = "rgb_goal", horizon: int = 40) -> None:
+        img = gym.spaces.Box(0, 255, (H, W, 3), np.uint8)
+        self.obs_mode = obs_mode
+        self.observation_space = gym.spaces.Dict({"image": img, "goal_image": img}) if obs_mode == "rgb_goal" else img
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (NDOF,), np.float32)
+        self.horizon = horizon
+
+    def _obs(self):
+        if self.obs_mode == "rgb_goal":
+            return {"image": render(self.r), "goal_image": render(self.goal)}
+        return render(self.r)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.r = self.np_random.uniform(-0.08, 0.08, NDOF)
+        self.goal = self.np_random.uniform(-0.08, 0.08, NDOF)
+        self.t = 0
+        return self._obs(), {}
+
+    def step(self, action):
+        self.r = self.r + MAX_STEP * np.clip(np.asarray(action, np.float64), -1, 1)
+        self.t += 1
+        dist = float(np.linalg.norm(self.r - self.goal))
+        return self._obs(), -dist, False, self.t >= self.horizon, {"is_success": dist < 0.01}
+
+
+def env_dictionary(feat: ProjFeature, seed: int = 0, n_words: int = 80):
+    rng = np.random.default_rng(seed)
+    feats, confs = [], []
+    for _ in range(6):
+        r = rng.uniform(-0.08, 0.08, NDOF) + np.cumsum(rng.uniform(-1, 1, (30, NDOF)) * MAX_STEP, axis=0)
+        feats.append(np.stack([feat(render(x)) for x in r]))
+        confs.append(r)
+    return build_dictionary(feats, confs, 400, n_words, 10.0, rng, feat.config())
+
+
+@pytest.fixture(scope="module")
+def feat():
+    return ProjFeature()
+
+
+@pytest.fixture(scope="module")
+def vfd(feat):
+    return env_dictionary(feat)
+
+
+def linear_problem(seed: int, D: int = 300, noise: float = 0.002):
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((D, NDOF)) / np.sqrt(NDOF)
+    feats, confs = [], []
+    for _ in range(6):
+        r = np.cumsum(rng.standard_normal((40, NDOF)) * 0.02, axis=0)
+        feats.append((r @ A.T + noise * rng.standard_normal((40, D))).astype(np.float32))
+        confs.append(r)
+    return rng, A, build_dictionary(feats, confs, 600, 120, 10.0, rng)
+
+
+# ----------------------------------------------------------------------------- control law
+
+
+def test_recovers_the_velocity_direction_on_a_linear_map():
+    rng, A, vfd = linear_problem(0)
+    pol = DictionaryServoPolicy(vfd, None, gain=1.0)
+    cos = []
+    for _ in range(12):
+        r, r_goal = rng.uniform(-0.1, 0.1, (2, NDOF))
+        v = pol.velocity((A @ r).astype(np.float32), (A @ r_goal).astype(np.float32))
+        want = -(r - r_goal)
+        cos.append(v @ want / np.linalg.norm(v) / np.linalg.norm(want))
+    assert np.mean(cos) >= 0.95 and np.min(cos) > 0.8
+    # magnitude: v ≈ -λ (r - r*) up to the L1 shrinkage
+    ratio = np.linalg.norm(v) / np.linalg.norm(want)
+    assert 0.6 < ratio < 1.1
+
+
+def test_action_units_and_saturation():
+    rng, A, vfd = linear_problem(1)
+    pol = DictionaryServoPolicy(vfd, None, gain=1.0, max_step=0.015, control_rate=10.0)
+    r_goal = np.zeros(NDOF)
+    small = np.full(NDOF, 0.01)
+    a = pol.predict_features((A @ small).astype(np.float32), (A @ r_goal).astype(np.float32))
+    v = pol.velocity((A @ small).astype(np.float32), np.zeros(A.shape[0], np.float32))
+    np.testing.assert_allclose(a, v / 10.0 / 0.015, rtol=1e-5, atol=1e-6)  # unsaturated
+    big = pol.predict_features((A @ (100 * small)).astype(np.float32), (A @ r_goal).astype(np.float32))
+    assert big.dtype == np.float32 and big.shape == (NDOF,)
+    assert np.all(np.abs(big) <= 1.0) and np.isclose(np.abs(big).max(), 1.0)
+    cos = big @ v / np.linalg.norm(big) / np.linalg.norm(v)
+    assert cos > 0.999  # "scale" saturation keeps the direction
+    clip = DictionaryServoPolicy(vfd, None, gain=1.0, saturation="clip")
+    c = clip.predict_features((A @ (100 * small)).astype(np.float32), (A @ r_goal).astype(np.float32))
+    assert np.all(np.abs(c) <= 1.0) and np.sum(np.abs(c) == 1.0) >= 2
+
+
+def test_bad_inputs_raise_clear_errors():
+    rng, A, vfd = linear_problem(2)
+    pol = DictionaryServoPolicy(vfd, None)
+    good = np.zeros(A.shape[0], np.float32)
+    with pytest.raises(ValueError, match="NaN"):
+        pol.predict_features(np.full(A.shape[0], np.nan, np.float32), good)
+    with pytest.raises(ValueError, match="dimension"):
+        pol.predict_features(np.zeros(A.shape[0] + 1, np.float32), None)
+    with pytest.raises(ValueError, match="no goal"):
+        pol.predict_features(good)
+    with pytest.raises(ValueError, match="no feature"):
+        pol.predict(np.zeros((H, W, 3), np.uint8))
+    with pytest.raises(ValueError, match="goal_mode"):
+        DictionaryServoPolicy(vfd, None, goal_mode="nearest")
+    with pytest.raises(ValueError, match="single"):
+        pol.set_goal_features(np.zeros((2, A.shape[0]), np.float32))
+
+
+# ----------------------------------------------------------------------------- predict()
+
+
+def test_predict_shapes_layouts_and_dict_observations(feat, vfd):
+    pol = DictionaryServoPolicy(vfd, feat)
+    r, goal = np.full(NDOF, 0.05), np.zeros(NDOF)
+    img, gimg = render(r), render(goal)
+    with pytest.raises(ValueError, match="no goal"):
+        pol.predict(img)
+    a_dict, state = pol.predict({"image": img, "goal_image": gimg})
+    assert state is None and a_dict.shape == (NDOF,) and a_dict.dtype == np.float32
+    assert a_dict @ (goal - r) > 0  # towards the goal
+    pol.set_goals([gimg])
+    a_img, _ = pol.predict(img)
+    np.testing.assert_allclose(a_img, a_dict, atol=1e-6)
+    a_chw, _ = pol.predict(np.transpose(img, (2, 0, 1)))
+    np.testing.assert_allclose(a_chw, a_img, atol=1e-6)
+    batch = np.stack([img, render(-r), img])
+    a_b, _ = pol.predict(batch, episode_start=np.ones(3, bool))
+    assert a_b.shape == (3, NDOF) and a_b.dtype == np.float32
+    np.testing.assert_allclose(a_b[0], a_img, atol=1e-6)
+    np.testing.assert_allclose(a_b[2], a_img, atol=1e-6)
+    a_bchw, _ = pol.predict(np.transpose(batch, (0, 3, 1, 2)))
+    np.testing.assert_allclose(a_bchw, a_b, atol=1e-6)
+    a_bd, _ = pol.predict({"image": batch, "goal_image": np.stack([gimg] * 3)})
+    np.testing.assert_allclose(a_bd, a_b, atol=1e-6)
+    with pytest.raises(ValueError, match="channel"):
+        pol.predict(np.zeros((H, W, 4), np.uint8))
+    with pytest.raises(ValueError, match="uint8"):
+        pol.predict(img.astype(np.float32))
+    with pytest.raises(ValueError, match="goal_image batch"):
+        pol.predict({"image": batch, "goal_image": np.stack([gimg] * 2)})
+
+
+def test_set_mode_servos_to_the_nearest_goal():
+    rng, A, vfd = linear_problem(3)
+    goals_r = np.array([[0.1] * NDOF, [-0.1] * NDOF, [0.1, -0.1, 0.1, -0.1, 0.1, -0.1]])
+    pol = DictionaryServoPolicy(vfd, None, goal_mode="set")
+    pol.set_goal_features((goals_r @ A.T).astype(np.float32))
+    for target in range(3):
+        r = goals_r[target] + 0.02 * rng.standard_normal(NDOF)
+        a = pol.predict_features((A @ r).astype(np.float32), episode_start=[True])
+        assert pol.active_goal(0) == target
+        assert a @ (goals_r[target] - r) > 0
+
+
+def test_sequence_mode_removes_reached_goals_and_resets_per_episode():
+    rng, A, vfd = linear_problem(4)
+    goals_r = np.array([[0.1] * NDOF, [-0.1] * NDOF, [0.0] * NDOF])
+    pol = DictionaryServoPolicy(vfd, None, gain=3.0, goal_mode="sequence", reach_tol=0.1)
+    pol.set_goal_features((goals_r @ A.T).astype(np.float32))
+    r = np.zeros(NDOF) + 0.05
+    s = lambda x: (A @ x).astype(np.float32)  # noqa: E731
+    pol.predict_features(s(r)[None], episode_start=[True])
+    assert pol.active_goal(0) == 0 and list(pol.remaining_goals(0)) == [0, 1, 2]
+    # close to goal 0 (error far below 10% of the initial one): it is removed, goal 1 is next
+    near0 = goals_r[0] + 0.001
+    a = pol.predict_features(s(near0)[None])
+    assert pol.reached_goals(0) == [0] and pol.active_goal(0) == 1
+    assert list(pol.remaining_goals(0)) == [1, 2]
+    assert a[0] @ (goals_r[1] - near0) > 0
+    # a second env in the batch starts fresh while env 0 keeps its progress
+    pol2 = DictionaryServoPolicy(vfd, None, goal_mode="sequence")
+    pol2.set_goal_features((goals_r @ A.T).astype(np.float32))
+    pol2.predict_features(np.stack([s(r), s(r)]), episode_start=[True, True])
+    pol2.predict_features(np.stack([s(near0), s(r)]), episode_start=[False, False])
+    assert pol2.reached_goals(0) == [0] and pol2.reached_goals(1) == []
+    pol2.predict_features(np.stack([s(r), s(r)]), episode_start=[True, False])
+    assert pol2.reached_goals(0) == [] and list(pol2.remaining_goals(0)) == [0, 1, 2]
+    # closed loop on the linear system: all goals are visited in order
+    pol.reset()
+    x = r.copy()
+    visited = []
+    for t in range(120):
+        a = pol.predict_features(s(x)[None], episode_start=[t == 0])[0]
+        visited.append(pol.active_goal(0))
+        x = x + MAX_STEP * a
+    assert pol.reached_goals(0)[:2] == [0, 1]
+    assert visited.index(1) > visited.index(0) and visited[-1] == 2
+    assert np.linalg.norm(x - goals_r[2]) < 0.02
+
+
+def test_sequence_costs_follow_argmin_of_cost_plus_relative_error():
+    rng, A, vfd = linear_problem(5)
+    goals_r = np.array([[0.1] * NDOF, [-0.1] * NDOF])
+    s = lambda x: (A @ x).astype(np.float32)  # noqa: E731
+    start = np.full(NDOF, -0.08)  # much closer to goal 1
+    cheap_far = DictionaryServoPolicy(vfd, None, goal_mode="sequence", goal_costs=None)
+    cheap_far.set_goal_features(np.stack([s(g) for g in goals_r]), costs=[0.0, 5.0])
+    cheap_far.predict_features(s(start), episode_start=[True])
+    assert cheap_far.active_goal(0) == 0  # cost dominates
+    cheap_far.predict_features(s(np.full(NDOF, -0.095)))
+    assert cheap_far.active_goal(0) == 0
+    even = DictionaryServoPolicy(vfd, None, goal_mode="sequence")
+    even.set_goal_features(np.stack([s(g) for g in goals_r]), costs=[0.0, 0.0])
+    even.predict_features(s(start), episode_start=[True])
+    even.predict_features(s(np.full(NDOF, -0.095)))  # relative error of goal 1 drops: it wins
+    assert even.active_goal(0) == 1
+
+
+# ----------------------------------------------------------------------------- SB3
+
+
+def test_evaluate_policy_beats_zero_and_random_actions(feat, vfd):
+    pol = DictionaryServoPolicy(vfd, feat, gain=3.0)
+    venv = make_vec_env(lambda: PointEnv("rgb_goal"), n_envs=2, seed=0)
+    mean_pol, _ = evaluate_policy(pol, venv, n_eval_episodes=4, deterministic=True)
+
+    class Zero:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.zeros((obs["image"].shape[0], NDOF), np.float32), None
+
+    class Random:
+        rng = np.random.default_rng(0)
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return self.rng.uniform(-1, 1, (obs["image"].shape[0], NDOF)).astype(np.float32), None
+
+    venv.seed(0)
+    mean_zero, _ = evaluate_policy(Zero(), venv, n_eval_episodes=4)
+    venv.seed(0)
+    mean_rand, _ = evaluate_policy(Random(), venv, n_eval_episodes=4)
+    assert mean_pol > 0.5 * mean_zero and mean_pol > 0.5 * mean_rand  # rewards are negative
+    # plain-image observations with goals given up front
+    env = PointEnv("image")
+    obs, _ = env.reset(seed=3)
+    pol.set_goals(render(env.goal)[None])
+    start = np.linalg.norm(env.r - env.goal)
+    for t in range(40):
+        a, _ = pol.predict(obs, episode_start=np.array([t == 0]))
+        obs, *_ = env.step(a)
+    assert np.linalg.norm(env.r - env.goal) < 0.2 * start
+
+
+def test_direction_accuracy_metric(feat, vfd):
+    pol = DictionaryServoPolicy(vfd, feat)
+    rng = np.random.default_rng(7)
+    feats, confs = [], []
+    for _ in range(3):
+        r = rng.uniform(-0.08, 0.08, NDOF) + np.cumsum(rng.uniform(-1, 1, (15, NDOF)) * MAX_STEP, axis=0)
+        feats.append(np.stack([feat(render(x)) for x in r]))
+        confs.append(r)
+    acc = direction_accuracy(pol, feats, confs)
+    assert acc > 0.9
+
+    class Backwards:
+        def velocity(self, f, g):
+            return -pol.velocity(f, g)
+
+    assert direction_accuracy(Backwards(), feats, confs) < 0.1
+    with pytest.raises(ValueError, match="both"):
+        direction_accuracy(pol, feats, confs, goal_features=[f[0] for f in feats])
