@@ -135,7 +135,10 @@ class _JacobianServo(ServoPolicyBase):
             if P is not None and J.shape[0] == P.shape[1]:
                 J = P @ J  # a full-space Jacobian, projected
             elif P is not None and J.shape[0] != P.shape[0]:
-                raise ValueError(f"jacobian rows {J.shape[0]} match neither the feature dim {P.shape[1]} nor n_components {P.shape[0]}")
+                raise ValueError(
+                    f"jacobian rows {J.shape[0]} match neither the feature dim {P.shape[1]} "
+                    f"nor n_components {P.shape[0]}"
+                )
             elif P is None and dim is not None and J.shape[0] != dim:
                 raise ValueError(f"jacobian rows {J.shape[0]} do not match the feature dim {dim}")
             if R is not None and J.shape[1] != R.shape[1]:

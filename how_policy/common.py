@@ -101,7 +101,9 @@ def as_image_batch(obs: Any, name: str = "observation") -> tuple[np.ndarray, boo
     elif arr.ndim == 4:
         single = False
     else:
-        raise ValueError(f"{name}: expected an image (H,W,3)/(3,H,W) or a batch (B,H,W,3)/(B,3,H,W), got shape {arr.shape}")
+        raise ValueError(
+            f"{name}: expected an image (H,W,3)/(3,H,W) or a batch (B,H,W,3)/(B,3,H,W), got shape {arr.shape}"
+        )
     if arr.shape[-1] != 3:
         if arr.shape[1] == 3:
             arr = np.moveaxis(arr, 1, -1)
@@ -391,7 +393,7 @@ class ServoPolicyBase:
                 "set_goal_features(), or give goal_images to the constructor"
             )
         B, M = features.shape[0], G.shape[0]
-        if M == 1:
+        if M == 1 and self.goal_mode != "sequence":
             for st in self._envs[:B]:
                 st.active = 0
             return np.broadcast_to(G[0], features.shape)

@@ -135,7 +135,10 @@ class VisualFeedbackDictionary:
         if not os.path.exists(path):
             raise FileNotFoundError(f"no dictionary file at {path!r}")
         try:
-            with np.load(path, allow_pickle=False) as z:
+            z = np.load(path, allow_pickle=False)
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                raise ValueError(f"{path}: not a visual feedback dictionary (an .npy array, missing key(s))")
+            with z:
                 keys = set(z.files)
                 missing = {"delta_s", "delta_r", "header"} - keys
                 if missing:
@@ -229,11 +232,15 @@ def build_dictionary(
     feats = [as_float_array(f, f"features[{i}]", ndim=2, dtype=np.float32) for i, f in enumerate(features)]
     confs = [as_float_array(c, f"configs[{i}]", ndim=2, dtype=np.float64) for i, c in enumerate(configs)]
     if not feats or len(feats) != len(confs):
-        raise ValueError(f"need the same nonzero number of feature and config trajectories, got {len(feats)} and {len(confs)}")
+        raise ValueError(
+            f"need the same nonzero number of feature and config trajectories, got {len(feats)} and {len(confs)}"
+        )
     D, n_dof = feats[0].shape[1], confs[0].shape[1]
     for i, (f, c) in enumerate(zip(feats, confs)):
         if f.shape[1] != D or c.shape[1] != n_dof:
-            raise ValueError(f"trajectory {i}: feature dim {f.shape[1]} / config dim {c.shape[1]}, expected {D} / {n_dof}")
+            raise ValueError(
+                f"trajectory {i}: feature dim {f.shape[1]} / config dim {c.shape[1]}, expected {D} / {n_dof}"
+            )
         if f.shape[0] != c.shape[0]:
             raise ValueError(f"trajectory {i}: {f.shape[0]} feature frames but {c.shape[0]} configurations")
     if int(n_pairs) != n_pairs or int(n_words) != n_words or not 1 <= n_words <= n_pairs:

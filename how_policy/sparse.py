@@ -160,15 +160,25 @@ def _homotopy(
         max_steps = 8 * N + 8 if start is None else k + 4
     steps = 0
     capped = False
+    cold = start is None
+    r2p, r2m = r2[:N], r2[N:]
     while True:
         steps += 1
         if steps > max_steps:
             return None
-        d = Minv[:k, :k] @ (dq[act[:k]] - dal * sgn[:k])  # dβ_A/dt
-        a = d @ rows[:k]  # d(Gβ)/dt; dc/dt = dq - a
-        np.subtract(dq, a, out=r2[:N])
-        np.negative(r2[:N], out=r2[N:])
-        r2 -= dal  # side +: slack α - c shrinks at dc/dt - dα/dt; side -: at -dc/dt - dα/dt
+        # side +: slack α - c shrinks at dc/dt - dα/dt; side -: at -dc/dt - dα/dt
+        if cold:  # dq = 0: dβ_A/dt = -dα G_AA⁻¹ s_A, dc/dt = -a
+            d = Minv[:k, :k] @ sgn[:k]
+            d *= -dal
+            a = d @ rows[:k]
+            np.negative(a, out=r2p)
+            r2m[:] = a
+        else:
+            d = Minv[:k, :k] @ (dq[act[:k]] - dal * sgn[:k])  # dβ_A/dt
+            a = d @ rows[:k]  # d(Gβ)/dt; dc/dt = dq - a
+            np.subtract(dq, a, out=r2p)
+            np.negative(r2p, out=r2m)
+        r2 -= dal
         np.divide(r2, u2, out=t2)  # largest positive ratio enters first; closed sides give 0
         je2 = int(t2.argmax())
         inv_enter = float(t2[je2])
