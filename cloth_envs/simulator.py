@@ -25,6 +25,9 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 MAX_IMAGE_SIZE = (480, 640)  # (height, width) of the offscreen buffer in scene.xml
 # A vertex moving faster than this (m/s) means the solver has blown up.
 UNSTABLE_SPEED = 50.0
+# MuJoCo resets the data itself on these, so the state can look finite after a blow-up.
+_DIVERGENCE_WARNINGS = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                         mujoco.mjtWarning.mjWARN_BADQACC)]
 
 
 def check_image_size(height: int, width: int) -> None:
@@ -259,11 +262,11 @@ class ClothSimulator:
         return self.step(self.gripper_positions(), n_substeps)
 
     def is_stable(self) -> bool:
-        """False if the state is non-finite, a vertex flies off, or MuJoCo flagged bad accelerations."""
+        """False if the state is non-finite, a vertex flies off, or MuJoCo flagged a divergence."""
         d = self.data
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return False
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        if d.warning.number[_DIVERGENCE_WARNINGS].any():
             return False
         return float(np.abs(d.qvel).max(initial=0.0)) < UNSTABLE_SPEED
 

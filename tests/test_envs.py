@@ -1,0 +1,267 @@
+"""The Gymnasium contract of the three robot-only cloth tasks."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+
+import cloth_envs
+from cloth_envs.experts import ScriptedExpert
+from cloth_envs.metrics import covered_area, fold_distance
+
+ENV_IDS = list(cloth_envs.TASKS)
+
+
+@pytest.fixture(params=ENV_IDS)
+def env_id(request: pytest.FixtureRequest) -> str:
+    return request.param
+
+
+def test_registered_with_time_limit(env_id: str) -> None:
+    env = gym.make(env_id)
+    assert env.spec.max_episode_steps == cloth_envs.TASKS[env_id][1]
+    assert env.action_space == gym.spaces.Box(-1, 1, (6,), np.float32)
+    assert env.observation_space.shape == (128, 128, 3) and env.observation_space.dtype == np.uint8
+    assert env.metadata["render_fps"] == 10
+    env.close()
+
+
+def test_gymnasium_checker(env_id: str) -> None:
+    env = gym.make(env_id, render_mode="rgb_array", render_size=(64, 64))
+    gym_check_env(env.unwrapped, skip_render_check=False)
+    env.close()
+
+
+def test_sb3_checker(env_id: str) -> None:
+    from stable_baselines3.common.env_checker import check_env
+
+    env = gym.make(env_id)
+    check_env(env, warn=True)
+    env.close()
+
+
+def _run(env_id: str, seed: int, actions: np.ndarray) -> tuple[list[np.ndarray], list[float]]:
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=seed)
+    observations, rewards = [obs], []
+    for action in actions:
+        obs, reward, *_ = env.step(action)
+        observations.append(obs)
+        rewards.append(reward)
+    env.close()
+    return observations, rewards
+
+
+def test_determinism(env_id: str) -> None:
+    actions = np.random.default_rng(0).uniform(-1, 1, (20, 6)).astype(np.float32)
+    obs_a, rew_a = _run(env_id, 7, actions)
+    obs_b, rew_b = _run(env_id, 7, actions)
+    assert all(np.array_equal(a, b) for a, b in zip(obs_a, obs_b))
+    assert rew_a == rew_b
+    obs_c, _ = _run(env_id, 8, actions[:0])
+    assert not np.array_equal(obs_a[0], obs_c[0])
+
+
+def test_different_seeds_give_different_states(env_id: str) -> None:
+    env = gym.make(env_id, obs_mode="state")
+    first = env.reset(seed=1)[0]
+    second = env.reset(seed=2)[0]
+    assert first.shape == env.observation_space.shape and first.dtype == np.float32
+    assert np.abs(first - second).max() > 1e-3
+    env.close()
+
+
+@pytest.mark.parametrize("bad", [np.zeros(5), np.zeros((2, 3)), np.array([np.nan, 0, 0, 0, 0, 0]),
+                                 np.array([0, 0, np.inf, 0, 0, 0]), "left"])
+def test_bad_actions_raise(bad: object) -> None:
+    env = gym.make("ClothFold-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(bad)
+    env.close()
+
+
+def test_out_of_range_actions_are_clipped() -> None:
+    big = _run("ClothFold-v0", 3, np.full((2, 6), 5.0))
+    unit = _run("ClothFold-v0", 3, np.ones((2, 6)))
+    assert np.array_equal(big[0][-1], unit[0][-1])
+
+
+def test_unknown_options_raise() -> None:
+    with pytest.raises(ValueError, match="obs_mode"):
+        gym.make("ClothFold-v0", obs_mode="depth")
+    with pytest.raises(TypeError, match="colour"):
+        gym.make("ClothFold-v0", colour="red")
+    with pytest.raises(ValueError, match="material"):
+        gym.make("ClothPlace-v0", material="silk")
+    with pytest.raises(ValueError, match="image size"):
+        gym.make("ClothFlatten-v0", image_size=(1000, 1000))
+    env = gym.make("ClothFold-v0")
+    with pytest.raises(ValueError, match="reset options"):
+        env.reset(seed=0, options={"difficulty": 3})
+
+
+def test_obs_modes_and_goal() -> None:
+    env = gym.make("ClothPlace-v0", obs_mode="rgb_goal", image_size=(96, 64))
+    obs, info = env.reset(seed=0)
+    assert set(obs) == {"image", "goal_image"}
+    assert obs["image"].shape == (96, 64, 3) and obs["goal_image"].shape == (96, 64, 3)
+    assert env.observation_space.contains(obs)
+    assert np.array_equal(obs["goal_image"], info["goal_image"])
+    assert np.array_equal(env.unwrapped.goal_image, info["goal_image"])
+    assert info["goal_gripper_positions"].shape == (2, 3)
+    assert not np.array_equal(obs["image"], obs["goal_image"])  # the target pose is elsewhere
+    env.close()
+
+
+def test_info_contract(env_id: str) -> None:
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    _, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    for key in ("performance", "normalized_performance", "is_success", "gripper_positions", "sim_unstable"):
+        assert key in info
+    assert reward == pytest.approx(info["normalized_performance"])
+    assert info["gripper_positions"].shape == (2, 3)
+    assert not terminated and not truncated and not info["sim_unstable"]
+    env.close()
+
+
+def test_instability_ends_episode_cleanly() -> None:
+    env = gym.make("ClothFold-v0", obs_mode="state")
+    env.reset(seed=0)
+    before, *_ = env.step(np.zeros(6))
+    env.unwrapped.sim.data.qvel[:] = np.nan  # injected blow-up
+    obs, reward, terminated, truncated, info = env.step(np.zeros(6))
+    assert truncated and info["sim_unstable"]
+    assert np.isfinite(obs).all() and np.isfinite(reward)
+    assert np.array_equal(obs, before)  # the last finite state is kept
+    env.close()
+
+
+def test_state_save_restore() -> None:
+    env = gym.make("ClothFlatten-v0")
+    env.reset(seed=4)
+    sim = env.unwrapped.sim
+    env.step(np.ones(6) * 0.5)
+    state = sim.get_state()
+    actions = np.random.default_rng(1).uniform(-1, 1, (3, 6))
+    first = [env.step(a)[0] for a in actions]
+    sim.set_state(state)
+    second = [env.step(a)[0] for a in actions]
+    assert all(np.array_equal(a, b) for a, b in zip(first, second))
+    with pytest.raises(ValueError, match="state must have shape"):
+        sim.set_state(state[:-1])
+    env.close()
+
+
+def test_flat_and_folded_metrics() -> None:
+    env = gym.make("ClothFold-v0").unwrapped
+    env.reset(seed=0)
+    sim = env.sim
+    flat = sim.flat_configuration()
+    assert covered_area(flat, sim.mesh.faces) / sim.mesh.area() == pytest.approx(1.0, abs=0.02)
+    moving, fixed = sim.mesh.mirror_pairs()
+    folded = env.goal_particles
+    assert covered_area(folded, sim.mesh.faces) / sim.mesh.area() == pytest.approx(0.5, abs=0.05)
+    total, pair, drift = fold_distance(folded, moving, fixed, folded[fixed])
+    assert total < 0.01 and drift == 0.0
+    assert fold_distance(flat, moving, fixed, flat[fixed])[0] > 0.15
+    env.close()
+
+
+def test_physics_and_visual_randomization() -> None:
+    env = gym.make("ClothFold-v0", randomize_physics=True, randomize_visuals=True).unwrapped
+    env.reset(seed=1)
+    material_1, goal_1 = env.sim.material, env.goal_image.copy()
+    env.reset(seed=2)
+    assert env.sim.material != material_1
+    assert not np.array_equal(env.goal_image, goal_1)
+    env.reset(seed=1)
+    assert env.sim.material == material_1 and np.array_equal(env.goal_image, goal_1)
+    ranges = env.physics_ranges
+    ratio = env.sim.material.young / env.sim.base_material.young
+    assert ranges.young_scale[0] <= ratio <= ranges.young_scale[1]
+    env.close()
+
+
+def test_render_rgb_array() -> None:
+    env = gym.make("ClothFold-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8
+    # The cloth contrasts with the table: two clearly separated colour populations.
+    assert frame.reshape(-1, 3).std(axis=0).max() > 20
+    env.close()
+
+
+_ASYNC_SCRIPT = """
+import gymnasium as gym, numpy as np, cloth_envs
+envs = gym.make_vec("ClothFold-v0", 2, vectorization_mode="async")
+obs, _ = envs.reset(seed=0)
+obs, reward, *_ = envs.step(np.zeros((2, 6), np.float32))
+assert obs.shape == (2, 128, 128, 3) and reward.shape == (2,), (obs.shape, reward.shape)
+envs.close()
+print("ASYNC-OK")
+"""
+
+
+def test_async_vector_env_in_fresh_process() -> None:
+    # A fresh interpreter, as a user's script: forked workers are fine while the parent has not rendered.
+    result = subprocess.run([sys.executable, "-c", _ASYNC_SCRIPT], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and "ASYNC-OK" in result.stdout, result.stderr[-2000:]
+
+
+def test_vector_envs_after_parent_rendered() -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    gym.make("ClothFold-v0").reset(seed=0)  # this process now holds an EGL context
+    # Forking a process that holds an EGL context can deadlock Mesa: start workers by forkserver.
+    envs = gym.make_vec("cloth_envs:ClothFold-v0", 2, vectorization_mode="async", vector_kwargs={"context": "forkserver"})
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (2, 128, 128, 3)
+    envs.close()
+    # Forkserver workers import nothing of ours: the "module:id" form imports cloth_envs there.
+    vec = make_vec_env("cloth_envs:ClothPlace-v0", n_envs=2, vec_env_cls=SubprocVecEnv, seed=0)
+    obs = vec.reset()
+    assert obs.shape == (2, 128, 128, 3)
+    vec.step(np.zeros((2, 6), np.float32))
+    vec.close()
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_expert_beats_random(env_id: str) -> None:
+    env = gym.make(env_id)
+    expert = ScriptedExpert(env)
+    rng = np.random.default_rng(0)
+    expert_success, random_success = 0, 0
+    for seed in (1000, 1001, 1002):
+        for policy in ("expert", "random"):
+            env.reset(seed=seed)
+            expert.reset()
+            done = False
+            while not done:
+                action = expert.act() if policy == "expert" else rng.uniform(-1, 1, 6)
+                _, _, terminated, truncated, info = env.step(action)
+                done = terminated or truncated
+            if policy == "expert":
+                expert_success += info["is_success"]
+            else:
+                random_success += info["is_success"]
+    assert expert_success >= 2
+    assert random_success <= 1
+    env.close()
+
+
+def test_ppo_cnn_smoke(env_id: str) -> None:
+    from stable_baselines3 import PPO
+
+    model = PPO("CnnPolicy", gym.make(env_id), n_steps=256, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(512)
+    action, _ = model.predict(model.env.reset(), deterministic=True)
+    assert action.shape == (1, 6)
