@@ -1,0 +1,25 @@
+"""Speed benchmarks, printed as measured figures and ratios to the targets (not timed tests).
+
+    python -m benchmarks.perf envs        # env steps/s, reset time, memory, scaling
+    python -m benchmarks.perf features    # HOW/HOG/colour frames/s, fast path vs reference
+    python -m benchmarks.perf controller  # sparse coding latency per step
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",
+          "controller": "benchmarks.perf_controller"}
+
+
+def main(argv: list[str] | None = None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] not in SUITES:
+        raise SystemExit(f"usage: python -m benchmarks.perf {{{'|'.join(SUITES)}}} [options]")
+    importlib.import_module(SUITES[argv[0]]).main(argv[1:])
+
+
+if __name__ == "__main__":
+    main()
