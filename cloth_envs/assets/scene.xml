@@ -15,6 +15,6 @@
     <!-- A low, slanted key light makes folds and wrinkles visible as diffuse shading. -->
     <light name="key" directional="true" pos="0 0 1" dir="0.35 0.45 -0.82" diffuse="0.75 0.75 0.75" specular="0 0 0" castshadow="false"/>
     <geom name="table" type="plane" size="1.5 1.5 0.05" material="table_mat" friction="1 0.005 0.0001"/>
-    <camera name="main" mode="fixed" pos="0 -0.55 0.75" xyaxes="1 0 0 0 0.8 0.6" fovy="45"/>
+    <camera name="main" mode="fixed" pos="0 -0.7 0.9" xyaxes="1 0 0 0 0.8 0.6" fovy="45"/>
   </worldbody>
 </mujoco>
