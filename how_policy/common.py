@@ -216,7 +216,7 @@ class ServoPolicyBase:
         *,
         n_dof: int,
         gain: float,
-        max_step: float | np.ndarray = 0.015,
+        max_step: float | np.ndarray = 0.02,
         control_rate: float = 10.0,
         goal_mode: str = "single",
         goal_images: Sequence[np.ndarray] | np.ndarray | None = None,

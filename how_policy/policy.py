@@ -49,7 +49,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
         feature: Any | None = None,
         gain: float = 2.0,
         rho: float = 0.1,
-        max_step: float | np.ndarray = 0.015,
+        max_step: float | np.ndarray = 0.02,
         control_rate: float = 10.0,
         goal_mode: str = "single",
         goal_images: Sequence[np.ndarray] | np.ndarray | None = None,
