@@ -141,8 +141,10 @@ class ClothSimulator:
         equality = ET.SubElement(root, "equality")
         for grip in cfg.grippers:
             for key, vertex in mesh.keypoints.items():
+                # A stiff impedance: the default one lets a hanging cloth sag 1.2 cm out of the grasp.
                 ET.SubElement(equality, "connect", name=f"grasp_{grip.name}_{key}", body1=grip.name,
-                              body2=f"cloth_{vertex}", anchor="0 0 0", active="false")
+                              body2=f"cloth_{vertex}", anchor="0 0 0", active="false",
+                              solimp="0.99 0.999 0.001")
         return ET.tostring(root, encoding="unicode")
 
     def _index_model(self) -> None:
