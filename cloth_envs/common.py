@@ -30,6 +30,10 @@ def _image_shape(size: int | tuple[int, int]) -> tuple[int, int]:
 class ClothEnv(gym.Env, EzPickle):
     """Base of the cloth tasks. See each task's docstring for its goal, metric and success.
 
+    ``info`` at every step carries the task's metric terms, ``performance`` p,
+    ``normalized_performance`` = (p - p0) / (p_max - p0) clipped to [-10, 1] (p0 at reset; the
+    reward), ``is_success``, ``gripper_positions`` (2, 3) and ``sim_unstable``.
+
     Common arguments:
 
     :param obs_mode: ``"rgb"`` (HxWx3 uint8 image), ``"rgb_goal"`` (Dict ``image``, ``goal_image``)
@@ -91,22 +95,21 @@ class ClothEnv(gym.Env, EzPickle):
         self.physics_ranges = physics_ranges or Randomization()
         self.visual_ranges = VisualRandomization() if randomize_visuals else None
         self.metadata = {**self.metadata, "render_fps": round(1.0 / (timestep * frame_skip))}
+        for size in (self.image_shape, self.render_size):
+            check_image_size(*size)
         self.sim = ClothSimulator(self._sim_config(SimConfig(
             mesh=square_grid(cloth_size, cloth_count),
             material=get_material(material or self.default_material),
             timestep=timestep,
         )))
-        for size in (self.image_shape, self.render_size):
-            check_image_size(*size)
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
-        self.action_space = spaces.Box(-1.0, 1.0, (2 * 3,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (3 * len(self.robot_grippers),), np.float32)
         self.observation_space = self._make_observation_space()
         self.goal_image: np.ndarray | None = None
         self.goal_particles: np.ndarray | None = None
         self.goal_gripper_positions: np.ndarray | None = None
         self._last_good_state: np.ndarray | None = None
         self._p0 = 0.0
-        self._elapsed = 0
 
     # ----------------------------------------------------------------- task hooks
     def _sim_config(self, config: SimConfig) -> SimConfig:
@@ -172,7 +175,6 @@ class ClothEnv(gym.Env, EzPickle):
         self._setup_episode()
         self.goal_image = sim.render_configuration(self.goal_particles, self._all_goal_grippers(),
                                                    *self.image_shape)
-        self._elapsed = 0
         self._last_good_state = sim.get_state()
         self._p0, _ = self._performance()
         info = self._info(unstable=False)
@@ -191,13 +193,12 @@ class ClothEnv(gym.Env, EzPickle):
         action = self._check_action(action)
         sim = self.sim
         targets = sim.gripper_positions()
-        targets[self._robot_idx] += action.reshape(2, 3) * self.max_step
+        targets[self._robot_idx] += action.reshape(-1, 3) * self.max_step
         others = self._other_gripper_targets()
         if others is not None:
             other_idx = [i for i in range(sim.n_grippers) if i not in self._robot_idx]
             targets[other_idx] = others
         stable = sim.step(targets, self.frame_skip)
-        self._elapsed += 1
         if stable:
             self._last_good_state = sim.get_state()
         else:  # end cleanly from the last finite state rather than hand NaN to the caller
