@@ -1,0 +1,147 @@
+"""The data pipeline end to end on a tiny dataset: collect -> reload -> dictionary -> policy on the
+env -> offline direction accuracy; plus the helpers it relies on."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from scripts import build_dictionary, collect_demos, evaluate_servo, offline_direction  # noqa: E402
+from scripts.common import (  # noqa: E402
+    SmoothNoise,
+    attach_goal_images,
+    load_trajectories,
+    make_env,
+    parse_seeds,
+    resolve_dataset,
+)
+
+ENV = "ClothFold-v0"
+STEPS = 8
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    root = tmp_path_factory.mktemp("datasets")
+    before = os.environ.get("MINARI_DATASETS_PATH")
+    train = collect_demos.collect(ENV, [0], "both", root, "cloth/t-train-v0", max_steps=STEPS, progress=False)
+    test = collect_demos.collect(ENV, [7], "expert", root, "cloth/t-test-v0", max_steps=STEPS, progress=False)
+    assert os.environ.get("MINARI_DATASETS_PATH") == before  # restored, nothing under ~/.minari
+    dict_path = root / "dict.npz"
+    rc = build_dictionary.main(["--dataset", str(train), "--feature", "how+hog", "--n-pairs", "120",
+                                "--n-words", "16", "--fit-frames", "8", "--out", str(dict_path), "--quiet"])
+    assert rc == 0
+    return {"root": root, "train": train, "test": test, "dict": dict_path}
+
+
+def test_parse_seeds():
+    assert parse_seeds("0-3,7,10-11") == [0, 1, 2, 3, 7, 10, 11]
+    assert parse_seeds([5, 6]) == [5, 6]
+    for bad in ("3-1", "a", "1,1", ""):
+        with pytest.raises(ValueError):
+            parse_seeds(bad)
+
+
+def test_smooth_noise_is_stationary_and_correlated():
+    x = SmoothNoise(6, 0.5, 10.0, np.random.default_rng(0))
+    xs = np.array([x.sample() for _ in range(4000)])
+    assert abs(xs.std() - 0.5) < 0.05
+    lag1 = np.mean([np.corrcoef(xs[:-1, i], xs[1:, i])[0, 1] for i in range(6)])
+    assert abs(lag1 - np.exp(-0.1)) < 0.05  # smooth: i.i.d. noise would give 0
+    y = SmoothNoise(6, 0.5, 10.0, np.random.default_rng(0))
+    assert np.array_equal(np.array([y.sample() for _ in range(5)]), xs[:5])  # seeded
+
+
+def test_collected_dataset_reloads(data):
+    trajs, meta = load_trajectories(data["train"], with_goal_images=True)
+    assert meta["env_id"] == ENV and meta["control_rate"] == 10.0 and meta["max_step"] == 0.02
+    assert sorted(t.source for t in trajs) == ["expert", "random"]
+    env = make_env(ENV)
+    _, info = env.reset(seed=0)
+    for t in trajs:
+        assert t.seed == 0 and len(t) == STEPS + 1
+        assert t.images.shape == (STEPS + 1, 128, 128, 3) and t.images.dtype == np.uint8
+        assert t.configs.shape == (STEPS + 1, 6) and t.actions.shape == (STEPS, 6)
+        assert np.all(np.abs(t.actions) <= 1.0)
+        # lossless: frame 0 is exactly the env's reset image; r_0 and r* are the env's
+        np.testing.assert_array_equal(t.images[0], env.reset(seed=0)[0])
+        np.testing.assert_allclose(t.configs[0], info["gripper_positions"].ravel(), atol=1e-6)
+        np.testing.assert_allclose(t.goal_config, info["goal_gripper_positions"].ravel(), atol=1e-6)
+        np.testing.assert_array_equal(t.goal_image, info["goal_image"])
+        assert np.all(np.isfinite(t.normalized_performance)) and set(t.metrics) >= {"fold_distance"}
+    env.close()
+    # the two sources really differ, and the grippers move
+    assert not np.allclose(trajs[0].actions, trajs[1].actions)
+    assert all(np.linalg.norm(t.configs[-1] - t.configs[0]) > 0.01 for t in trajs)
+
+
+def test_dataset_resolution_and_refusals(data):
+    assert resolve_dataset("cloth/t-train-v0", data["root"]) == data["train"]
+    assert resolve_dataset(data["train"].parent) == data["train"]
+    with pytest.raises(FileNotFoundError):
+        resolve_dataset("cloth/missing-v0", data["root"])
+    with pytest.raises(FileExistsError):
+        collect_demos.collect(ENV, [0], "expert", data["root"], "cloth/t-train-v0", max_steps=2, progress=False)
+    trajs, meta = load_trajectories(data["test"])
+    trajs[0].goal_digest = trajs[0].goal_digest[::-1].copy()
+    with pytest.raises(ValueError, match="differs"):
+        attach_goal_images(trajs, meta)
+
+
+def test_dictionary_stores_fitted_feature(data):
+    from how_policy.dictionary import VisualFeedbackDictionary
+    from how_policy.features import feature_from_config, make_feature
+
+    vfd = VisualFeedbackDictionary.load(data["dict"])
+    assert vfd.n_words == 16 and vfd.n_dof == 6 and vfd.feature_dim == 2784
+    assert vfd.meta["env_id"] == ENV and vfd.meta["train_seeds"] == [0] and vfd.meta["frame_rate"] == 10.0
+    feat = feature_from_config(vfd.feature_config)
+    VisualFeedbackDictionary.load(data["dict"], feat)  # the stored, fitted feature passes the check
+    other = make_feature("how+hog").fit(np.random.default_rng(0).integers(0, 255, (64, 64, 3), dtype=np.uint8))
+    with pytest.raises(ValueError, match="feature config"):
+        VisualFeedbackDictionary.load(data["dict"], other)
+    assert np.all(np.isfinite(vfd.delta_s)) and np.abs(vfd.delta_r).max() > 0
+
+
+@pytest.mark.parametrize("method", ["how", "interaction", "broyden", "random"])
+def test_policies_act_on_the_env(data, method):
+    res = evaluate_servo.evaluate(ENV, seeds=[1000], method=method, dictionary=str(data["dict"]),
+                                  max_steps=4, progress=False)
+    row = res["per_seed"][0]
+    assert row["steps"] == 4 and np.isfinite(row["normalized_performance"])
+    assert 0.0 <= res["success_rate"] <= 1.0 and res["latency"]["n"] == 3
+
+
+def test_how_policy_actions(data):
+    env = make_env(ENV, obs_mode="rgb_goal")
+    pol = evaluate_servo.make_policy("how", env, str(data["dict"]))
+    assert pol.max_step == env.unwrapped.max_step == 0.02 and pol.control_rate == 10.0
+    obs, _ = env.reset(seed=3)
+    moved = 0.0
+    for i in range(3):
+        a, _ = pol.predict(obs, episode_start=np.array([i == 0]))
+        assert a.shape == (6,) and a.dtype == np.float32 and np.all(np.isfinite(a)) and np.abs(a).max() <= 1
+        moved += float(np.abs(a).sum())
+        obs, *_ = env.step(a)
+    assert moved > 0  # away from the goal the servo moves
+    env.close()
+    with pytest.raises(ValueError, match="built on"):
+        evaluate_servo.make_policy("how", make_env("ClothPlace-v0"), str(data["dict"]))
+
+
+def test_offline_direction_accuracy(data):
+    rows = offline_direction.run([str(data["train"])], [str(data["test"])], ["hog", "how+hog"],
+                                 dictionaries=[str(data["dict"])], n_pairs=120, n_words=16, fit_frames=8,
+                                 progress=False)
+    assert [r["feature"] for r in rows] == ["hog", "how+hog", "how+hog"]
+    for r in rows:
+        assert 0.0 <= r["accuracy"] <= 1.0 and r["n_frames"] == STEPS + 1 and r["env_id"] == ENV
+    assert rows[1]["accuracy"] == rows[2]["accuracy"]  # same data, seed and feature -> same dictionary
+    assert "how+hog" in offline_direction.format_table(rows)
+    with pytest.raises(ValueError, match="overlap"):
+        offline_direction.run([str(data["train"])], [str(data["train"])], ["hog"], n_pairs=50, n_words=5,
+                              progress=False)
