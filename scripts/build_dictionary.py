@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -75,6 +76,9 @@ def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, feature: st
     vfd = build_dictionary(features, configs, n_pairs=n_pairs, n_words=n_words,
                            frame_rate=meta["control_rate"], rng=np.random.default_rng(seed),
                            feature_config=feat.config())
+    if not np.any(np.linalg.norm(vfd.delta_s, axis=1) > 0):
+        warnings.warn(f"feature {feature!r} is constant on the training frames: every word has Δs = 0, "
+                      "so a servo on this dictionary cannot move", RuntimeWarning, stacklevel=2)
     vfd.meta.update({
         "env_id": meta["env_id"],
         "control_rate": meta["control_rate"],

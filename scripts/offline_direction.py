@@ -60,6 +60,12 @@ def held_out_accuracy(dictionary, feature, trajs: Sequence[Trajectory], goal: st
 
     if goal not in ("env", "last"):
         raise ValueError(f"goal must be 'env' or 'last', got {goal!r}")
+    n_frames, n_traj = int(sum(len(t) for t in trajs)), len(trajs)
+    if not np.any(np.linalg.norm(dictionary.delta_s, axis=1) > 0):
+        # the feature did not change on any training frame (e.g. the colour histogram of a uniformly
+        # coloured cloth): the servo output is always zero, which never points toward the goal
+        return {"accuracy": 0.0, "n_frames": n_frames, "n_trajectories": n_traj,
+                "note": "constant feature on the training data: all word feature changes are zero"}
     controller = DictionaryServoPolicy(dictionary, None, rho=rho, max_atoms=max_atoms)
     if features is None:
         features = trajectory_features(feature, trajs, progress=progress, desc="held-out features")
@@ -72,7 +78,7 @@ def held_out_accuracy(dictionary, feature, trajs: Sequence[Trajectory], goal: st
         acc = direction_accuracy(controller, features, configs, gs, gr)
     else:
         acc = direction_accuracy(controller, features, configs)
-    return {"accuracy": float(acc), "n_frames": int(sum(len(t) for t in trajs)), "n_trajectories": len(trajs)}
+    return {"accuracy": float(acc), "n_frames": n_frames, "n_trajectories": n_traj}
 
 
 def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] = DEFAULT_FEATURES, *,
