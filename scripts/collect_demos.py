@@ -1,15 +1,16 @@
 """Record demonstrations (images, gripper configurations r_t, actions, metrics) into a Minari dataset.
 
     python -m scripts.collect_demos --env ClothFold-v0 --source expert --seeds 0-19 \
-        --out outputs/datasets [--dataset-id cloth/fold-expert-s0-19-v0] [--noise 0.3] [--max-steps N]
+        --out outputs/datasets [--dataset-id cloth/fold-expert-s0-19-v0] [--noise 0.02] [--max-steps N]
 
 Sources (the paper's configurations "collected by human tele-operation or generated randomly"):
 
-* ``expert``: the privileged scripted expert plus smooth exploration noise (an AR(1) /
-  Ornstein-Uhlenbeck process, std ``--noise`` in action units, correlation time ``--noise-tau``
-  steps; ``--noise 0`` gives the clean expert). This is the default for dictionary data: the
-  expert path visits the configurations between the start and the goal, and the noise makes the
-  recorded (Δs, Δr) cover directions around it instead of one line per episode.
+* ``expert``: the privileged scripted expert's path plus a smooth exploration offset (an AR(1) /
+  Ornstein-Uhlenbeck process, std ``--noise`` metres per gripper coordinate, correlation time
+  ``--noise-tau`` steps; ``--noise 0`` gives the clean expert; see :class:`CollectionPolicy`).
+  This is the default for dictionary data: the expert path visits the configurations between the
+  start and the goal, and the offset makes the recorded (Δs, Δr) cover directions around it
+  instead of one line per episode.
 * ``random``: smooth random motion only (the same AR(1) process, std ``--random-std``).
 * ``both``: one episode of each per seed.
 
@@ -48,31 +49,68 @@ from scripts.common import (
 )
 
 
+class _NominalView:
+    """What :class:`cloth_envs.experts.ScriptedExpert` reads from an env, with the gripper position
+    replaced by a nominal one: the expert then plans the clean path while the real grippers are
+    perturbed around it."""
+
+    def __init__(self, env) -> None:
+        self.unwrapped = self
+        self._env = env.unwrapped
+        self.sim = self._env.sim
+        self.max_step = self._env.max_step
+        self.position = self._env.robot_gripper_positions().copy()
+
+    def expert_waypoints(self) -> list[np.ndarray]:
+        return self._env.expert_waypoints()
+
+    def robot_gripper_positions(self) -> np.ndarray:
+        return self.position.copy()
+
+
 class CollectionPolicy:
-    """The action source of one episode: expert + smooth noise, or smooth random motion."""
+    """The action source of one episode: the expert's path plus a smooth offset, or smooth random motion.
 
-    def __init__(self, env, source: str, seed: int, noise: float = 0.3, noise_tau: float = 10.0,
+    ``expert``: the scripted expert drives a nominal configuration ``r_nom`` along its clean path;
+    the commanded configuration is ``r_nom + o_t`` with ``o_t`` a smooth AR(1) offset (metres,
+    std ``noise``, per gripper coordinate), and the action is the step toward it, saturated to
+    [-1, 1]. The offset perturbs the path without stalling the expert (noise added to the expert's
+    *actions* instead would keep it from ever reaching a waypoint within its 2 mm tolerance, and
+    would integrate into a random walk once it holds still). ``random``: the action itself is the
+    AR(1) process (std ``random_std`` in action units).
+    """
+
+    def __init__(self, env, source: str, seed: int, noise: float = 0.02, noise_tau: float = 10.0,
                  random_std: float = 0.6) -> None:
-        from cloth_envs.experts import ScriptedExpert
-
         if source not in SOURCES:
             raise ValueError(f"source must be one of {sorted(SOURCES)}, got {source!r}")
+        self.env = env.unwrapped
         self.source = source
         rng = np.random.default_rng([int(seed), SOURCES[source]])
         std = noise if source == "expert" else random_std
         self.noise = SmoothNoise(6, std, noise_tau, rng)
-        self.expert = ScriptedExpert(env) if source == "expert" else None
+        self.nominal: _NominalView | None = None
+        self.expert = None
 
     def reset(self) -> None:
+        """Call after each ``env.reset``."""
+        from cloth_envs.experts import ScriptedExpert
+
         self.noise.reset()
-        if self.expert is not None:
+        if self.source == "expert":
+            self.nominal = _NominalView(self.env)
+            self.expert = ScriptedExpert(self.nominal)
             self.expert.reset()
 
     def act(self) -> np.ndarray:
-        a = self.noise.sample()
-        if self.expert is not None:
-            a = a + self.expert.act()
-        return np.clip(a, -1.0, 1.0).astype(np.float32)
+        if self.source == "random":
+            return np.clip(self.noise.sample(), -1.0, 1.0).astype(np.float32)
+        env, nominal = self.env, self.nominal
+        step = self.expert.act().astype(np.float64).reshape(2, 3) * env.max_step
+        nominal.position = env.sim.workspace.clip(nominal.position + step)
+        target = nominal.position + self.noise.sample().reshape(2, 3)
+        action = (target - env.robot_gripper_positions()) / env.max_step
+        return np.clip(action, -1.0, 1.0).ravel().astype(np.float32)
 
 
 def _step_callback(state: dict[str, Any]):
@@ -161,7 +199,7 @@ def default_dataset_id(env_id: str, source: str, seeds: Sequence[int]) -> str:
 
 
 def collect(env_id: str, seeds: Sequence[int], source: str = "expert", out: str | Path = DEFAULT_DATASETS,
-            dataset_id: str | None = None, *, noise: float = 0.3, noise_tau: float = 10.0,
+            dataset_id: str | None = None, *, noise: float = 0.02, noise_tau: float = 10.0,
             random_std: float = 0.6, max_steps: int | None = None, overwrite: bool = False,
             progress: bool = True) -> Path:
     """Record one episode per (seed, source) and write a Minari dataset; returns its ``data`` path.
@@ -195,7 +233,7 @@ def collect(env_id: str, seeds: Sequence[int], source: str = "expert", out: str 
         "max_step": float(env.unwrapped.max_step),
         "source": source,
         "seeds": seeds,
-        "noise": {"expert_noise_std": noise, "random_std": random_std, "tau_steps": noise_tau,
+        "noise": {"expert_offset_std_m": noise, "random_std": random_std, "tau_steps": noise_tau,
                   "process": "AR(1) x_t = a x_{t-1} + sqrt(1-a^2) std eps, a = exp(-1/tau)"},
         "metric_keys": state["metric_keys"],
         "goal_images": "not stored; regenerate with env.reset(seed=episode_seed), checked by goal_image_sha256",
@@ -236,7 +274,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--seeds", default="0-19", help="e.g. 0-19 or 1,5,9-11")
     p.add_argument("--out", default=str(DEFAULT_DATASETS), help="datasets root folder")
     p.add_argument("--dataset-id", default=None, help="Minari id, default cloth/<task>-<source>-s<a>-<b>-v0")
-    p.add_argument("--noise", type=float, default=0.3, help="std of the smooth noise added to the expert")
+    p.add_argument("--noise", type=float, default=0.02, help="std of the expert's smooth offset, metres")
     p.add_argument("--noise-tau", type=float, default=10.0, help="noise correlation time, steps")
     p.add_argument("--random-std", type=float, default=0.6, help="std of the smooth random motion")
     p.add_argument("--max-steps", type=int, default=None, help="episode length (default: the env's)")
