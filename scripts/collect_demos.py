@@ -17,6 +17,12 @@ Sources (the paper's configurations "collected by human tele-operation or genera
 The noise is seeded from (seed, source), so a dataset is reproducible. The dataset goes to
 ``<out>/<dataset-id>`` (``MINARI_DATASETS_PATH`` is pointed at ``--out`` while writing; nothing
 is written under the home directory). Format: see :mod:`scripts.common`.
+
+Storage: Minari's HDF5 format (needs ``h5py``, i.e. ``minari[hdf5]``), images raw (the JPEG
+encoding of image spaces is turned off where this Minari offers it). Episodes are recorded here
+into Minari ``EpisodeBuffer`` objects through a ``StepDataCallback`` subclass and written with
+``minari.create_dataset_from_buffers``, then appended one by one: ``minari.DataCollector`` would
+do the same but needs jax (``minari[create]``) for one tree_map.
 """
 
 from __future__ import annotations

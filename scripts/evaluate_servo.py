@@ -48,7 +48,8 @@ METHODS = SERVO_METHODS + ("random", "smooth-random", "zero", "expert")
 
 
 class RandomPolicy:
-    """I.i.d. uniform actions in [-1, 1]^6, seeded per episode."""
+    """I.i.d. uniform actions in [-1, 1]^6 (or, ``smooth``, the AR(1) motion of the data
+    collection), seeded per episode."""
 
     def __init__(self, smooth: bool = False, std: float = 0.6, tau: float = 10.0) -> None:
         self.smooth, self.std, self.tau = smooth, std, tau

@@ -108,7 +108,8 @@ def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] =
         test: list[Trajectory] = []
         for s in test_by[env]:
             t, m = load_trajectories(s, root)
-            attach_goal_images(t, m) if goal == "env" else None
+            if goal == "env":
+                attach_goal_images(t, m)
             test += t
         overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
         if overlap:
