@@ -4,16 +4,28 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 MUJOCO_GL ?= egl
 export MUJOCO_GL
+DEMO := outputs/demo
 
 .PHONY: demo test
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
-# Main job: roll out every registered task with its scripted expert; strips and metrics in outputs/demo.
+# Main job (about 2 minutes): every task rolled out by its scripted expert (strips + metrics), then
+# the HOW servo pipeline on ClothFold-v0: expert demonstrations of seeds 0-9 -> a how+hog
+# dictionary -> closed loop on held-out seeds 1000-1004 against the random policy.
 demo: $(BIN)/python
 	$(BIN)/pip install -e ".[rl,data]"
-	$(BIN)/python -m scripts.rollout --policy expert --seeds 0-2 --out outputs/demo
+	$(BIN)/python -m scripts.rollout --policy expert --seeds 0-2 --out $(DEMO)/experts
+	$(BIN)/python -m scripts.collect_demos --env ClothFold-v0 --source expert --seeds 0-9 \
+		--out $(DEMO)/datasets --overwrite
+	$(BIN)/python -m scripts.build_dictionary --dataset cloth/fold-expert-s0-9-v0 \
+		--datasets-root $(DEMO)/datasets --feature how+hog --n-pairs 3000 --n-words 200 \
+		--out $(DEMO)/fold-how+hog.npz
+	for method in how random; do \
+		$(BIN)/python -m scripts.evaluate_servo --env ClothFold-v0 --dictionary $(DEMO)/fold-how+hog.npz \
+			--seeds 1000-1004 --method $$method --gain 2 --out $(DEMO)/eval/fold-$$method || exit 1; \
+	done
 
 test: $(BIN)/python
 	$(BIN)/pip install -e ".[test]"
