@@ -330,7 +330,14 @@ class ClothSimulator:
         check_image_size(height, width)
         renderer = self._renderers.get((height, width))
         if renderer is None:  # created lazily: EGL contexts do not survive pickling into subprocesses
-            renderer = self._renderers[(height, width)] = mujoco.Renderer(self.model, height, width)
+            try:
+                renderer = mujoco.Renderer(self.model, height, width)
+            except mujoco.FatalError as err:
+                raise RuntimeError(
+                    "MuJoCo could not create an OpenGL context. Without a display, set MUJOCO_GL=egl "
+                    "(or osmesa) before mujoco is first imported, e.g. import cloth_envs first."
+                ) from err
+            self._renderers[(height, width)] = renderer
         renderer.update_scene(self.data, camera=self.camera_id)
         return renderer.render()
 
