@@ -32,6 +32,16 @@ def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: n
     return [up, above_far, goal.copy()]
 
 
+def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...]) -> list[np.ndarray]:
+    """:func:`lay_down_waypoints` toward ``env.goal_particles`` for an env holding the ``held`` edge."""
+    keys = env.sim.mesh.keypoints
+    goal = env.goal_particles
+    toward = (goal[[keys[k] for k in far]].mean(axis=0) - goal[[keys[k] for k in held]].mean(axis=0))[:2]
+    length = float(np.linalg.norm(toward))
+    return lay_down_waypoints(env.robot_gripper_positions(), env.goal_gripper_positions,
+                              toward / length, length, lift=env.sim.workspace.high[2])
+
+
 class ScriptedExpert:
     """Follows the waypoints of ``env.unwrapped.expert_waypoints()`` at full speed.
 
@@ -65,18 +75,3 @@ class ScriptedExpert:
                 deterministic: bool = True) -> tuple[np.ndarray, None]:
         """SB3-style call for a single (not vectorised) env; the observation is not used."""
         return self.act(), None
-
-
-def rollout(env: gym.Env, policy: Any, seed: int) -> dict[str, Any]:
-    """Run one episode with ``policy`` (a ScriptedExpert, or any object with ``predict``)."""
-    observation, info = env.reset(seed=seed)
-    if isinstance(policy, ScriptedExpert):
-        policy.reset()
-    total, steps, done = 0.0, 0, False
-    while not done:
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, reward, terminated, truncated, info = env.step(action)
-        total += reward
-        steps += 1
-        done = terminated or truncated
-    return {"return": total, "steps": steps, **{k: v for k, v in info.items() if np.isscalar(v)}}

@@ -24,17 +24,9 @@ from tqdm import tqdm  # noqa: E402
 
 import cloth_envs  # noqa: E402
 from cloth_envs.experts import ScriptedExpert  # noqa: E402
+from scripts.common import parse_seeds  # noqa: E402
 
 STRIP_FRAMES = 8
-
-
-def parse_seeds(text: str) -> list[int]:
-    """``"0-4"`` -> [0..4]; ``"1,5,9"`` -> [1, 5, 9]."""
-    seeds: list[int] = []
-    for part in text.split(","):
-        low, _, high = part.partition("-")
-        seeds.extend(range(int(low), int(high or low) + 1))
-    return seeds
 
 
 def episode(env: gym.Env, policy: str, seed: int, keep_frames: bool) -> tuple[dict[str, Any], list[np.ndarray]]:

@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.common import ClothEnv
-from cloth_envs.experts import lay_down_waypoints
+from cloth_envs.experts import lay_down_to_goal
 from cloth_envs.metrics import covered_area
 
 HELD = ("corner_mm", "corner_pm")  # the edge nearest the camera
@@ -82,16 +82,5 @@ class ClothFlattenEnv(ClothEnv):
         return terms["coverage"] > self.success_threshold
 
     def expert_waypoints(self) -> list[np.ndarray]:
-        return _lay_down(self)
+        return lay_down_to_goal(self, HELD, FAR)
 
-
-def _lay_down(env: ClothEnv) -> list[np.ndarray]:
-    """The lay-down primitive toward ``env.goal_particles`` for tasks holding the HELD edge."""
-    keys = env.sim.mesh.keypoints
-    goal = env.goal_particles
-    held_mid = goal[[keys[k] for k in HELD]].mean(axis=0)
-    far_mid = goal[[keys[k] for k in FAR]].mean(axis=0)
-    toward = (far_mid - held_mid)[:2]
-    length = float(np.linalg.norm(toward))
-    return lay_down_waypoints(env.robot_gripper_positions(), env.goal_gripper_positions,
-                              toward / length, length, lift=env.sim.workspace.high[2])

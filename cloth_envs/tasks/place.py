@@ -8,8 +8,9 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.common import ClothEnv
+from cloth_envs.experts import lay_down_to_goal
 from cloth_envs.metrics import mean_distance
-from cloth_envs.tasks.flatten import HELD, _lay_down
+from cloth_envs.tasks.flatten import FAR, HELD
 
 
 class ClothPlaceEnv(ClothEnv):
@@ -76,4 +77,4 @@ class ClothPlaceEnv(ClothEnv):
         return terms["placement_distance"] < self.success_threshold
 
     def expert_waypoints(self) -> list[np.ndarray]:
-        return _lay_down(self)
+        return lay_down_to_goal(self, HELD, FAR)
