@@ -8,6 +8,7 @@ images, normalised performance, instability handling and rendering.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -15,9 +16,19 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from cloth_envs.goals import GOAL_MODES, Goal
+from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
 from cloth_envs.materials import Material, Randomization, get_material
-from cloth_envs.mesh import square_grid
-from cloth_envs.simulator import ROBOT_GRIPPERS, ClothSimulator, SimConfig, VisualRandomization, check_image_size
+from cloth_envs.mesh import ClothMesh, square_grid
+from cloth_envs.simulator import (
+    ROBOT_GRIPPERS,
+    ClothSimulator,
+    GripperSpec,
+    SimConfig,
+    VisualRandomization,
+    check_image_size,
+    human_hand,
+)
 
 OBS_MODES = ("rgb", "rgb_goal", "state")
 
@@ -32,7 +43,17 @@ class ClothEnv(gym.Env, EzPickle):
 
     ``info`` at every step carries the task's metric terms, ``performance`` p,
     ``normalized_performance`` = (p - p0) / (p_max - p0) clipped to [-10, 1] (p0 at reset; the
-    reward), ``is_success``, ``gripper_positions`` (2, 3) and ``sim_unstable``.
+    reward), ``is_success``, ``gripper_positions`` (2, 3), ``sim_unstable``, ``goal_index`` (the
+    current goal), ``goals_remaining`` and ``goal_distance`` (mean particle distance to the current
+    goal, m). The reset info adds ``goal_image`` and ``goal_gripper_positions`` (of the current
+    goal), ``goals`` (every :class:`~cloth_envs.goals.Goal`, images included), ``goal_images``
+    (M, H, W, 3), ``goal_costs`` and ``goal_mode``; the same list is ``env.unwrapped.goals``.
+
+    Goals (:mod:`cloth_envs.goals`): ``goal_mode="single"`` is the task's final configuration;
+    ``"sequence"`` prepends intermediate goals built from the task's geometry and advances when the
+    cloth comes within a goal's tolerance; ``"set"`` is a hidden goal, one of several, the current
+    one being the nearest. The ``rgb_goal`` observation shows the current goal's image; the
+    robot-only tasks' metrics always measure the final goal.
 
     Common arguments:
 
@@ -50,11 +71,14 @@ class ClothEnv(gym.Env, EzPickle):
     :param max_step: metres a gripper moves per step at action 1.
     :param frame_skip: physics steps per control step.
     :param timestep: physics timestep, seconds (control rate = 1 / (timestep * frame_skip)).
+    :param goal_mode: ``None`` (the task's default) or one of the task's ``goal_modes``.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
     default_material: ClassVar[str] = "unstretchable"
     robot_grippers: ClassVar[tuple[str, ...]] = tuple(g.name for g in ROBOT_GRIPPERS)
+    default_goal_mode: ClassVar[str] = "single"
+    goal_modes: ClassVar[tuple[str, ...]] = ("single", "sequence")
 
     def __init__(
         self,
@@ -71,14 +95,16 @@ class ClothEnv(gym.Env, EzPickle):
         max_step: float = 0.02,
         frame_skip: int = 10,
         timestep: float = 0.01,
+        goal_mode: str | None = None,
     ) -> None:
         EzPickle.__init__(
             self, obs_mode=obs_mode, image_size=image_size, render_mode=render_mode,
             render_size=render_size, cloth_count=cloth_count, cloth_size=cloth_size, material=material,
             randomize_physics=randomize_physics, physics_ranges=physics_ranges,
             randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
-            timestep=timestep,
+            timestep=timestep, goal_mode=goal_mode,
         )
+        self.goal_mode = self._check_goal_mode(goal_mode)
         if obs_mode not in OBS_MODES:
             raise ValueError(f"unknown obs_mode {obs_mode!r}; choose one of {OBS_MODES}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -97,28 +123,53 @@ class ClothEnv(gym.Env, EzPickle):
         self.metadata = {**self.metadata, "render_fps": round(1.0 / (timestep * frame_skip))}
         for size in (self.image_shape, self.render_size):
             check_image_size(*size)
+        self.dt = float(timestep * frame_skip)
         self.sim = ClothSimulator(self._sim_config(SimConfig(
-            mesh=square_grid(cloth_size, cloth_count),
+            mesh=self._make_mesh(cloth_size, cloth_count),
             material=get_material(material or self.default_material),
             timestep=timestep,
         )))
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
+        self._other_idx = [i for i in range(self.sim.n_grippers) if i not in self._robot_idx]
         self.action_space = spaces.Box(-1.0, 1.0, (3 * len(self.robot_grippers),), np.float32)
         self.observation_space = self._make_observation_space()
-        self.goal_image: np.ndarray | None = None
-        self.goal_particles: np.ndarray | None = None
-        self.goal_gripper_positions: np.ndarray | None = None
+        self.goals: list[Goal] = []
+        self.goal_index = 0
+        self._reached: list[int] = []
+        self.elapsed_steps = 0
         self._last_good_state: np.ndarray | None = None
         self._p0 = 0.0
 
+    def _check_goal_mode(self, goal_mode: str | None) -> str:
+        mode = self.default_goal_mode if goal_mode is None else goal_mode
+        if mode not in self.goal_modes:
+            raise ValueError(f"goal_mode {goal_mode!r} is not offered by {type(self).__name__}; choose one of "
+                             f"{self.goal_modes} (all modes: {GOAL_MODES})")
+        return mode
+
     # ----------------------------------------------------------------- task hooks
+    def _make_mesh(self, size: float, count: int) -> ClothMesh:
+        """The cloth mesh from the ``cloth_size`` and ``cloth_count`` arguments. Default: a square."""
+        return square_grid(size, count)
+
     def _sim_config(self, config: SimConfig) -> SimConfig:
         """Edit the scene for this task (e.g. add a human gripper). Default: unchanged."""
         return config
 
     def _setup_episode(self) -> None:
-        """Place cloth and grippers, and set ``goal_particles`` and ``goal_gripper_positions``."""
+        """Place cloth and grippers (grasps included) for a new episode, from ``self.np_random``."""
         raise NotImplementedError
+
+    def _make_goals(self, mode: str) -> list[Goal]:
+        """The ordered goals of this episode for goal mode ``mode`` (images are added by the env)."""
+        raise NotImplementedError
+
+    def _performance_start(self) -> float:
+        """p0, the performance that normalises to 0. Default: the performance at reset."""
+        return self._performance()[0]
+
+    def _after_control_step(self) -> None:
+        """Per-step bookkeeping of the task after the physics step (e.g. running statistics)."""
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         """(performance p, higher is better; named metric terms for ``info``)."""
@@ -133,6 +184,11 @@ class ClothEnv(gym.Env, EzPickle):
     def expert_waypoints(self) -> list[np.ndarray]:
         """Privileged waypoints (each (2, 3): the robot grippers) for the scripted expert."""
         raise NotImplementedError
+
+    def expert_targets(self) -> np.ndarray | None:
+        """Privileged robot gripper targets (2, 3) for this step, for tasks whose expert reacts
+        (to the human); ``None``: the expert follows :meth:`expert_waypoints`."""
+        return None
 
     def _other_gripper_targets(self) -> np.ndarray | None:
         """Targets (k, 3) of non-robot grippers for the coming step (the scripted human)."""
@@ -162,30 +218,103 @@ class ClothEnv(gym.Env, EzPickle):
         """(2, 3) positions of the robot's end-effectors: the configuration r."""
         return self.sim.gripper_positions()[self._robot_idx]
 
+    # ----------------------------------------------------------------- goals
+    @property
+    def goal(self) -> Goal:
+        """The current goal."""
+        if not self.goals:
+            raise RuntimeError("call reset() first: the goals are drawn per episode")
+        return self.goals[self.goal_index]
+
+    @property
+    def final_goal(self) -> Goal:
+        """The task's final goal (``"set"`` mode: the current, nearest one)."""
+        return self.goal if self.goal_mode == "set" else self.goals[-1]
+
+    @property
+    def goal_image(self) -> np.ndarray:
+        return self.goal.image
+
+    @property
+    def goal_particles(self) -> np.ndarray:
+        return self.goal.particles
+
+    @property
+    def goal_gripper_positions(self) -> np.ndarray:
+        """r* of the current goal, (2, 3)."""
+        return self.goal.robot_grippers
+
+    @property
+    def goals_remaining(self) -> int:
+        """Goals still to be reached: sequence/single, those not yet reached; set, 1 until one is."""
+        if self.goal_mode == "set":
+            return 0 if self._reached else 1
+        return len(self.goals) - len(self._reached)
+
+    def _goal_grippers(self, goal: Goal) -> np.ndarray:
+        """Every gripper where ``goal`` expects it (others stay where they are if it says nothing)."""
+        grippers = self.sim.gripper_positions()
+        grippers[self._robot_idx] = goal.robot_grippers
+        if len(goal.other_grippers):
+            grippers[self._other_idx] = goal.other_grippers
+        return grippers
+
+    def _update_goal(self) -> None:
+        """Choose the current goal (set: the nearest) and record reached goals (sequence: advance)."""
+        particles = self.sim.particle_positions()
+        if self.goal_mode == "set":
+            distances = [g.distance(particles) for g in self.goals]
+            self.goal_index = int(np.argmin(distances))
+            if distances[self.goal_index] < self.goal.tolerance and not self._reached:
+                self._reached.append(self.goal_index)
+            return
+        while len(self._reached) < len(self.goals) and self.goal.distance(particles) < self.goal.tolerance:
+            self._reached.append(self.goal_index)
+            self.goal_index = min(self.goal_index + 1, len(self.goals) - 1)
+
+    def _start_goals(self, mode: str) -> None:
+        goals = self._make_goals(mode)
+        if mode == "single" and len(goals) != 1:
+            raise RuntimeError(f"{type(self).__name__}._make_goals('single') gave {len(goals)} goals")
+        sim = self.sim
+        self.goals = [
+            replace(g, cost=float(k) if g.cost is None else float(g.cost),
+                    image=sim.render_configuration(g.particles, self._goal_grippers(g), *self.image_shape))
+            for k, g in enumerate(goals)
+        ]
+        self.goal_index = 0
+        self._reached = []
+        self._update_goal()
+
     # ----------------------------------------------------------------- Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode. ``options={"goal_mode": m}`` changes the goal mode from this episode on."""
         super().reset(seed=seed)
+        options = dict(options or {})
+        if "goal_mode" in options:
+            self.goal_mode = self._check_goal_mode(options.pop("goal_mode"))
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; this env takes none")
+            raise ValueError(f"unknown reset options {sorted(options)}; this env takes only 'goal_mode'")
         sim = self.sim
         sim.reset()
         if self.randomize_physics:
             sim.set_material(self.physics_ranges.sample(sim.base_material, self.np_random))
         sim.set_visuals(self.np_random, self.visual_ranges)
+        self.elapsed_steps = 0
         self._setup_episode()
-        self.goal_image = sim.render_configuration(self.goal_particles, self._all_goal_grippers(),
-                                                   *self.image_shape)
+        self._start_goals(self.goal_mode)
         self._last_good_state = sim.get_state()
-        self._p0, _ = self._performance()
+        self._p0 = self._performance_start()
         info = self._info(unstable=False)
-        info["goal_image"] = self.goal_image.copy()
-        info["goal_gripper_positions"] = self.goal_gripper_positions.copy()
+        info.update(
+            goal_image=self.goal_image.copy(),
+            goal_gripper_positions=self.goal_gripper_positions.copy(),
+            goals=tuple(self.goals),
+            goal_images=np.stack([g.image for g in self.goals]),
+            goal_costs=np.array([g.cost for g in self.goals]),
+            goal_mode=self.goal_mode,
+        )
         return self._observation(), info
-
-    def _all_goal_grippers(self) -> np.ndarray:
-        grippers = self.sim.gripper_positions()
-        grippers[self._robot_idx] = self.goal_gripper_positions
-        return grippers
 
     def step(self, action: np.ndarray):
         if self._last_good_state is None:
@@ -196,13 +325,15 @@ class ClothEnv(gym.Env, EzPickle):
         targets[self._robot_idx] += action.reshape(-1, 3) * self.max_step
         others = self._other_gripper_targets()
         if others is not None:
-            other_idx = [i for i in range(sim.n_grippers) if i not in self._robot_idx]
-            targets[other_idx] = others
+            targets[self._other_idx] = others
         stable = sim.step(targets, self.frame_skip)
+        self.elapsed_steps += 1
         if stable:
             self._last_good_state = sim.get_state()
         else:  # end cleanly from the last finite state rather than hand NaN to the caller
             sim.set_state(self._last_good_state)
+        self._update_goal()
+        self._after_control_step()
         info = self._info(unstable=not stable)
         reward = float(info["normalized_performance"])
         return self._observation(), reward, False, not stable, info
@@ -229,6 +360,9 @@ class ClothEnv(gym.Env, EzPickle):
             "is_success": bool(self._is_success(terms)),
             "gripper_positions": self.robot_gripper_positions().astype(np.float32),
             "sim_unstable": unstable,
+            "goal_index": self.goal_index,
+            "goals_remaining": self.goals_remaining,
+            "goal_distance": self.goal.distance(self.sim.particle_positions()),
         }
 
     def render(self) -> np.ndarray | None:
@@ -244,3 +378,88 @@ class ClothEnv(gym.Env, EzPickle):
         """The robot grippers grasp ``keypoints`` (one each, in order)."""
         for gripper, key in zip(self.robot_grippers, keypoints):
             self.sim.grasp(gripper, key)
+
+
+class HumanClothEnv(ClothEnv):
+    """Base of the human-in-the-loop tasks: a person holds part of the cloth and moves it.
+
+    The task names the keypoints the person holds (``human_keypoints``, one hand each) and the side
+    the person stands on (``human_side``: the direction, on the table, the forearms point to), and
+    gives the person's possible intentions (:meth:`_intentions`). The hands are mocap grippers with
+    a visible palm, fingers and forearm (:func:`cloth_envs.simulator.human_hand`); ``rgb``
+    observations show them, and only ``obs_mode="state"`` contains their positions (the first
+    entries of the state vector are every gripper: the robot's, then the hands).
+
+    :param human: ``None`` for the task's :class:`~cloth_envs.human.ScriptedHuman`, or a callable
+        ``human(t, state, rng) -> (n_hands, 3)`` hand targets (see :mod:`cloth_envs.human`); its
+        output must be finite, of that shape and inside the workspace, or ``step`` raises.
+    :param human_speed: pace multiplier of the scripted human (2: twice as fast).
+    :param human_noise: tremor multiplier of the scripted human (0: none).
+    """
+
+    human_keypoints: ClassVar[tuple[str, ...]] = ()
+    human_side: ClassVar[tuple[float, float]] = (0.0, 1.0)
+
+    def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
+                 **kwargs: Any) -> None:
+        if human is not None and not callable(human):
+            raise TypeError(f"human must be None or a callable (t, state, rng) -> targets, got {type(human).__name__}")
+        super().__init__(**kwargs)
+        EzPickle.__init__(self, human=human, human_speed=human_speed, human_noise=human_noise, **kwargs)
+        ws = self.sim.workspace
+        self.scripted_human = ScriptedHuman(self._intentions(), self.dt, human_speed, human_noise,
+                                            clip=(ws.low, ws.high), **self._human_options())
+        self.human: HumanPolicy = human if human is not None else self.scripted_human
+        self._human_rng = np.random.default_rng(0)
+        self._human_start = np.zeros((len(self.human_keypoints), 3))
+
+    @property
+    def human_names(self) -> list[str]:
+        return [f"human{k}" for k in range(len(self.human_keypoints))]
+
+    def _sim_config(self, config: SimConfig) -> SimConfig:
+        hands = tuple(human_hand(name, self.human_side) for name in self.human_names)
+        return replace(config, grippers=tuple(config.grippers) + hands)
+
+    def _intentions(self) -> tuple[Intention, ...]:
+        """What the person may do (offsets of the hands from where they start)."""
+        raise NotImplementedError
+
+    def _human_options(self) -> dict[str, Any]:
+        """Extra :class:`ScriptedHuman` settings of the task (pace, pauses, ...)."""
+        return {}
+
+    def human_positions(self) -> np.ndarray:
+        """(n_hands, 3) positions of the person's hands (privileged)."""
+        return self.sim.gripper_positions()[self._other_idx]
+
+    def _grasp_human(self) -> None:
+        """The hands take hold of ``human_keypoints`` and the person's behaviour is drawn."""
+        for name, key in zip(self.human_names, self.human_keypoints):
+            self.sim.grasp(name, key)
+        self._human_start = self.human_positions()
+        self._human_rng = np.random.default_rng(self.np_random.integers(2**63))
+        self.scripted_human.reset(self._human_rng, self._human_start)
+
+    def _other_gripper_targets(self) -> np.ndarray:
+        state = HumanState(step=self.elapsed_steps, time=self.elapsed_steps * self.dt, dt=self.dt,
+                           hand_positions=self.human_positions(), start_positions=self._human_start.copy())
+        targets = self.human(self.elapsed_steps, state, self._human_rng)
+        return self._check_human_targets(targets)
+
+    def _check_human_targets(self, targets: Any) -> np.ndarray:
+        shape = (len(self.human_keypoints), 3)
+        where = f"the human callable's targets at step {self.elapsed_steps}"
+        try:
+            arr = np.asarray(targets, dtype=np.float64)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"{where} must be a numeric array of shape {shape}, got {type(targets).__name__}") from err
+        if arr.shape != shape:
+            raise ValueError(f"{where} must have shape {shape} (hands x xyz), got {arr.shape}")
+        if not np.isfinite(arr).all():
+            raise ValueError(f"{where} contain NaN or inf: {arr.tolist()}")
+        ws = self.sim.workspace
+        if (arr < np.asarray(ws.low) - 1e-9).any() or (arr > np.asarray(ws.high) + 1e-9).any():
+            raise ValueError(f"{where} {np.round(arr, 4).tolist()} leave the workspace box "
+                             f"low={ws.low} high={ws.high} (metres)")
+        return arr

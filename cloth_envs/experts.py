@@ -7,6 +7,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from cloth_envs.goals import Goal, hanging_from_edge
+
 
 def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: np.ndarray,
                        cloth_length: float, lift: float, overshoot: float = 1.3) -> list[np.ndarray]:
@@ -32,14 +34,33 @@ def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: n
     return [up, above_far, goal.copy()]
 
 
-def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...]) -> list[np.ndarray]:
-    """:func:`lay_down_waypoints` toward ``env.goal_particles`` for an env holding the ``held`` edge."""
+def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...],
+                     final: Goal | None = None) -> list[np.ndarray]:
+    """:func:`lay_down_waypoints` from where the robot grippers are toward ``final`` (default
+    ``env.final_goal``) for an env holding the ``held`` edge."""
     keys = env.sim.mesh.keypoints
-    goal = env.goal_particles
+    final = env.final_goal if final is None else final
+    goal = final.particles
     toward = (goal[[keys[k] for k in far]].mean(axis=0) - goal[[keys[k] for k in held]].mean(axis=0))[:2]
     length = float(np.linalg.norm(toward))
-    return lay_down_waypoints(env.robot_gripper_positions(), env.goal_gripper_positions,
-                              toward / length, length, lift=env.sim.workspace.high[2])
+    return lay_down_waypoints(env.robot_gripper_positions(), final.robot_grippers, toward / length, length,
+                              lift=env.sim.workspace.high[2])
+
+
+def lay_down_goals(env: Any, held: tuple[str, ...], far: tuple[str, ...], final: Goal,
+                   tolerance: float) -> list[Goal]:
+    """Intermediate goals of a lay-down, from the geometry of a cloth hanging from its held edge:
+    ``lifted`` (above where it is held now), ``carried`` (above the start of the lay-down beyond
+    the goal), then ``final``."""
+    sim, keys = env.sim, env.sim.mesh.keypoints
+    held_idx = [keys[k] for k in held]
+    flat = final.particles
+    up, above_far, _ = lay_down_to_goal(env, held, far, final)
+    goals = []
+    for name, edge in (("lifted", up), ("carried", above_far)):
+        particles = hanging_from_edge(flat, flat[held_idx], edge, sim.cloth_height)
+        goals.append(Goal(name, particles, edge.copy(), tolerance=tolerance))
+    return goals + [final]
 
 
 class ScriptedExpert:
@@ -60,6 +81,9 @@ class ScriptedExpert:
     def act(self) -> np.ndarray:
         env = self.env
         position = env.robot_gripper_positions()
+        targets = env.expert_targets()
+        if targets is not None:  # a reactive expert (human tasks): straight to this step's targets
+            return self._toward(env.sim.workspace.clip(targets) - position)
         while self._waypoints:
             delta = env.sim.workspace.clip(self._waypoints[0]) - position
             if np.abs(delta).max() > self.tolerance:
@@ -67,9 +91,13 @@ class ScriptedExpert:
             self._waypoints.pop(0)
         else:
             return np.zeros(6, np.float32)
+        return self._toward(delta)
+
+    def _toward(self, delta: np.ndarray) -> np.ndarray:
         # The same scale for both grippers keeps them in step, so the held edge stays straight.
-        scale = max(float(np.linalg.norm(delta, axis=1).max()) / env.max_step, 1.0)
-        return (delta / (scale * env.max_step)).ravel().astype(np.float32)
+        max_step = self.env.max_step
+        scale = max(float(np.linalg.norm(delta, axis=1).max()) / max_step, 1.0)
+        return (delta / (scale * max_step)).ravel().astype(np.float32)
 
     def predict(self, observation: Any = None, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, None]:

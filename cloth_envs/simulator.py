@@ -9,7 +9,6 @@ and one switchable ``connect`` equality per (gripper, keypoint) pair, so that gr
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from importlib import resources
 from typing import Sequence
@@ -37,19 +36,93 @@ def check_image_size(height: int, width: int) -> None:
                          f"{MAX_IMAGE_SIZE[0]}x{MAX_IMAGE_SIZE[1]}")
 
 
+CLOTH_PREFIX = "cloth/"
+_FLEX_NAME = "cloth"
+
+
+def vertex_body(index: int) -> str:
+    """Name of the MuJoCo body of cloth vertex ``index``."""
+    return f"{CLOTH_PREFIX}{_FLEX_NAME}_{index}"
+
+
+def gripper_body(name: str) -> str:
+    """Name of the mocap body of gripper ``name``."""
+    return f"{name}/grip"
+
+
 @dataclass(frozen=True)
 class GripperSpec:
-    """A point gripper: a mocap body that holds cloth keypoints through equality constraints."""
+    """A point gripper: a mocap body that holds cloth keypoints through equality constraints.
+
+    :param name: unique name; the MuJoCo body is ``"<name>/grip"``.
+    :param rgba: colour of a robot gripper's sphere.
+    :param radius: radius of a robot gripper's sphere, metres.
+    :param kind: ``"robot"`` (a coloured sphere) or ``"hand"`` (a human hand: palm, fingers, thumb
+        and forearm in skin colour, so that it shows in the image).
+    :param arm_direction: for a hand, the direction on the table (x, y) its forearm points to: where
+        the person stands.
+    """
 
     name: str
     rgba: tuple[float, float, float, float] = (0.85, 0.2, 0.2, 1.0)
     radius: float = 0.012
+    kind: str = "robot"
+    arm_direction: tuple[float, float] = (0.0, 1.0)
+
+    def __post_init__(self) -> None:
+        if self.kind not in GRIPPER_KINDS:
+            raise ValueError(f"gripper kind {self.kind!r} of {self.name!r} unknown; choose one of {GRIPPER_KINDS}")
+
+
+GRIPPER_KINDS = ("robot", "hand")
+SKIN_RGBA = (0.87, 0.66, 0.53, 1.0)
+
+
+def human_hand(name: str, arm_direction: tuple[float, float] = (0.0, 1.0)) -> GripperSpec:
+    """A human hand gripper whose forearm points along ``arm_direction`` (toward the person)."""
+    return GripperSpec(name, SKIN_RGBA, kind="hand", arm_direction=arm_direction)
 
 
 ROBOT_GRIPPERS = (
     GripperSpec("robot0", (0.85, 0.2, 0.2, 1.0)),
     GripperSpec("robot1", (0.2, 0.75, 0.25, 1.0)),
 )
+
+
+def _gripper_spec(grip: GripperSpec, height: float) -> mujoco.MjSpec:
+    """A sub-model with one mocap body ``grip`` (origin at the grasp point) and its visual geoms.
+
+    Gripper geoms never collide (contype 0): a grasp is the equality constraint, not contact.
+    """
+    spec = mujoco.MjSpec()
+    body = spec.worldbody.add_body(name="grip", mocap=True, pos=[0.0, 0.0, height])
+    visual = dict(contype=0, conaffinity=0, group=1)
+    if grip.kind == "robot":
+        body.add_geom(name="geom", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[grip.radius, 0, 0],
+                      rgba=list(grip.rgba), **visual)
+        return spec
+    d = np.asarray(grip.arm_direction, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    fwd = np.array([-d[0], -d[1], 0.0])  # from the person toward the grasp point
+    side = np.array([-fwd[1], fwd[0], 0.0])
+    up = np.array([0.0, 0.0, 1.0])
+    yaw = np.arctan2(fwd[1], fwd[0])
+    skin = dict(rgba=list(grip.rgba), **visual)
+    capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
+    palm_centre = -0.04 * fwd + 0.022 * up
+    body.add_geom(name="palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.04, 0.038, 0.011], pos=palm_centre,
+                  quat=[np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)], **skin)
+    for k, offset in enumerate((-0.027, -0.009, 0.009, 0.027)):
+        root = 0.0 * fwd + offset * side + 0.022 * up
+        tip = 0.02 * fwd + 0.8 * offset * side + 0.006 * up
+        body.add_geom(name=f"finger{k}", type=capsule, size=[0.0085, 0, 0], fromto=[*root, *tip], **skin)
+    thumb_root = -0.03 * fwd + 0.04 * side + 0.012 * up
+    body.add_geom(name="thumb", type=capsule, size=[0.009, 0, 0],
+                  fromto=[*thumb_root, *(0.005 * fwd + 0.012 * side - 0.002 * up)], **skin)
+    wrist = -0.085 * fwd + 0.03 * up
+    body.add_geom(name="forearm", type=capsule, size=[0.024, 0, 0],
+                  fromto=[*wrist, *(wrist - 0.26 * fwd + 0.16 * up)], **skin)
+    return spec
 
 
 @dataclass(frozen=True)
@@ -98,7 +171,11 @@ class ClothSimulator:
         self.mesh = self.config.mesh
         self.base_material = get_material(self.config.material)
         self.workspace = self.config.workspace
-        self.model = mujoco.MjModel.from_xml_string(self._build_xml())
+        names = [g.name for g in self.config.grippers]
+        if len(set(names)) != len(names):
+            raise ValueError(f"gripper names must be unique, got {names}")
+        self.spec = self._build_spec()
+        self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         self._index_model()
         self._nominal = {
@@ -114,43 +191,51 @@ class ClothSimulator:
         mujoco.mj_forward(self.model, self.data)
 
     # ----------------------------------------------------------------- model building
-    def _build_xml(self) -> str:
-        cfg, mesh, mat = self.config, self.mesh, self.base_material
-        root = ET.fromstring(resources.files("cloth_envs").joinpath("assets/scene.xml").read_text())
-        root.find("option").set("timestep", repr(cfg.timestep))
-        worldbody = root.find("worldbody")
+    def _build_spec(self) -> mujoco.MjSpec:
+        """Compose the scene with MjSpec: the asset, then the cloth and each gripper attached as
+        sub-models under their own name prefix (``cloth/``, ``robot0/``, ``human0/``), then the
+        grasp equalities."""
+        cfg = self.config
+        scene = mujoco.MjSpec.from_string(resources.files("cloth_envs").joinpath("assets/scene.xml").read_text())
+        scene.option.timestep = cfg.timestep
+        friction = [self.base_material.friction, 0.005, 0.0001]
+        table = scene.geom("table")
+        table.friction = friction
         height = cfg.vertex_radius + 5e-4
+        scene.attach(self._cloth_spec(height), frame=scene.worldbody.add_frame(), prefix=CLOTH_PREFIX)
         for grip in cfg.grippers:
-            body = ET.SubElement(worldbody, "body", name=grip.name, mocap="true", pos=f"0 0 {height}")
-            ET.SubElement(body, "geom", name=f"{grip.name}_geom", type="sphere", size=repr(grip.radius),
-                          rgba=" ".join(map(repr, grip.rgba)), contype="0", conaffinity="0")
-        points = np.column_stack([mesh.vertices, np.full(mesh.n_vertices, height)])
-        flex = ET.SubElement(
-            worldbody, "flexcomp", name="cloth", type="direct", dim="2",
-            point=" ".join(f"{v:.6f}" for v in points.ravel()),
-            element=" ".join(map(str, mesh.faces.ravel())),
-            radius=repr(cfg.vertex_radius), mass=repr(mat.mass),
-            rgba=" ".join(map(repr, cfg.cloth_rgba)),
-        )
-        ET.SubElement(flex, "elasticity", young=repr(mat.young), poisson=repr(mat.poisson),
-                      thickness=repr(mat.thickness), damping=repr(mat.damping), elastic2d="both")
-        friction = f"{mat.friction} 0.005 0.0001"
-        ET.SubElement(flex, "contact", condim="3", friction=friction,
-                      selfcollide="auto" if cfg.self_collision else "none")
-        root.find("worldbody/geom[@name='table']").set("friction", friction)
-        equality = ET.SubElement(root, "equality")
+            scene.attach(_gripper_spec(grip, height), frame=scene.worldbody.add_frame(), prefix=f"{grip.name}/")
         for grip in cfg.grippers:
-            for key, vertex in mesh.keypoints.items():
+            for key, vertex in self.mesh.keypoints.items():
+                eq = scene.add_equality(name=f"grasp_{grip.name}_{key}", type=mujoco.mjtEq.mjEQ_CONNECT,
+                                        objtype=mujoco.mjtObj.mjOBJ_BODY, name1=gripper_body(grip.name),
+                                        name2=vertex_body(vertex))
+                eq.active = False
+                eq.data[:3] = 0.0  # anchor at the gripper's origin (MjSpec's default is (0, 1, 0))
                 # A stiff impedance: the default one lets a hanging cloth sag 1.2 cm out of the grasp.
-                ET.SubElement(equality, "connect", name=f"grasp_{grip.name}_{key}", body1=grip.name,
-                              body2=f"cloth_{vertex}", anchor="0 0 0", active="false",
-                              solimp="0.99 0.999 0.001")
-        return ET.tostring(root, encoding="unicode")
+                eq.solimp[:3] = [0.99, 0.999, 0.001]
+        return scene
+
+    def _cloth_spec(self, height: float) -> mujoco.MjSpec:
+        # MjSpec has no flexcomp object, so the cloth is a flexcomp snippet parsed into its own spec.
+        cfg, mesh, mat = self.config, self.mesh, self.base_material
+        points = np.column_stack([mesh.vertices, np.full(mesh.n_vertices, height)])
+        friction = f"{mat.friction!r} 0.005 0.0001"
+        selfcollide = "auto" if cfg.self_collision else "none"
+        return mujoco.MjSpec.from_string(f"""<mujoco><worldbody>
+  <flexcomp name="{_FLEX_NAME}" type="direct" dim="2" radius="{cfg.vertex_radius!r}" mass="{mat.mass!r}"
+            rgba="{' '.join(map(repr, cfg.cloth_rgba))}"
+            point="{' '.join(f'{v:.6f}' for v in points.ravel())}" element="{' '.join(map(str, mesh.faces.ravel()))}">
+    <elasticity young="{mat.young!r}" poisson="{mat.poisson!r}" thickness="{mat.thickness!r}"
+                damping="{mat.damping!r}" elastic2d="both"/>
+    <contact condim="3" friction="{friction}" selfcollide="{selfcollide}"/>
+  </flexcomp>
+</worldbody></mujoco>""")
 
     def _index_model(self) -> None:
         m = self.model
         self.vertex_body_ids = np.array(
-            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"cloth_{i}") for i in range(self.mesh.n_vertices)]
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, vertex_body(i)) for i in range(self.mesh.n_vertices)]
         )
         adr = m.body_jntadr[self.vertex_body_ids]
         self.vertex_qpos_idx = m.jnt_qposadr[adr][:, None] + np.arange(3)
@@ -158,15 +243,16 @@ class ClothSimulator:
         self.vertex_rest = m.body_pos[self.vertex_body_ids].copy()
         self.gripper_names = [g.name for g in self.config.grippers]
         self.mocap_ids = np.array(
-            [m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)] for n in self.gripper_names]
+            [m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, gripper_body(n))] for n in self.gripper_names]
         )
         self._grasp_eq: dict[tuple[str, str], int] = {}
         for g in self.gripper_names:
             for key in self.mesh.keypoints:
                 self._grasp_eq[(g, key)] = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp_{g}_{key}")
-        self._grasp_eq_ids = np.array(list(self._grasp_eq.values()))
+        self._grasp_eq_ids = np.array(list(self._grasp_eq.values()), dtype=np.intp)
         self._centre_grasp_anchors()
         self.camera_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, "main")
+        self.table_geom_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
         self.cloth_height = float(self.vertex_rest[0, 2])
 
     def _centre_grasp_anchors(self) -> None:
@@ -303,7 +389,7 @@ class ClothSimulator:
         m.body_mass[bodies] = self._nominal["body_mass"][bodies] * mass_scale
         m.body_inertia[bodies] = self._nominal["body_inertia"][bodies] * mass_scale
         m.flex_friction[:, 0] = material.friction
-        m.geom_friction[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table"), 0] = material.friction
+        m.geom_friction[self.table_geom_id, 0] = material.friction
         mujoco.mj_setConst(m, self.data)
         self._centre_grasp_anchors()
         self.material = material

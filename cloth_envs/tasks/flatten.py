@@ -8,11 +8,17 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.common import ClothEnv
-from cloth_envs.experts import lay_down_to_goal
+from cloth_envs.experts import lay_down_goals, lay_down_to_goal
+from cloth_envs.goals import Goal
 from cloth_envs.metrics import covered_area
 
 HELD = ("corner_mm", "corner_pm")  # the edge nearest the camera
 FAR = ("corner_mp", "corner_pp")
+# Mean particle distance (m) at which a goal counts as reached: the expert's flattened cloth ends
+# 2.3-2.6 cm from the exact flat goal (3 seeds); a hanging cloth swings and stretches, passing
+# 4.5-5 cm from the straight-down geometry, while a cloth on the table is more than 20 cm from it.
+GOAL_TOLERANCE = 0.035
+LIFT_TOLERANCE = 0.06
 
 
 class ClothFlattenEnv(ClothEnv):
@@ -32,7 +38,9 @@ class ClothFlattenEnv(ClothEnv):
     - Success: ``coverage > success_threshold``.
     - Termination: none; episodes end by the registered time limit (100 steps) or, with
       ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
-    - Goal: ``goal_image``, ``goal_particles`` (the flat cloth) and ``goal_gripper_positions`` r*.
+    - Goal: ``goal_image``, ``goal_particles`` (the flat cloth) and ``goal_gripper_positions`` r*;
+      ``goal_mode="sequence"`` adds ``lifted`` (hanging from the held corners above where they
+      are) and ``carried`` (hanging above the start of the lay-down, beyond the goal).
 
     :param success_threshold: coverage counted as success.
     :param crumple_height: (low, high) height range the corners are lifted to while crumpling, m.
@@ -54,8 +62,7 @@ class ClothFlattenEnv(ClothEnv):
         flat = sim.flat_configuration((0.0, 0.0), rng.uniform(-0.15, 0.15))
         sim.set_particle_positions(flat)
         self._hold(HELD)
-        self.goal_particles = flat
-        self.goal_gripper_positions = flat[[sim.mesh.keypoints[k] for k in HELD]]
+        self._flat = flat
         # Crumple: lift, draw the corners together over a random spot, lower, let it settle.
         start = sim.gripper_positions()
         middle = start.mean(axis=0)
@@ -70,6 +77,11 @@ class ClothFlattenEnv(ClothEnv):
         for targets, substeps in ((lifted, 40), (lowered, 40)):
             sim.step(targets, substeps)
         sim.settle(40)
+
+    def _make_goals(self, mode: str) -> list[Goal]:
+        final = Goal("flat", self._flat, self._flat[[self.sim.mesh.keypoints[k] for k in HELD]],
+                     tolerance=GOAL_TOLERANCE)
+        return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         coverage = covered_area(self.sim.particle_positions(), self.sim.mesh.faces) / self._flat_area

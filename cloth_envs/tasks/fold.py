@@ -8,9 +8,11 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.common import ClothEnv
+from cloth_envs.goals import Goal, fold_part
 from cloth_envs.metrics import fold_distance
 
 HELD = ("corner_mp", "corner_pp")  # the far edge (+y in the cloth frame) folds onto the near one
+INTERMEDIATE_TOLERANCE = 0.025  # mean particle distance (m) at which lifted/upright count as reached
 
 
 class ClothFoldEnv(ClothEnv):
@@ -31,7 +33,8 @@ class ClothFoldEnv(ClothEnv):
     - Termination: none; episodes end by the registered time limit (60 steps) or, with
       ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
     - Goal: ``goal_image``, ``goal_particles`` (moving half on its mirror partners, one layer up) and
-      ``goal_gripper_positions`` r*; also in the reset info.
+      ``goal_gripper_positions`` r*; also in the reset info. ``goal_mode="sequence"`` adds the half
+      ``lifted`` (turned 45 degrees about the crease) and ``upright`` (90 degrees).
 
     :param success_threshold: fold distance counted as success, metres.
     :param position_noise: half-range of the random start offset, metres.
@@ -58,10 +61,25 @@ class ClothFoldEnv(ClothEnv):
         sim.set_particle_positions(flat)
         self._hold(HELD)
         self._fixed_initial = flat[self._fixed]
-        goal = flat.copy()
-        goal[self._moving] = flat[self._fixed] + [0.0, 0.0, 2 * sim.config.vertex_radius]
-        self.goal_particles = goal
-        self.goal_gripper_positions = goal[[sim.mesh.keypoints[k] for k in HELD]]
+        self._flat = flat
+
+    def _make_goals(self, mode: str) -> list[Goal]:
+        """Folded: the moving half turned about the crease onto its mirror partners, one layer up;
+        ``sequence`` first has it ``lifted`` (turned 45 degrees) and ``upright`` (90)."""
+        final = self._folded(1.0, "folded", self.success_threshold)
+        if mode == "single":
+            return [final]
+        return [self._folded(0.25, "lifted", INTERMEDIATE_TOLERANCE),
+                self._folded(0.5, "upright", INTERMEDIATE_TOLERANCE), final]
+
+    def _folded(self, fraction: float, name: str, tolerance: float) -> Goal:
+        """The goal with the moving half turned ``fraction`` of the way (1: laid over) about the crease."""
+        sim, flat = self.sim, self._flat
+        keys = sim.mesh.keypoints
+        crease_dir = flat[keys["corner_pm"]] - flat[keys["corner_mm"]]
+        particles = fold_part(flat, self._moving, flat.mean(axis=0), crease_dir, fraction,
+                              layer=2 * sim.config.vertex_radius)
+        return Goal(name, particles, particles[[keys[k] for k in HELD]], tolerance=tolerance)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         total, pair, drift = fold_distance(self.sim.particle_positions(), self._moving, self._fixed,
@@ -72,9 +90,9 @@ class ClothFoldEnv(ClothEnv):
         return terms["fold_distance"] < self.success_threshold
 
     def expert_waypoints(self) -> list[np.ndarray]:
-        start, goal = self.robot_gripper_positions(), self.goal_gripper_positions
-        arc = 0.55 * start + 0.45 * goal
-        arc[:, 2] = 0.12
+        """Through the ``lifted`` and ``upright`` goals' r*, then just past and onto the fold."""
+        start, goal = self.robot_gripper_positions(), self.final_goal.robot_grippers
+        lifted, upright = (self._folded(f, "", 0.0).robot_grippers for f in (0.25, 0.5))
         over = goal + 0.04 * (goal - start) / np.linalg.norm(goal - start, axis=1, keepdims=True)
         over[:, 2] = 0.03
-        return [arc, over, goal + [0.0, 0.0, 0.004]]
+        return [lifted, upright, over, goal + [0.0, 0.0, 0.004]]

@@ -8,9 +8,10 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.common import ClothEnv
-from cloth_envs.experts import lay_down_to_goal
+from cloth_envs.experts import lay_down_goals, lay_down_to_goal
+from cloth_envs.goals import Goal
 from cloth_envs.metrics import mean_distance
-from cloth_envs.tasks.flatten import FAR, HELD
+from cloth_envs.tasks.flatten import FAR, HELD, LIFT_TOLERANCE
 
 
 class ClothPlaceEnv(ClothEnv):
@@ -31,7 +32,9 @@ class ClothPlaceEnv(ClothEnv):
     - Termination: none; episodes end by the registered time limit (100 steps) or, with
       ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
     - Goal: ``goal_image``, ``goal_particles`` (the flat cloth at the target pose),
-      ``goal_gripper_positions`` r*, and ``target_pose`` (x, y, yaw).
+      ``goal_gripper_positions`` r*, and ``target_pose`` (x, y, yaw); ``goal_mode="sequence"``
+      adds ``lifted`` (hanging above where it is held) and ``carried`` (hanging above the start of
+      the lay-down beyond the target).
 
     :param success_threshold: placement distance counted as success, metres.
     :param target_range: half-range of the target centre on the table, metres.
@@ -66,11 +69,15 @@ class ClothPlaceEnv(ClothEnv):
                 break
         yaw = rng.uniform(-self.yaw_range, self.yaw_range)
         self.target_pose = np.array([*center, yaw])
-        self.goal_particles = sim.flat_configuration(center, yaw)
-        self.goal_gripper_positions = self.goal_particles[[sim.mesh.keypoints[k] for k in HELD]]
+        self._target = sim.flat_configuration(center, yaw)
+
+    def _make_goals(self, mode: str) -> list[Goal]:
+        final = Goal("placed", self._target, self._target[[self.sim.mesh.keypoints[k] for k in HELD]],
+                     tolerance=self.success_threshold)
+        return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
-        distance = mean_distance(self.sim.particle_positions(), self.goal_particles)
+        distance = mean_distance(self.sim.particle_positions(), self._target)
         return -distance, {"placement_distance": distance}
 
     def _is_success(self, terms: dict[str, float]) -> bool:
