@@ -8,21 +8,16 @@ import os
 # Headless offscreen rendering by default (Mesa llvmpipe works without a GPU); set MUJOCO_GL to override.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from gymnasium.envs.registration import register  # noqa: E402
-
-from cloth_envs.common import ClothEnv  # noqa: E402
+from cloth_envs.common import ClothEnv, HumanClothEnv  # noqa: E402
 from cloth_envs.experts import ScriptedExpert  # noqa: E402
 from cloth_envs.materials import MATERIALS, Material, Randomization  # noqa: E402
+from cloth_envs.goals import GOAL_MODES, Goal  # noqa: E402
+from cloth_envs.human import HumanState, Intention, ScriptedHuman  # noqa: E402
+from cloth_envs.registry import TASKS, TaskSpec, register_all, task_ids  # noqa: E402
 from cloth_envs.simulator import ClothSimulator, SimConfig  # noqa: E402
 
-TASKS = {
-    "ClothFlatten-v0": ("cloth_envs.tasks.flatten:ClothFlattenEnv", 100),
-    "ClothPlace-v0": ("cloth_envs.tasks.place:ClothPlaceEnv", 100),
-    "ClothFold-v0": ("cloth_envs.tasks.fold:ClothFoldEnv", 60),
-}
+register_all()
 
-for _env_id, (_entry_point, _steps) in TASKS.items():
-    register(id=_env_id, entry_point=_entry_point, max_episode_steps=_steps)
-
-__all__ = ["TASKS", "ClothEnv", "ClothSimulator", "SimConfig", "ScriptedExpert", "MATERIALS", "Material",
-           "Randomization"]
+__all__ = ["TASKS", "TaskSpec", "task_ids", "ClothEnv", "HumanClothEnv", "ClothSimulator", "SimConfig", "ScriptedExpert",
+           "MATERIALS", "Material", "Randomization", "GOAL_MODES", "Goal", "HumanState", "Intention",
+           "ScriptedHuman"]

@@ -433,6 +433,16 @@ class HumanClothEnv(ClothEnv):
         """(n_hands, 3) positions of the person's hands (privileged)."""
         return self.sim.gripper_positions()[self._other_idx]
 
+    def next_human_positions(self) -> np.ndarray:
+        """(n_hands, 3) where the hands will be after the coming step (privileged): the scripted
+        human's next targets, or where a user's human callable holds them now."""
+        if self.human is self.scripted_human:
+            return self.scripted_human.targets(self.elapsed_steps)
+        return self.human_positions()
+
+    def expert_waypoints(self) -> list[np.ndarray]:
+        return []
+
     def _grasp_human(self) -> None:
         """The hands take hold of ``human_keypoints`` and the person's behaviour is drawn."""
         for name, key in zip(self.human_names, self.human_keypoints):

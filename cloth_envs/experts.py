@@ -48,16 +48,18 @@ def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...],
 
 
 def lay_down_goals(env: Any, held: tuple[str, ...], far: tuple[str, ...], final: Goal,
-                   tolerance: float) -> list[Goal]:
+                   tolerance: float, stages: tuple[str, ...] = ("lifted", "carried")) -> list[Goal]:
     """Intermediate goals of a lay-down, from the geometry of a cloth hanging from its held edge:
-    ``lifted`` (above where it is held now), ``carried`` (above the start of the lay-down beyond
-    the goal), then ``final``."""
+    ``lifted`` (above where it is held now, the held corners as far apart as when flat),
+    ``carried`` (above the start of the lay-down beyond the goal), then ``final``."""
     sim, keys = env.sim, env.sim.mesh.keypoints
     held_idx = [keys[k] for k in held]
     flat = final.particles
     up, above_far, _ = lay_down_to_goal(env, held, far, final)
     goals = []
     for name, edge in (("lifted", up), ("carried", above_far)):
+        if name not in stages:
+            continue
         particles = hanging_from_edge(flat, flat[held_idx], edge, sim.cloth_height)
         goals.append(Goal(name, particles, edge.copy(), tolerance=tolerance))
     return goals + [final]

@@ -90,3 +90,45 @@ def square_grid(size: float = 0.4, count: int = 12) -> ClothMesh:
         "corner_mp": last,
     }
     return ClothMesh(vertices, faces, keypoints, name=f"square{count}")
+
+
+def shirt_outline(size: float = 0.4, count: int = 12) -> ClothMesh:
+    """A T-shirt outline (body and two short sleeves) as one connected triangle mesh.
+
+    The grid spacing is ``size / (count - 1)`` (the square cloth's spacing); the body is 8 x 10
+    cells, each sleeve 3 cells long and 4 cells high at the shoulders. The collar edge faces -y
+    (toward the camera), the hem +y. Keypoints: ``left_sleeve``/``right_sleeve`` (middle of each
+    sleeve's outer edge), ``left_shoulder``/``right_shoulder``, ``collar``, ``left_armpit``/
+    ``right_armpit``, ``hem_left``/``hem_center``/``hem_right``.
+    """
+    if count < 3:
+        raise ValueError(f"cloth vertex count per side must be >= 3, got {count}")
+    if not size > 0:
+        raise ValueError(f"cloth size must be positive, got {size}")
+    spacing = size / (count - 1)
+    body_half, body_cells_y, sleeve_len, sleeve_cells_y = 4, 10, 3, 4
+    cells = [(i, j) for i in range(-body_half - sleeve_len, body_half + sleeve_len)
+             for j in range(body_cells_y)
+             if -body_half <= i < body_half or j < sleeve_cells_y]
+    corners = sorted({(i + di, j + dj) for i, j in cells for di in (0, 1) for dj in (0, 1)})
+    index = {c: k for k, c in enumerate(corners)}
+    faces = []
+    for i, j in cells:
+        a, b, c, d = index[(i, j)], index[(i + 1, j)], index[(i + 1, j + 1)], index[(i, j + 1)]
+        faces += [(a, b, c), (a, c, d)]
+    grid = np.array(corners, dtype=np.float64)
+    vertices = np.column_stack([grid[:, 0], grid[:, 1] - body_cells_y / 2]) * spacing
+    outer = body_half + sleeve_len
+    keypoints = {
+        "left_sleeve": index[(-outer, sleeve_cells_y // 2)],
+        "right_sleeve": index[(outer, sleeve_cells_y // 2)],
+        "left_shoulder": index[(-body_half, 0)],
+        "right_shoulder": index[(body_half, 0)],
+        "collar": index[(0, 0)],
+        "left_armpit": index[(-body_half, sleeve_cells_y)],
+        "right_armpit": index[(body_half, sleeve_cells_y)],
+        "hem_left": index[(-body_half, body_cells_y)],
+        "hem_center": index[(0, body_cells_y)],
+        "hem_right": index[(body_half, body_cells_y)],
+    }
+    return ClothMesh(vertices, np.array(faces), keypoints, name=f"shirt{count}")

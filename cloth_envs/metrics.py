@@ -43,3 +43,15 @@ def fold_distance(positions: np.ndarray, moving: np.ndarray, fixed: np.ndarray,
     pair = mean_distance(positions[moving], positions[fixed])
     drift = mean_distance(positions[fixed], fixed_initial)
     return pair + drift_weight * drift, pair, drift
+
+
+def aligned_distance(positions: np.ndarray, reference: np.ndarray) -> float:
+    """Mean particle distance (m) to ``reference`` after the best rigid motion (Kabsch): the shape
+    difference, whatever the pose."""
+    p = np.asarray(positions, dtype=np.float64)
+    q = np.asarray(reference, dtype=np.float64)
+    pc, qc = p - p.mean(axis=0), q - q.mean(axis=0)
+    u, _, vt = np.linalg.svd(pc.T @ qc)
+    d = np.sign(np.linalg.det(u @ vt))
+    rotation = u @ np.diag([1.0, 1.0, d]) @ vt
+    return mean_distance(pc @ rotation, qc)

@@ -51,7 +51,7 @@ TASKS: dict[str, TaskSpec] = {
                  goal_mode="sequence", goal_modes=("sequence",), human=True, tags=("human", "table")),
         TaskSpec("ClothHumanStretch-v0", "cloth_envs.tasks.human_stretch:ClothHumanStretchEnv", 80, 3,
                  ("shape_deviation", "within_tolerance_fraction"),
-                 "shape_deviation < 0.02 m on at least 80% of the steps after the first second",
+                 "shape_deviation < 0.012 m on at least 80% of the steps after the first second",
                  goal_mode="single", goal_modes=("single",), human=True, tags=("human", "air")),
         TaskSpec("ClothFlatten-v0", "cloth_envs.tasks.flatten:ClothFlattenEnv", 100, 4, ("coverage",),
                  "coverage > 0.95", tags=("robot", "table")),

@@ -39,8 +39,9 @@ class ClothFlattenEnv(ClothEnv):
     - Termination: none; episodes end by the registered time limit (100 steps) or, with
       ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
     - Goal: ``goal_image``, ``goal_particles`` (the flat cloth) and ``goal_gripper_positions`` r*;
-      ``goal_mode="sequence"`` adds ``lifted`` (hanging from the held corners above where they
-      are) and ``carried`` (hanging above the start of the lay-down, beyond the goal).
+      ``goal_mode="sequence"`` adds ``carried`` (hanging from the held corners above the start of
+      the lay-down, beyond the goal; there is no ``lifted`` goal, since the crumpled cloth is
+      lifted with its corners together).
 
     :param success_threshold: coverage counted as success.
     :param crumple_height: (low, high) height range the corners are lifted to while crumpling, m.
@@ -81,7 +82,8 @@ class ClothFlattenEnv(ClothEnv):
     def _make_goals(self, mode: str) -> list[Goal]:
         final = Goal("flat", self._flat, self._flat[[self.sim.mesh.keypoints[k] for k in HELD]],
                      tolerance=GOAL_TOLERANCE)
-        return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE)
+        return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE,
+                                                                        stages=("carried",))
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         coverage = covered_area(self.sim.particle_positions(), self.sim.mesh.faces) / self._flat_area

@@ -1,0 +1,139 @@
+"""ClothHumanStretch-v0: keep a sheet stretched while a person moves their side (paper benchmark 3)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import EzPickle
+
+from cloth_envs.common import HumanClothEnv
+from cloth_envs.goals import Goal
+from cloth_envs.human import Intention
+from cloth_envs.metrics import aligned_distance
+
+ROBOT_HELD = ("corner_mm", "corner_pm")
+HUMAN_HELD = ("corner_mp", "corner_pp")
+HOLD_HEIGHT = 0.25
+SPREAD = 0.97  # the held corners sit at 97% of the flat side: stretched, not strained
+DEVIATION_SCALE = 0.05  # shape deviation (m) that normalises to performance 0
+# What the person does with their edge (offsets of the two hands, m). Each moves the edge far
+# enough that a robot holding still distorts the sheet by more than the tolerance.
+INTENTIONS = (
+    Intention("shift_left", ([[-0.09, 0.0, 0.02], [-0.09, 0.0, 0.02]],)),
+    Intention("shift_right", ([[0.09, 0.0, 0.0], [0.09, 0.0, 0.0]],)),
+    Intention("raise_and_shift", ([[0.05, 0.0, 0.1], [0.05, 0.0, 0.1]],)),
+    Intention("tilt", ([[0.0, 0.0, 0.07], [0.0, 0.0, -0.07]],)),
+    Intention("turn", ([[0.04, 0.06, 0.0], [0.04, -0.06, 0.0]],)),
+    Intention("toward_robot", ([[0.0, -0.1, 0.03], [0.0, -0.1, 0.03]],)),
+    Intention("shift_and_back", ([[-0.08, 0.0, 0.0]] * 2, [[0.06, 0.0, 0.04]] * 2)),
+)
+
+
+def edge_transform(start: np.ndarray, now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rigid motion that carries edge ``start`` (2, 3) to ``now``.
+
+    Returns (R, centre_start, centre_now): the minimal rotation R turning the edge direction, and
+    the edge midpoints, so that ``x -> centre_now + R @ (x - centre_start)`` moves a rigid body with
+    the edge.
+    """
+    a, b = start[1] - start[0], now[1] - now[0]
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    sin, cos = np.linalg.norm(axis), float(a @ b)
+    rotation = np.eye(3)
+    if sin > 1e-12:
+        k = axis / sin
+        skew = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        rotation = np.eye(3) + sin * skew + (1 - cos) * skew @ skew
+    return rotation, start.mean(axis=0), now.mean(axis=0)
+
+
+class ClothHumanStretchEnv(HumanClothEnv):
+    """Keep an unstretchable sheet stretched in the air while a person moves their side of it.
+
+    At reset the sheet is held by four hands 0.25 m above the table, its corners at 97% of its flat
+    side: the robot holds the near corners, the person the far ones. The person translates, raises,
+    tilts or turns their edge (one of seven intentions, at their own pace, with pauses and tremor);
+    the robot must follow so that the sheet keeps its stretched shape.
+
+    - Action: ``Box(-1, 1, (6,), float32)``, the displacement of both robot grippers in units of
+      ``max_step`` (0.02 m) per step at 10 Hz.
+    - Observation: a 128x128x3 uint8 image by default (see ``obs_mode``).
+    - Reward: ``normalized_performance`` = 1 - shape_deviation / 0.05 m at every step.
+    - Metric: ``info["shape_deviation"]``, the mean particle distance (m) to the stretched shape of
+      the reset after the best rigid alignment (sag and distortion, not where the sheet is);
+      ``info["within_tolerance_fraction"]``, the share of the steps after the first second so far
+      with deviation below ``tolerance``.
+    - Success: ``within_tolerance_fraction >= 0.8`` (evaluated over the whole episode at its end).
+    - Termination: none; the registered time limit is 80 steps; an unstable simulation truncates
+      with ``info["sim_unstable"]``.
+    - Goal: ``goal_mode="single"``, the stretched sheet at its reset pose (the person's hands where
+      they started).
+
+    :param tolerance: shape deviation counted as keeping the shape, metres.
+    :param grace_steps: steps at the start not counted (the first second).
+    :param position_noise: half-range of the random offset of the held sheet, metres.
+    Other arguments: see :class:`cloth_envs.common.HumanClothEnv` and :class:`~cloth_envs.common.ClothEnv`.
+
+    Version history: v0, first release.
+    """
+
+    default_material = "unstretchable"
+    goal_modes = ("single",)
+    human_keypoints = HUMAN_HELD
+    human_side = (0.0, 1.0)
+
+    def __init__(self, tolerance: float = 0.012, grace_steps: int = 10, position_noise: float = 0.03,
+                 **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        EzPickle.__init__(self, tolerance=tolerance, grace_steps=grace_steps, position_noise=position_noise,
+                          **kwargs)
+        self.tolerance = tolerance
+        self.grace_steps = grace_steps
+        self.position_noise = position_noise
+        self._within = 0
+        self._counted = 0
+
+    def _intentions(self) -> tuple[Intention, ...]:
+        return INTENTIONS
+
+    def _setup_episode(self) -> None:
+        rng, sim = self.np_random, self.sim
+        center = rng.uniform(-self.position_noise, self.position_noise, 2)
+        flat = sim.flat_configuration(center, 0.0, height=HOLD_HEIGHT)
+        flat[:, :2] = center + (flat[:, :2] - center) * SPREAD
+        sim.set_particle_positions(flat)
+        self._hold(ROBOT_HELD)
+        self._grasp_human()
+        sim.settle(40)  # the sheet takes its stretched, slightly sagging shape
+        self._reference = sim.particle_positions()
+        self._robot_start = self.robot_gripper_positions()
+        self._within = self._counted = 0
+
+    def _make_goals(self, mode: str) -> list[Goal]:
+        return [Goal("stretched", self._reference, self._robot_start, self._human_start, tolerance=self.tolerance)]
+
+    def _performance_start(self) -> float:
+        return -DEVIATION_SCALE
+
+    def _deviation(self) -> float:
+        return aligned_distance(self.sim.particle_positions(), self._reference)
+
+    def _after_control_step(self) -> None:
+        if self.elapsed_steps > self.grace_steps:
+            self._counted += 1
+            self._within += self._deviation() < self.tolerance
+
+    def _performance(self) -> tuple[float, dict[str, float]]:
+        deviation = self._deviation()
+        fraction = self._within / self._counted if self._counted else 0.0
+        return -deviation, {"shape_deviation": deviation, "within_tolerance_fraction": fraction}
+
+    def _is_success(self, terms: dict[str, float]) -> bool:
+        return self._counted > 0 and terms["within_tolerance_fraction"] >= 0.8
+
+    def expert_targets(self) -> np.ndarray:
+        """Privileged: the robot corners moved rigidly with the person's edge."""
+        rotation, c0, c1 = edge_transform(self._human_start, self.next_human_positions())
+        return c1 + (self._robot_start - c0) @ rotation.T
