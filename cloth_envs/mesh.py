@@ -95,8 +95,10 @@ def square_grid(size: float = 0.4, count: int = 12) -> ClothMesh:
 def shirt_outline(size: float = 0.4, count: int = 12) -> ClothMesh:
     """A T-shirt outline (body and two short sleeves) as one connected triangle mesh.
 
-    The grid spacing is ``size / (count - 1)`` (the square cloth's spacing); the body is 8 x 10
-    cells, each sleeve 3 cells long and 4 cells high at the shoulders. The collar edge faces -y
+    ``size`` sets the scale (the body is ``8/11 * size`` wide, 0.29 m at 0.4: a child's shirt),
+    ``count`` the resolution: at the default 12 the grid spacing is the square cloth's,
+    ``size / 11``, the body 8 x 10 cells and each sleeve 3 cells long and 4 high at the shoulders;
+    other counts scale the cell numbers by ``(count - 1) / 11``. The collar edge faces -y
     (toward the camera), the hem +y. Keypoints: ``left_sleeve``/``right_sleeve`` (middle of each
     sleeve's outer edge), ``left_shoulder``/``right_shoulder``, ``collar``, ``left_armpit``/
     ``right_armpit``, ``hem_left``/``hem_center``/``hem_right``.
@@ -105,8 +107,9 @@ def shirt_outline(size: float = 0.4, count: int = 12) -> ClothMesh:
         raise ValueError(f"cloth vertex count per side must be >= 3, got {count}")
     if not size > 0:
         raise ValueError(f"cloth size must be positive, got {size}")
-    spacing = size / (count - 1)
-    body_half, body_cells_y, sleeve_len, sleeve_cells_y = 4, 10, 3, 4
+    r = (count - 1) / 11
+    body_half, body_cells_y, sleeve_len, sleeve_cells_y = (max(1, round(n * r)) for n in (4, 10, 3, 4))
+    spacing = size * 8 / 11 / (2 * body_half)
     cells = [(i, j) for i in range(-body_half - sleeve_len, body_half + sleeve_len)
              for j in range(body_cells_y)
              if -body_half <= i < body_half or j < sleeve_cells_y]

@@ -1,4 +1,4 @@
-"""The Gymnasium contract of the three robot-only cloth tasks."""
+"""The Gymnasium contract of every registered cloth task (new ids are covered automatically)."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ def env_id(request: pytest.FixtureRequest) -> str:
 
 def test_registered_with_time_limit(env_id: str) -> None:
     env = gym.make(env_id)
-    assert env.spec.max_episode_steps == cloth_envs.TASKS[env_id][1]
+    assert env.spec.max_episode_steps == cloth_envs.TASKS[env_id].max_episode_steps
     assert env.action_space == gym.spaces.Box(-1, 1, (6,), np.float32)
     assert env.observation_space.shape == (128, 128, 3) and env.observation_space.dtype == np.uint8
     assert env.metadata["render_fps"] == 10
@@ -123,8 +123,10 @@ def test_info_contract(env_id: str) -> None:
     env = gym.make(env_id)
     env.reset(seed=0)
     _, reward, terminated, truncated, info = env.step(env.action_space.sample())
-    for key in ("performance", "normalized_performance", "is_success", "gripper_positions", "sim_unstable"):
-        assert key in info
+    spec = cloth_envs.TASKS[env_id]
+    for key in ("performance", "normalized_performance", "is_success", "gripper_positions", "sim_unstable",
+                "goal_index", "goals_remaining", "goal_distance", *spec.metric_keys):
+        assert key in info, key
     assert reward == pytest.approx(info["normalized_performance"])
     assert info["gripper_positions"].shape == (2, 3)
     assert not terminated and not truncated and not info["sim_unstable"]
@@ -258,6 +260,7 @@ def test_expert_beats_random(env_id: str) -> None:
     env.close()
 
 
+@pytest.mark.parametrize("env_id", ["ClothFold-v0", "ClothHumanStretch-v0"])
 def test_ppo_cnn_smoke(env_id: str) -> None:
     from stable_baselines3 import PPO
 

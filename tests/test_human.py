@@ -1,0 +1,214 @@
+"""Goals, the scripted human partner, the shirt mesh and the human-in-the-loop tasks."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import cloth_envs
+from cloth_envs.experts import ScriptedExpert
+from cloth_envs.human import Intention, ScriptedHuman
+from cloth_envs.mesh import shirt_outline
+
+HUMAN_IDS = cloth_envs.task_ids("human")
+
+
+def test_registry_metadata_matches_the_envs() -> None:
+    assert sorted(s.benchmark for s in cloth_envs.TASKS.values()) == [1, 2, 3, 4, 5, 6]
+    for env_id, spec in cloth_envs.TASKS.items():
+        env = gym.make(env_id).unwrapped
+        assert env.goal_mode == spec.goal_mode and set(env.goal_modes) == set(spec.goal_modes)
+        assert gym.spec(env_id).max_episode_steps == spec.max_episode_steps
+        assert spec.human == bool(env.sim.n_grippers > 2), env_id
+        env.close()
+    assert len(HUMAN_IDS) == 3
+
+
+def _human(seed: int, speed: float = 1.0) -> tuple[ScriptedHuman, np.ndarray]:
+    intentions = (Intention("a", ([[0.1, 0.0, 0.05]],)), Intention("b", ([[0.0, -0.1, 0.0]], [[0.0, -0.1, 0.1]])))
+    human = ScriptedHuman(intentions, dt=0.1, speed=speed, clip=((-0.45, -0.45, 0.005), (0.45, 0.45, 0.45)))
+    human.reset(np.random.default_rng(seed), np.array([[0.0, 0.2, 0.1]]))
+    return human, np.stack([human.targets(t) for t in range(80)])
+
+
+def test_human_trajectory_is_smooth_bounded_and_seeded() -> None:
+    paths = []
+    for seed in range(8):
+        human, path = _human(seed)
+        paths.append(path)
+        step = np.linalg.norm(np.diff(path, axis=0), axis=-1)
+        assert step.max() < 0.03  # no jumps: at most 30 cm/s
+        accel = np.linalg.norm(np.diff(path, 2, axis=0), axis=-1)
+        assert accel.max() < 0.01
+        assert (path >= -0.45).all() and (path <= 0.45).all()
+        final = human.start_positions + human.amplitude * human.intention.final_offset
+        assert np.abs(human.nominal_targets(79) - final).max() < 1e-9  # it ends where it intended
+    assert len({p.tobytes() for p in paths}) == 8
+    assert not np.array_equal(_human(0)[1], _human(0, speed=2.0)[1])
+    np.testing.assert_array_equal(_human(3)[1], _human(3)[1])
+
+
+def test_human_arguments_are_checked() -> None:
+    with pytest.raises(ValueError, match="human_speed"):
+        gym.make("ClothHumanFold-v0", human_speed=0.0)
+    with pytest.raises(ValueError, match="human_noise"):
+        gym.make("ClothHumanFold-v0", human_noise=float("nan"))
+    with pytest.raises(TypeError, match="human must be None or a callable"):
+        gym.make("ClothHumanFold-v0", human="wave")
+
+
+@pytest.mark.parametrize("bad, message", [
+    (lambda t, s, rng: np.zeros(3), "shape"),
+    (lambda t, s, rng: s.hand_positions * np.nan, "NaN"),
+    (lambda t, s, rng: s.hand_positions + [0.0, 0.0, 1.0], "workspace"),
+    (lambda t, s, rng: "left", "numeric"),
+])
+def test_bad_human_callables_get_a_clear_error(bad, message: str) -> None:
+    env = gym.make("ClothHumanStretch-v0", human=bad)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=message):
+        env.step(np.zeros(6, np.float32))
+    env.close()
+
+
+def test_user_human_callable_drives_the_hands() -> None:
+    calls = []
+
+    def human(t, state, rng):
+        calls.append((t, state.step))
+        return state.start_positions + [0.0, 0.0, 0.01 * (t + 1)]
+
+    env = gym.make("ClothHumanStretch-v0", human=human, obs_mode="state")
+    env.reset(seed=0)
+    start = env.unwrapped.human_positions()
+    for _ in range(3):
+        env.step(np.zeros(6, np.float32))
+    assert calls == [(0, 0), (1, 1), (2, 2)]
+    np.testing.assert_allclose(env.unwrapped.human_positions(), start + [0.0, 0.0, 0.03], atol=1e-9)
+    env.close()
+
+
+def test_shirt_mesh_is_one_connected_t_shape() -> None:
+    mesh = shirt_outline(0.4, 12)
+    spacing = 0.4 / 11
+    # One component: union-find over the triangles' edges.
+    parent = list(range(mesh.n_vertices))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for a, b, c in mesh.faces:
+        for u, v in ((a, b), (b, c)):
+            parent[find(u)] = find(v)
+    assert len({find(i) for i in range(mesh.n_vertices)}) == 1
+    assert len(np.unique(mesh.faces)) == mesh.n_vertices  # no loose vertex
+    # Body 8 x 10 cells plus two sleeves of 3 x 4 cells.
+    assert mesh.area() == pytest.approx((8 * 10 + 2 * 3 * 4) * spacing**2)
+    v, k = mesh.vertices, mesh.keypoints
+    assert v[k["left_sleeve"], 0] == pytest.approx(-7 * spacing) and v[k["right_sleeve"], 0] == pytest.approx(7 * spacing)
+    assert v[k["hem_center"]] == pytest.approx([0.0, 5 * spacing])
+    assert v[k["collar"]] == pytest.approx([0.0, -5 * spacing])
+    # The sleeves stand out only at the shoulders: no vertex beyond the body below the armpits.
+    below = v[:, 1] > v[k["left_armpit"], 1] + 1e-9
+    assert np.abs(v[below, 0]).max() == pytest.approx(4 * spacing)
+    env = gym.make("ClothHumanShirt-v0").unwrapped
+    assert env.sim.mesh.n_vertices == mesh.n_vertices and env.sim.model.nflex == 1
+    finer = gym.make("ClothHumanShirt-v0", cloth_count=16).unwrapped.sim.mesh
+    assert finer.n_vertices > 1.5 * mesh.n_vertices and finer.area() == pytest.approx(mesh.area(), rel=0.15)
+    env.close()
+
+
+def test_goal_sequence_advances_and_rgb_goal_follows() -> None:
+    env = gym.make("ClothFold-v0", goal_mode="sequence", obs_mode="rgb_goal")
+    obs, info = env.reset(seed=5)
+    sequence_images = info["goal_images"]
+    u = env.unwrapped
+    assert [g.name for g in info["goals"]] == ["lifted", "upright", "folded"]
+    assert info["goal_images"].shape == (3, 128, 128, 3)
+    np.testing.assert_array_equal(info["goal_costs"], [0.0, 1.0, 2.0])
+    np.testing.assert_array_equal(obs["goal_image"], info["goal_images"][0])
+    expert = ScriptedExpert(env)
+    expert.reset()
+    seen = [0]
+    for _ in range(60):
+        obs, _, _, _, info = env.step(expert.act())
+        np.testing.assert_array_equal(obs["goal_image"], u.goals[info["goal_index"]].image)
+        assert info["goal_index"] >= seen[-1]
+        seen.append(info["goal_index"])
+    assert sorted(set(seen)) == [0, 1, 2] and info["goals_remaining"] == 0 and info["is_success"]
+    # The single mode of the same seed has only the final goal, and the same final image.
+    _, single = env.reset(seed=5, options={"goal_mode": "single"})
+    assert len(single["goals"]) == 1
+    np.testing.assert_array_equal(single["goal_image"], sequence_images[-1])
+    with pytest.raises(ValueError, match="goal_mode"):
+        env.reset(seed=5, options={"goal_mode": "set"})
+    env.close()
+
+
+def test_set_goals_show_the_hands_where_each_intention_ends() -> None:
+    env = gym.make("ClothHumanFold-v0")
+    _, info = env.reset(seed=1)
+    goals = info["goals"]
+    assert info["goal_mode"] == "set" and len(goals) == 4
+    assert len({g.image.tobytes() for g in goals}) == 4
+    u = env.unwrapped
+    for g in goals:  # the robot meets the person's hands
+        assert np.linalg.norm(g.robot_grippers - g.other_grippers, axis=1).max() < 0.02
+    distances = [g.distance(u.sim.particle_positions()) for g in goals]
+    assert info["goal_index"] == int(np.argmin(distances))
+    env.close()
+
+
+def _rollout(env_id: str, seed: int, policy: str) -> dict:
+    env = gym.make(env_id)
+    env.reset(seed=seed)
+    expert = ScriptedExpert(env)
+    expert.reset()
+    moved = 0.0
+    start = env.unwrapped.human_positions()
+    for _ in range(env.spec.max_episode_steps):
+        *_, info = env.step(expert.act() if policy == "expert" else np.zeros(6, np.float32))
+        moved = max(moved, float(np.abs(env.unwrapped.human_positions() - start).max()))
+        assert not info["sim_unstable"]
+    env.close()
+    return {**info, "human_moved": moved}
+
+
+@pytest.mark.parametrize("env_id", HUMAN_IDS)
+def test_expert_copes_with_the_human(env_id: str) -> None:
+    results = [_rollout(env_id, seed, "expert") for seed in (3000, 3001)]
+    assert all(r["is_success"] for r in results)
+    assert all(r["human_moved"] > 0.03 for r in results)
+
+
+@pytest.mark.parametrize("env_id", ["ClothHumanFold-v0", "ClothHumanStretch-v0"])
+def test_doing_nothing_fails_when_the_human_moves(env_id: str) -> None:
+    for seed in (3000, 3001, 3002):
+        r = _rollout(env_id, seed, "zero")
+        assert r["human_moved"] > 0.03 and not r["is_success"]
+
+
+_SCRIPT = """
+import gymnasium as gym, numpy as np, hashlib, cloth_envs
+env = gym.make("ClothHumanShirt-v0")
+obs, _ = env.reset(seed=11)
+h = hashlib.sha256(obs.tobytes())
+rng = np.random.default_rng(0)
+for _ in range(15):
+    obs, *_ = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+    h.update(obs.tobytes()); h.update(env.unwrapped.human_positions().tobytes())
+print(h.hexdigest())
+"""
+
+
+def test_same_seed_same_human_and_images_across_processes() -> None:
+    digests = {subprocess.run([sys.executable, "-c", _SCRIPT], capture_output=True, text=True, timeout=120,
+                              check=True).stdout.strip() for _ in range(2)}
+    assert len(digests) == 1 and len(next(iter(digests))) == 64
