@@ -70,6 +70,9 @@ class _NominalView:
     def expert_waypoints(self) -> list[np.ndarray]:
         return self._env.expert_waypoints()
 
+    def expert_targets(self) -> np.ndarray | None:
+        return self._env.expert_targets()
+
     def robot_gripper_positions(self) -> np.ndarray:
         return self.position.copy()
 

@@ -2,10 +2,14 @@
 
     python -m scripts.evaluate_servo --env ClothFold-v0 --dictionary dict.npz --seeds 1000-1019 \
         [--method how|interaction|broyden|random|smooth-random|zero|expert] [--gain 2 --rho 0.1] \
-        [--out outputs/eval/fold-how]
+        [--goal-mode single|set|sequence] [--out outputs/eval/fold-how]
 
 The env runs with ``obs_mode="rgb_goal"``: the servo gets the camera image and the goal image
-``I*`` the env renders (``s* = s(I*)``), never the state. Servo methods read the feature from the
+``I*`` the env renders (``s* = s(I*)``), never the state. ``--goal-mode`` (default: the task's own,
+``cloth_envs.TASKS[id].goal_mode``) selects the env's goal list; in ``set`` and ``sequence`` mode
+the servo is given every goal image of the episode (and the costs, for a sequence) at reset and
+chooses the goal itself from the image (``how_policy``'s goal modes), so the observation's
+``goal_image`` is not used. Servo methods read the feature from the
 dictionary (``feature_from_config`` of its stored, fitted config) and get ``max_step`` and the
 control rate from the env. ``interaction`` / ``broyden`` fit their Jacobian to the same
 dictionary's words. ``random`` samples i.i.d. uniform actions (seeded per episode), ``smooth-random``
@@ -113,6 +117,7 @@ def make_policy(method: str, env, dictionary: Any = None, **params: Any):
         raise ValueError(f"the dictionary was built on {env_id}, not {env.spec.id}")
     feature = feature_from_config(dictionary.feature_config)
     params = {k: v for k, v in params.items() if v is not None}
+    params.setdefault("goal_mode", env.unwrapped.goal_mode)
     params.setdefault("max_step", float(env.unwrapped.max_step))
     params.setdefault("control_rate", control_rate_of(env))
     cls = {"how": DictionaryServoPolicy, "interaction": InteractionMatrixServo, "broyden": BroydenServo}[method]
@@ -124,12 +129,17 @@ def run_episode(env, policy, seed: int) -> tuple[dict[str, Any], list[float]]:
     obs, info = env.reset(seed=seed)
     if hasattr(policy, "start_episode"):
         policy.start_episode(env, seed)
+    own_goals = hasattr(policy, "set_goals") and info["goal_mode"] != "single"
+    if own_goals:  # the servo follows the env's goal list and picks the goal from the image itself
+        costs = info["goal_costs"] if info["goal_mode"] == "sequence" else None
+        policy.set_goals(list(info["goal_images"]), costs)
     times: list[float] = []
     total, steps, done, unstable = 0.0, 0, False, False
     start = np.array([True])
     while not done:
         t = time.perf_counter()
-        action, _ = policy.predict(obs, episode_start=start, deterministic=True)
+        seen = {"image": obs["image"]} if own_goals else obs
+        action, _ = policy.predict(seen, episode_start=start, deterministic=True)
         times.append(time.perf_counter() - t)
         start = np.array([False])
         action = np.asarray(action)
@@ -143,7 +153,7 @@ def run_episode(env, policy, seed: int) -> tuple[dict[str, Any], list[float]]:
         done = terminated or truncated
     row = {"seed": int(seed), "normalized_performance": float(info["normalized_performance"]),
            "is_success": bool(info["is_success"]), "steps": steps, "return": total,
-           "sim_unstable": unstable,
+           "sim_unstable": unstable, "goals_remaining": int(info["goals_remaining"]),
            "final_distance_to_goal_config": float(np.linalg.norm(
                np.asarray(info["gripper_positions"]).ravel() - env.unwrapped.goal_gripper_positions.ravel()))}
     for k, v in info.items():
@@ -154,7 +164,8 @@ def run_episode(env, policy, seed: int) -> tuple[dict[str, Any], list[float]]:
 
 def evaluate(env_id: str, policy: Any = None, seeds: Sequence[int] | str = "1000-1019", *,
              method: str | None = None, dictionary: Any = None, policy_params: dict[str, Any] | None = None,
-             max_steps: int | None = None, progress: bool = True, env_kwargs: dict[str, Any] | None = None) -> dict:
+             max_steps: int | None = None, progress: bool = True, env_kwargs: dict[str, Any] | None = None,
+             goal_mode: str | None = None) -> dict:
     """Run ``policy`` (or ``make_policy(method, env, dictionary, **policy_params)``) on each seed.
 
     Returns ``{"env_id", "method", "seeds", "per_seed": [...], "mean_normalized_performance",
@@ -164,7 +175,7 @@ def evaluate(env_id: str, policy: Any = None, seeds: Sequence[int] | str = "1000
     from tqdm import tqdm
 
     seeds = parse_seeds(seeds)
-    env = make_env(env_id, max_steps=max_steps, obs_mode="rgb_goal", **(env_kwargs or {}))
+    env = make_env(env_id, max_steps=max_steps, obs_mode="rgb_goal", goal_mode=goal_mode, **(env_kwargs or {}))
     t0 = time.perf_counter()
     try:
         if policy is None:
@@ -185,6 +196,7 @@ def evaluate(env_id: str, policy: Any = None, seeds: Sequence[int] | str = "1000
     return {
         "env_id": env_id,
         "method": method or type(policy).__name__,
+        "goal_mode": goal_mode,
         "policy_params": {k: v for k, v in (policy_params or {}).items() if v is not None},
         "seeds": seeds,
         "mean_normalized_performance": float(perf.mean()),
@@ -222,10 +234,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--damping", type=float, default=None, help="relative damping (interaction/broyden)")
     p.add_argument("--gamma", type=float, default=None, help="Broyden rate")
     p.add_argument("--max-steps", type=int, default=None)
+    p.add_argument("--goal-mode", choices=("single", "set", "sequence"), default=None,
+                   help="the env's goal list (default: the task's own goal mode)")
+    p.add_argument("--reach-tol", type=float, default=None,
+                   help="relative feature error at which a sequence goal counts as reached (servos)")
     p.add_argument("--out", default=None, help="output stem (default outputs/eval/<task>-<method>)")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
-    params: dict[str, Any] = {"gain": a.gain}
+    params: dict[str, Any] = {"gain": a.gain, "reach_tol": a.reach_tol}
     if a.method == "how":
         params.update(rho=a.rho, max_atoms=a.max_atoms)
     elif a.method in ("interaction", "broyden"):
@@ -235,7 +251,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if a.method not in SERVO_METHODS:
         params = {}
     res = evaluate(a.env, seeds=a.seeds, method=a.method, dictionary=a.dictionary, policy_params=params,
-                   max_steps=a.max_steps, progress=not a.quiet)
+                   max_steps=a.max_steps, progress=not a.quiet, goal_mode=a.goal_mode)
     res["dictionary"] = a.dictionary
     stem = Path(a.out) if a.out else DEFAULT_OUTPUTS / "eval" / f"{task_name(a.env)}-{a.method}"
     write_json(stem.with_suffix(".json"), res)

@@ -2,7 +2,7 @@
 
     python -m scripts.rollout --policy expert --seeds 0-2 --out outputs/demo [--gif]
 
-Per task it writes ``<task>/strip.png`` (goal image, then frames of the first seed's episode),
+Per task it writes ``<task>/strip.png`` (the goal images, then frames of the first seed's episode),
 ``<task>/metrics.json`` (per seed and mean), and a ``summary.csv`` over tasks.
 """
 
@@ -29,38 +29,48 @@ from scripts.common import parse_seeds  # noqa: E402
 STRIP_FRAMES = 8
 
 
-def episode(env: gym.Env, policy: str, seed: int, keep_frames: bool) -> tuple[dict[str, Any], list[np.ndarray]]:
-    """One episode with the scripted expert or uniform random actions (seeded)."""
+def episode(env: gym.Env, policy: str, seed: int, keep_frames: bool
+            ) -> tuple[dict[str, Any], list[np.ndarray], list[np.ndarray]]:
+    """One episode with the scripted expert, uniform random actions (seeded) or none (``zero``);
+    returns the metrics, the goal images and the frames."""
     obs, info = env.reset(seed=seed)
     expert = ScriptedExpert(env)
     expert.reset()
     rng = np.random.default_rng(seed)
-    frames = [info["goal_image"], obs] if keep_frames else []
+    goals = list(info["goal_images"])
+    frames = [obs] if keep_frames else []
     done, steps, ret = False, 0, 0.0
     while not done:
-        action = expert.act() if policy == "expert" else rng.uniform(-1, 1, 6).astype(np.float32)
+        if policy == "expert":
+            action = expert.act()
+        elif policy == "random":
+            action = rng.uniform(-1, 1, 6).astype(np.float32)
+        else:
+            action = np.zeros(6, np.float32)
         obs, reward, terminated, truncated, info = env.step(action)
         ret += reward
         steps += 1
         done = terminated or truncated
         if keep_frames:
             frames.append(obs)
-    metrics = {k: float(v) for k, v in info.items() if np.isscalar(v)}
-    return {"seed": seed, "steps": steps, "return": ret, **metrics}, frames
+    metrics = {k: float(v) for k, v in info.items() if np.isscalar(v) and not isinstance(v, str)}
+    return {"seed": seed, "steps": steps, "return": ret, **metrics}, goals, frames
 
 
-def strip(frames: list[np.ndarray], n: int = STRIP_FRAMES) -> np.ndarray:
-    """The goal image, then ``n`` evenly spaced frames, side by side with a white gap."""
-    goal, rest = frames[0], frames[1:]
-    picks = [rest[i] for i in np.linspace(0, len(rest) - 1, n).round().astype(int)]
-    gap = np.full((goal.shape[0], 4, 3), 255, np.uint8)
-    return np.concatenate([x for image in [goal, *picks] for x in (image, gap)][:-1], axis=1)
+def strip(goals: list[np.ndarray], frames: list[np.ndarray], n: int = STRIP_FRAMES) -> np.ndarray:
+    """The goal images, a black bar, then ``n`` evenly spaced frames, side by side with white gaps."""
+    picks = [frames[i] for i in np.linspace(0, len(frames) - 1, n).round().astype(int)]
+    height = frames[0].shape[0]
+    gap, bar = np.full((height, 4, 3), 255, np.uint8), np.zeros((height, 8, 3), np.uint8)
+    parts = [x for image in goals for x in (image, gap)][:-1] + [bar]
+    parts += [x for image in picks for x in (image, gap)][:-1]
+    return np.concatenate(parts, axis=1)
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--policy", choices=["expert", "random"], default="expert")
-    parser.add_argument("--tasks", nargs="*", default=list(cloth_envs.TASKS), choices=list(cloth_envs.TASKS))
+    parser.add_argument("--policy", choices=["expert", "random", "zero"], default="expert")
+    parser.add_argument("--tasks", nargs="*", default=cloth_envs.task_ids(), choices=list(cloth_envs.TASKS))
     parser.add_argument("--seeds", type=parse_seeds, default=parse_seeds("0-2"))
     parser.add_argument("--out", type=Path, default=Path("outputs/rollouts"))
     parser.add_argument("--gif", action="store_true", help="also write the first episode as a GIF")
@@ -73,12 +83,12 @@ def main(argv: list[str] | None = None) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         results = []
         for i, seed in enumerate(tqdm(args.seeds, desc=f"{env_id} {args.policy}")):
-            result, frames = episode(env, args.policy, seed, keep_frames=i == 0)
+            result, goals, frames = episode(env, args.policy, seed, keep_frames=i == 0)
             results.append(result)
             if i == 0:
-                iio.imwrite(folder / "strip.png", strip(frames))
+                iio.imwrite(folder / "strip.png", strip(goals, frames))
                 if args.gif:
-                    iio.imwrite(folder / "episode.gif", np.stack(frames[1:]), duration=100, loop=0)
+                    iio.imwrite(folder / "episode.gif", np.stack(frames), duration=100, loop=0)
         env.close()
         mean = {k: float(np.mean([r[k] for r in results])) for k in results[0] if k != "seed"}
         (folder / "metrics.json").write_text(json.dumps(
