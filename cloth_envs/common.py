@@ -399,6 +399,7 @@ class HumanClothEnv(ClothEnv):
 
     human_keypoints: ClassVar[tuple[str, ...]] = ()
     human_side: ClassVar[tuple[float, float]] = (0.0, 1.0)
+    intentions: ClassVar[tuple[Intention, ...]] = ()  # what the person may do (hand offsets)
 
     def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
                  **kwargs: Any) -> None:
@@ -407,7 +408,7 @@ class HumanClothEnv(ClothEnv):
         super().__init__(**kwargs)
         EzPickle.__init__(self, human=human, human_speed=human_speed, human_noise=human_noise, **kwargs)
         ws = self.sim.workspace
-        self.scripted_human = ScriptedHuman(self._intentions(), self.dt, human_speed, human_noise,
+        self.scripted_human = ScriptedHuman(self.intentions, self.dt, human_speed, human_noise,
                                             clip=(ws.low, ws.high), **self._human_options())
         self.human: HumanPolicy = human if human is not None else self.scripted_human
         self._human_rng = np.random.default_rng(0)
@@ -420,10 +421,6 @@ class HumanClothEnv(ClothEnv):
     def _sim_config(self, config: SimConfig) -> SimConfig:
         hands = tuple(human_hand(name, self.human_side) for name in self.human_names)
         return replace(config, grippers=tuple(config.grippers) + hands)
-
-    def _intentions(self) -> tuple[Intention, ...]:
-        """What the person may do (offsets of the hands from where they start)."""
-        raise NotImplementedError
 
     def _human_options(self) -> dict[str, Any]:
         """Extra :class:`ScriptedHuman` settings of the task (pace, pauses, ...)."""
@@ -442,6 +439,21 @@ class HumanClothEnv(ClothEnv):
 
     def expert_waypoints(self) -> list[np.ndarray]:
         return []
+
+    def _hold_in_air(self, robot_keypoints: tuple[str, ...], height: float, spread: float = 1.0,
+                     settle_steps: int = 30) -> np.ndarray:
+        """Hold the cloth flat at ``height`` (randomly offset by ``position_noise``), its size scaled
+        by ``spread``: the robot takes ``robot_keypoints``, the person ``human_keypoints``; then the
+        cloth settles into its hanging shape. Returns the flat layout it started from."""
+        sim = self.sim
+        center = self.np_random.uniform(-self.position_noise, self.position_noise, 2)
+        flat = sim.flat_configuration(center, 0.0, height=height)
+        flat[:, :2] = center + (flat[:, :2] - center) * spread
+        sim.set_particle_positions(flat)
+        self._hold(robot_keypoints)
+        self._grasp_human()
+        sim.settle(settle_steps)
+        return flat
 
     def _grasp_human(self) -> None:
         """The hands take hold of ``human_keypoints`` and the person's behaviour is drawn."""

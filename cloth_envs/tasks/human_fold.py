@@ -62,6 +62,7 @@ class ClothHumanFoldEnv(HumanClothEnv):
     goal_modes = ("set", "single")
     human_keypoints = HUMAN_HELD
     human_side = (0.0, 1.0)
+    intentions = INTENTIONS
 
     def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -70,18 +71,9 @@ class ClothHumanFoldEnv(HumanClothEnv):
         self.position_noise = position_noise
         self._moving, self._fixed = self.sim.mesh.mirror_pairs(axis=1)
 
-    def _intentions(self) -> tuple[Intention, ...]:
-        return INTENTIONS
-
     def _setup_episode(self) -> None:
-        rng, sim = self.np_random, self.sim
-        center = rng.uniform(-self.position_noise, self.position_noise, 2)
-        flat = sim.flat_configuration(center, 0.0, height=HOLD_HEIGHT)
-        sim.set_particle_positions(flat)
-        self._flat = flat
-        self._hold(ROBOT_HELD)
-        self._grasp_human()
-        sim.settle(30)  # the towel sags into its hanging shape before the person moves
+        # The towel sags into its hanging shape before the person moves.
+        self._flat = self._hold_in_air(ROBOT_HELD, HOLD_HEIGHT, settle_steps=30)
 
     def _make_goals(self, mode: str) -> list[Goal]:
         keys = self.sim.mesh.keypoints

@@ -65,6 +65,7 @@ class ClothHumanShirtEnv(HumanClothEnv):
     goal_modes = ("sequence",)
     human_keypoints = HUMAN_HELD
     human_side = (0.0, 1.0)
+    intentions = INTENTIONS
 
     def __init__(self, position_noise: float = 0.02, yaw_noise: float = 0.1, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -79,9 +80,6 @@ class ClothHumanShirtEnv(HumanClothEnv):
 
     def _make_mesh(self, size: float, count: int) -> ClothMesh:
         return shirt_outline(size, count)
-
-    def _intentions(self) -> tuple[Intention, ...]:
-        return INTENTIONS
 
     def _human_options(self) -> dict[str, Any]:
         return {"segment_time": (0.8, 1.6), "start_delay": (0.5, 2.5)}

@@ -83,6 +83,7 @@ class ClothHumanStretchEnv(HumanClothEnv):
     goal_modes = ("single",)
     human_keypoints = HUMAN_HELD
     human_side = (0.0, 1.0)
+    intentions = INTENTIONS
 
     def __init__(self, tolerance: float = 0.012, grace_steps: int = 10, position_noise: float = 0.03,
                  **kwargs: Any) -> None:
@@ -95,19 +96,10 @@ class ClothHumanStretchEnv(HumanClothEnv):
         self._within = 0
         self._counted = 0
 
-    def _intentions(self) -> tuple[Intention, ...]:
-        return INTENTIONS
-
     def _setup_episode(self) -> None:
-        rng, sim = self.np_random, self.sim
-        center = rng.uniform(-self.position_noise, self.position_noise, 2)
-        flat = sim.flat_configuration(center, 0.0, height=HOLD_HEIGHT)
-        flat[:, :2] = center + (flat[:, :2] - center) * SPREAD
-        sim.set_particle_positions(flat)
-        self._hold(ROBOT_HELD)
-        self._grasp_human()
-        sim.settle(40)  # the sheet takes its stretched, slightly sagging shape
-        self._reference = sim.particle_positions()
+        # The sheet takes its stretched, slightly sagging shape: the reference.
+        self._hold_in_air(ROBOT_HELD, HOLD_HEIGHT, spread=SPREAD, settle_steps=40)
+        self._reference = self.sim.particle_positions()
         self._robot_start = self.robot_gripper_positions()
         self._within = self._counted = 0
 
