@@ -202,8 +202,8 @@ def test_render_rgb_array() -> None:
 
 
 _ASYNC_SCRIPT = """
-import gymnasium as gym, numpy as np, cloth_envs
-envs = gym.make_vec("ClothFold-v0", 2, vectorization_mode="async")
+import gymnasium as gym, numpy as np, cloth_envs, sys
+envs = gym.make_vec(sys.argv[1], 2, vectorization_mode="async")
 obs, _ = envs.reset(seed=0)
 obs, reward, *_ = envs.step(np.zeros((2, 6), np.float32))
 assert obs.shape == (2, 128, 128, 3) and reward.shape == (2,), (obs.shape, reward.shape)
@@ -212,9 +212,11 @@ print("ASYNC-OK")
 """
 
 
-def test_async_vector_env_in_fresh_process() -> None:
+@pytest.mark.parametrize("env_id", ["ClothFold-v0", "ClothHumanFold-v0"])
+def test_async_vector_env_in_fresh_process(env_id: str) -> None:
     # A fresh interpreter, as a user's script: forked workers are fine while the parent has not rendered.
-    result = subprocess.run([sys.executable, "-c", _ASYNC_SCRIPT], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([sys.executable, "-c", _ASYNC_SCRIPT, env_id], capture_output=True, text=True,
+                            timeout=120)
     assert result.returncode == 0 and "ASYNC-OK" in result.stdout, result.stderr[-2000:]
 
 
