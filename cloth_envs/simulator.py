@@ -9,6 +9,7 @@ and one switchable ``connect`` equality per (gripper, keypoint) pair, so that gr
 
 from __future__ import annotations
 
+import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from importlib import resources
@@ -28,6 +29,56 @@ UNSTABLE_SPEED = 50.0
 # MuJoCo resets the data itself on these, so the state can look finite after a blow-up.
 _DIVERGENCE_WARNINGS = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                                          mujoco.mjtWarning.mjWARN_BADQACC)]
+
+
+# Fork after rendering. Mesa's software rasteriser (llvmpipe) starts worker threads ("llvmpipe-N")
+# with the first GL context; a child forked while they exist inherits their locks but not the
+# threads, and its first render waits forever on a futex in swrast_dri.so (reproduced: gym.make_vec
+# ("ClothFold-v0", 2, vectorization_mode="async") after one env.reset() hangs). Closing the
+# renderers before the fork does not help (the thread pool outlives them; measured: still hangs).
+# LP_NUM_THREADS=0 (rasterise in the calling thread; cloth_envs sets it by default) removes the
+# threads, and forked workers then work. Measured on 2 cores, one render: 128x128 0.75 ms with it
+# against 0.90 ms without; 480x640 3.2 ms against 2.9 ms. For a process that still forks while such
+# threads exist (LP_NUM_THREADS set by the user, or mujoco rendered before cloth_envs was imported)
+# the child's render raises at once instead of hanging.
+_LLVMPIPE_THREADS_AT_FORK = 0
+
+
+def _llvmpipe_thread_count() -> int:
+    try:
+        tasks = os.listdir("/proc/self/task")
+    except OSError:  # not Linux: nothing to detect
+        return 0
+    count = 0
+    for tid in tasks:
+        try:
+            with open(f"/proc/self/task/{tid}/comm") as fh:
+                count += fh.read().startswith("llvmpipe")
+        except OSError:  # the thread ended meanwhile
+            pass
+    return count
+
+
+def _before_fork() -> None:
+    global _LLVMPIPE_THREADS_AT_FORK
+    _LLVMPIPE_THREADS_AT_FORK = _llvmpipe_thread_count()
+
+
+def _after_fork_in_parent() -> None:
+    global _LLVMPIPE_THREADS_AT_FORK
+    _LLVMPIPE_THREADS_AT_FORK = 0
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(before=_before_fork, after_in_parent=_after_fork_in_parent)
+
+FORK_AFTER_RENDER_MESSAGE = (
+    "this process was forked from one that had rendered with Mesa llvmpipe worker threads running; "
+    "rendering here would deadlock. Fix: set LP_NUM_THREADS=0 before the first render (import "
+    "cloth_envs before mujoco does this), or start workers without fork: gym.make_vec(..., "
+    "vectorization_mode='async', vector_kwargs={'context': 'forkserver'}) with the id "
+    "'cloth_envs:<EnvId>'."
+)
 
 
 def check_image_size(height: int, width: int) -> None:
@@ -330,6 +381,8 @@ class ClothSimulator:
         check_image_size(height, width)
         renderer = self._renderers.get((height, width))
         if renderer is None:  # created lazily: EGL contexts do not survive pickling into subprocesses
+            if _LLVMPIPE_THREADS_AT_FORK:
+                raise RuntimeError(FORK_AFTER_RENDER_MESSAGE)
             try:
                 renderer = mujoco.Renderer(self.model, height, width)
             except mujoco.FatalError as err:

@@ -216,6 +216,43 @@ def test_async_vector_env_in_fresh_process() -> None:
     assert result.returncode == 0 and "ASYNC-OK" in result.stdout, result.stderr[-2000:]
 
 
+_FORK_AFTER_RENDER_SCRIPT = """
+import gymnasium as gym, numpy as np, cloth_envs
+env = gym.make("ClothFold-v0")
+env.reset(seed=0)  # this process has rendered: Mesa is initialised
+envs = gym.make_vec("ClothFold-v0", 2, vectorization_mode="async")  # default start method: fork
+try:
+    obs, _ = envs.reset(seed=0)
+    obs, reward, *_ = envs.step(np.zeros((2, 6), np.float32))
+    assert obs.shape == (2, 128, 128, 3), obs.shape
+    print("FORK-OK")
+except RuntimeError as err:
+    print("FORK-REFUSED", err)
+envs.close()
+"""
+
+
+def _run_fork_after_render(extra_env: dict[str, str]) -> subprocess.CompletedProcess:
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "LP_NUM_THREADS"} | extra_env
+    # Before the fix this sequence hung forever: the timeout turns a hang into a failure.
+    return subprocess.run([sys.executable, "-c", _FORK_AFTER_RENDER_SCRIPT], capture_output=True, text=True,
+                          timeout=90, env=env)
+
+
+def test_fork_after_render_works_by_default() -> None:
+    result = _run_fork_after_render({})
+    assert result.returncode == 0 and "FORK-OK" in result.stdout, (result.stdout, result.stderr[-2000:])
+
+
+def test_fork_after_threaded_render_is_refused_clearly() -> None:
+    # With llvmpipe worker threads (the user asked for them) the workers refuse at once, naming the fix.
+    result = _run_fork_after_render({"LP_NUM_THREADS": "2"})
+    assert result.returncode == 0 and "FORK-REFUSED" in result.stdout, (result.stdout, result.stderr[-2000:])
+    assert "LP_NUM_THREADS=0" in result.stdout and "forkserver" in result.stdout
+
+
 def test_vector_envs_after_parent_rendered() -> None:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
