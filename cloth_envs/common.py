@@ -17,14 +17,11 @@ from gymnasium.utils import EzPickle
 
 from cloth_envs.materials import Material, Randomization, get_material
 from cloth_envs.mesh import square_grid
-from cloth_envs.simulator import ROBOT_GRIPPERS, ClothSimulator, SimConfig, VisualRandomization, check_image_size
+from cloth_envs.simulator import MAX_IMAGE_SIZE, ROBOT_GRIPPERS, ClothSimulator, SimConfig, VisualRandomization
+from cloth_envs.validation import (check_bool, check_choice, check_image_size_arg, check_instance, check_int,
+                                   check_positive)
 
 OBS_MODES = ("rgb", "rgb_goal", "state")
-
-
-def _image_shape(size: int | tuple[int, int]) -> tuple[int, int]:
-    height, width = (size, size) if isinstance(size, (int, np.integer)) else tuple(size)
-    return int(height), int(width)
 
 
 class ClothEnv(gym.Env, EzPickle):
@@ -79,27 +76,31 @@ class ClothEnv(gym.Env, EzPickle):
             randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
             timestep=timestep,
         )
-        if obs_mode not in OBS_MODES:
-            raise ValueError(f"unknown obs_mode {obs_mode!r}; choose one of {OBS_MODES}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; supported: {self.metadata['render_modes']}")
-        if not max_step > 0 or frame_skip < 1 or not timestep > 0:
-            raise ValueError("max_step and timestep must be positive and frame_skip >= 1")
+        # Every argument is checked here, before anything is built (cloth_envs.validation).
+        check_choice("obs_mode", obs_mode, OBS_MODES)
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, self.metadata["render_modes"])
+        max_step = check_positive("max_step", max_step)
+        frame_skip = check_int("frame_skip", frame_skip, minimum=1)
+        timestep = check_positive("timestep", timestep)
+        cloth_size = check_positive("cloth_size", cloth_size)
+        cloth_count = check_int("cloth_count", cloth_count, minimum=3)
+        material = get_material(self.default_material if material is None else material)
+        check_instance("physics_ranges", physics_ranges, (Randomization, type(None)), "a Randomization or None")
+        self._closed = False
         self.obs_mode = obs_mode
-        self.image_shape = _image_shape(image_size)
+        self.image_shape = check_image_size_arg("image_size", image_size, MAX_IMAGE_SIZE)
         self.render_mode = render_mode
-        self.render_size = _image_shape(render_size)
-        self.max_step = float(max_step)
-        self.frame_skip = int(frame_skip)
-        self.randomize_physics = randomize_physics
+        self.render_size = check_image_size_arg("render_size", render_size, MAX_IMAGE_SIZE)
+        self.max_step = max_step
+        self.frame_skip = frame_skip
+        self.randomize_physics = check_bool("randomize_physics", randomize_physics)
         self.physics_ranges = physics_ranges or Randomization()
-        self.visual_ranges = VisualRandomization() if randomize_visuals else None
+        self.visual_ranges = VisualRandomization() if check_bool("randomize_visuals", randomize_visuals) else None
         self.metadata = {**self.metadata, "render_fps": round(1.0 / (timestep * frame_skip))}
-        for size in (self.image_shape, self.render_size):
-            check_image_size(*size)
         self.sim = ClothSimulator(self._sim_config(SimConfig(
             mesh=square_grid(cloth_size, cloth_count),
-            material=get_material(material or self.default_material),
+            material=material,
             timestep=timestep,
         )))
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
@@ -164,6 +165,7 @@ class ClothEnv(gym.Env, EzPickle):
 
     # ----------------------------------------------------------------- Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        self._check_open("reset")
         super().reset(seed=seed)
         if options:
             raise ValueError(f"unknown reset options {sorted(options)}; this env takes none")
@@ -188,6 +190,7 @@ class ClothEnv(gym.Env, EzPickle):
         return grippers
 
     def step(self, action: np.ndarray):
+        self._check_open("step")
         if self._last_good_state is None:
             raise RuntimeError("call reset() before step()")
         action = self._check_action(action)
@@ -208,10 +211,17 @@ class ClothEnv(gym.Env, EzPickle):
         return self._observation(), reward, False, not stable, info
 
     def _check_action(self, action: np.ndarray) -> np.ndarray:
+        given = action
         try:
-            action = np.asarray(action, dtype=np.float64)
+            action = np.asarray(action)
         except (TypeError, ValueError) as err:
-            raise ValueError(f"action must be numeric, got {type(action).__name__}") from err
+            raise ValueError(f"action must be a real array of shape {self.action_space.shape}, "
+                             f"got {type(given).__name__}") from err
+        # Only integers and floats: bool is a mistake, complex lost its imaginary part, a str parsed.
+        if action.dtype.kind not in "iuf":
+            raise ValueError(f"action must be a real (int or float) array of shape {self.action_space.shape}, "
+                             f"got dtype {action.dtype}: {given!r}")
+        action = action.astype(np.float64)
         if action.shape != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape}, got {action.shape}")
         if not np.isfinite(action).all():
@@ -232,12 +242,19 @@ class ClothEnv(gym.Env, EzPickle):
         }
 
     def render(self) -> np.ndarray | None:
+        self._check_open("render")
         if self.render_mode == "rgb_array":
             return self.sim.render(*self.render_size)
         return None
 
     def close(self) -> None:
+        """Free the renderers; afterwards step, reset and render raise RuntimeError (close is idempotent)."""
         self.sim.close()
+        self._closed = True
+
+    def _check_open(self, method: str) -> None:
+        if self._closed:
+            raise RuntimeError(f"{method}() called after close(): this {type(self).__name__} is closed; make a new env")
 
     # ----------------------------------------------------------------- helpers for tasks
     def _hold(self, keypoints: tuple[str, ...]) -> None:

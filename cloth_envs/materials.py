@@ -6,6 +6,8 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from cloth_envs.validation import check_interval, check_nonnegative, check_positive, check_range
+
 
 @dataclass(frozen=True)
 class Material:
@@ -25,6 +27,17 @@ class Material:
     damping: float = 2e-3
     mass: float = 0.05
     friction: float = 1.0
+
+    def __post_init__(self) -> None:
+        # Measured before these checks: young=nan or < 0 built a cloth with no elasticity, young=0
+        # raised ZeroDivisionError at reset, negative damping made every episode unstable at step 0.
+        for name in ("young", "thickness", "mass"):
+            object.__setattr__(self, name, check_positive(f"Material.{name}", getattr(self, name)))
+        for name in ("damping", "friction"):
+            object.__setattr__(self, name, check_nonnegative(f"Material.{name}", getattr(self, name)))
+        # MuJoCo's 2-D elasticity needs poisson < 0.5 (incompressible at 0.5).
+        object.__setattr__(self, "poisson", check_interval("Material.poisson", self.poisson, 0.0, 0.5,
+                                                           high_open=True))
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -50,6 +63,13 @@ class Randomization:
     mass_scale: tuple[float, float] = (0.7, 1.4)
     friction: tuple[float, float] = (0.7, 1.3)
 
+    def __post_init__(self) -> None:
+        # Scales are drawn log-uniformly, so they must be > 0; friction is absolute, >= 0.
+        # (Before: bad bounds surfaced as a numpy OverflowError at reset.)
+        for name in ("young_scale", "damping_scale", "mass_scale"):
+            object.__setattr__(self, name, check_range(f"Randomization.{name}", getattr(self, name)))
+        object.__setattr__(self, "friction", check_range("Randomization.friction", self.friction, strict=False))
+
     def sample(self, base: Material, rng: np.random.Generator) -> Material:
         def log_uniform(bounds: tuple[float, float]) -> float:
             return float(np.exp(rng.uniform(np.log(bounds[0]), np.log(bounds[1]))))
@@ -67,6 +87,9 @@ def get_material(material: str | Material) -> Material:
     """A preset by name, or the given Material unchanged."""
     if isinstance(material, Material):
         return material
+    if not isinstance(material, str):
+        raise TypeError(f"material must be a preset name {sorted(MATERIALS)} or a Material, got {material!r} "
+                        f"({type(material).__name__})")
     if material not in MATERIALS:
         raise ValueError(f"unknown material {material!r}; presets: {sorted(MATERIALS)}")
     return MATERIALS[material]

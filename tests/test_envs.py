@@ -99,7 +99,7 @@ def test_unknown_options_raise() -> None:
         gym.make("ClothFold-v0", colour="red")
     with pytest.raises(ValueError, match="material"):
         gym.make("ClothPlace-v0", material="silk")
-    with pytest.raises(ValueError, match="image size"):
+    with pytest.raises(ValueError, match="image_size"):
         gym.make("ClothFlatten-v0", image_size=(1000, 1000))
     env = gym.make("ClothFold-v0")
     with pytest.raises(ValueError, match="reset options"):

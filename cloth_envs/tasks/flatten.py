@@ -10,6 +10,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.common import ClothEnv
 from cloth_envs.experts import lay_down_to_goal
 from cloth_envs.metrics import covered_area
+from cloth_envs.validation import check_interval, check_range
 
 HELD = ("corner_mm", "corner_pm")  # the edge nearest the camera
 FAR = ("corner_mp", "corner_pp")
@@ -43,6 +44,8 @@ class ClothFlattenEnv(ClothEnv):
 
     def __init__(self, success_threshold: float = 0.95,
                  crumple_height: tuple[float, float] = (0.08, 0.25), **kwargs: Any) -> None:
+        success_threshold = check_interval("success_threshold", success_threshold, 0.0, 1.0, low_open=True)
+        crumple_height = check_range("crumple_height", crumple_height)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, crumple_height=crumple_height, **kwargs)
         self.success_threshold = success_threshold

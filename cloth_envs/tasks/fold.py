@@ -9,6 +9,7 @@ from gymnasium.utils import EzPickle
 
 from cloth_envs.common import ClothEnv
 from cloth_envs.metrics import fold_distance
+from cloth_envs.validation import check_nonnegative, check_positive
 
 HELD = ("corner_mp", "corner_pp")  # the far edge (+y in the cloth frame) folds onto the near one
 
@@ -43,6 +44,9 @@ class ClothFoldEnv(ClothEnv):
 
     def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03,
                  yaw_noise: float = 0.2, **kwargs: Any) -> None:
+        success_threshold = check_positive("success_threshold", success_threshold)
+        position_noise = check_nonnegative("position_noise", position_noise)
+        yaw_noise = check_nonnegative("yaw_noise", yaw_noise)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, position_noise=position_noise,
                           yaw_noise=yaw_noise, **kwargs)

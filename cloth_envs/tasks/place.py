@@ -10,6 +10,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.common import ClothEnv
 from cloth_envs.experts import lay_down_to_goal
 from cloth_envs.metrics import mean_distance
+from cloth_envs.validation import check_interval, check_nonnegative, check_positive
 from cloth_envs.tasks.flatten import FAR, HELD
 
 
@@ -43,6 +44,12 @@ class ClothPlaceEnv(ClothEnv):
 
     def __init__(self, success_threshold: float = 0.035, target_range: float = 0.12,
                  yaw_range: float = 0.6, **kwargs: Any) -> None:
+        success_threshold = check_positive("success_threshold", success_threshold)
+        # The target is redrawn until it lies > 8 cm from the start: below a half-range of
+        # 0.08 / (2 sqrt 2) = 0.028 m reset looped forever. Measured share of accepted draws: 3e-5 at
+        # 0.03, 0.15 at 0.05, 0.74 at the default 0.12. 0.3 keeps the cloth on the 0.9 m workspace.
+        target_range = check_interval("target_range", target_range, 0.05, 0.3)
+        yaw_range = check_nonnegative("yaw_range", yaw_range)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, target_range=target_range,
                           yaw_range=yaw_range, **kwargs)
