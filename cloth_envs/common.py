@@ -8,6 +8,7 @@ images, normalised performance, instability handling and rendering.
 
 from __future__ import annotations
 
+import copy
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -22,6 +23,7 @@ from cloth_envs.validation import (check_bool, check_choice, check_image_size_ar
                                    check_positive)
 
 OBS_MODES = ("rgb", "rgb_goal", "state")
+STATE_FORMAT = "cloth_envs.ClothEnv.state/1"
 
 
 class ClothEnv(gym.Env, EzPickle):
@@ -52,6 +54,12 @@ class ClothEnv(gym.Env, EzPickle):
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
     default_material: ClassVar[str] = "unstretchable"
     robot_grippers: ClassVar[tuple[str, ...]] = tuple(g.name for g in ROBOT_GRIPPERS)
+    #: Names of the per-episode attributes that :meth:`get_state` copies and :meth:`set_state` puts
+    #: back; a task adds its own (``_episode_state_attrs = ClothEnv._episode_state_attrs + (...)``).
+    _episode_state_attrs: ClassVar[tuple[str, ...]] = (
+        "_p0", "goal_image", "goal_particles", "goal_gripper_positions", "_last_good_state", "_elapsed_steps",
+        "_np_random_seed",
+    )
 
     def __init__(
         self,
@@ -111,6 +119,7 @@ class ClothEnv(gym.Env, EzPickle):
         self.goal_gripper_positions: np.ndarray | None = None
         self._last_good_state: np.ndarray | None = None
         self._p0 = 0.0
+        self._elapsed_steps = 0
 
     # ----------------------------------------------------------------- task hooks
     def _sim_config(self, config: SimConfig) -> SimConfig:
@@ -178,6 +187,7 @@ class ClothEnv(gym.Env, EzPickle):
         self.goal_image = sim.render_configuration(self.goal_particles, self._all_goal_grippers(),
                                                    *self.image_shape)
         self._last_good_state = sim.get_state()
+        self._elapsed_steps = 0
         self._p0, _ = self._performance()
         info = self._info(unstable=False)
         info["goal_image"] = self.goal_image.copy()
@@ -202,6 +212,7 @@ class ClothEnv(gym.Env, EzPickle):
             other_idx = [i for i in range(sim.n_grippers) if i not in self._robot_idx]
             targets[other_idx] = others
         stable = sim.step(targets, self.frame_skip)
+        self._elapsed_steps += 1
         if stable:
             self._last_good_state = sim.get_state()
         else:  # end cleanly from the last finite state rather than hand NaN to the caller
@@ -209,6 +220,65 @@ class ClothEnv(gym.Env, EzPickle):
         info = self._info(unstable=not stable)
         reward = float(info["normalized_performance"])
         return self._observation(), reward, False, not stable, info
+
+    # ----------------------------------------------------------------- episode state
+    def _state_signature(self) -> dict[str, Any]:
+        return {
+            "env": type(self).__name__,
+            "id": None if self.spec is None else self.spec.id,
+            "obs_mode": self.obs_mode,
+            "image_shape": list(self.image_shape),
+            "physics_size": int(self.sim.get_state().size),
+            "n_vertices": int(self.sim.mesh.n_vertices),
+            "grippers": list(self.sim.gripper_names),
+            "attrs": list(self._episode_state_attrs),
+        }
+
+    def get_state(self) -> dict[str, Any]:
+        """A snapshot of the whole episode, for :meth:`set_state` on this env or one made alike.
+
+        It holds the physics (``mj_getState``: positions, velocities, mocap poses, grasps), the
+        episode's material and visuals (model edits of ``randomize_physics``/``randomize_visuals``),
+        the RNG state and deep copies of the task's bookkeeping (``_episode_state_attrs``: start
+        performance, goals, step count, ...). Wrappers keep their own state (e.g. ``TimeLimit``'s
+        step count): call this on ``env.unwrapped``.
+        """
+        self._check_open("get_state")
+        if self._last_good_state is None:
+            raise RuntimeError("call reset() before get_state()")
+        return {
+            "format": STATE_FORMAT,
+            "signature": self._state_signature(),
+            "physics": self.sim.get_state(),
+            "material": self.sim.material,
+            "visuals": self.sim.get_visuals(),
+            "np_random": copy.deepcopy(self.np_random.bit_generator.state),
+            "attrs": {name: copy.deepcopy(getattr(self, name)) for name in self._episode_state_attrs},
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Continue the episode saved by :meth:`get_state`: the following steps, observations and
+        infos are identical to those of the uninterrupted episode. The state can be restored many
+        times. Raises ``ValueError`` for a state of another env, id, obs mode or shape."""
+        self._check_open("set_state")
+        if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
+            raise ValueError(f"state must be a dict from {type(self).__name__}.get_state() (format {STATE_FORMAT!r}), "
+                             f"got {type(state).__name__}")
+        missing = {"signature", "physics", "material", "visuals", "np_random", "attrs"} - set(state)
+        if missing:
+            raise ValueError(f"state is missing {sorted(missing)}")
+        mine, theirs = self._state_signature(), state["signature"]
+        differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+        if differ:
+            shown = ", ".join(f"{k}: {theirs.get(k)!r} (this env: {mine.get(k)!r})" for k in differ)
+            raise ValueError(f"state comes from another env: {shown}")
+        sim = self.sim
+        sim.set_material(state["material"])  # before the physics: mj_setConst may touch data
+        sim.restore_visuals(state["visuals"])
+        sim.set_state(state["physics"])
+        self.np_random.bit_generator.state = copy.deepcopy(state["np_random"])
+        for name, value in state["attrs"].items():
+            setattr(self, name, copy.deepcopy(value))
 
     def _check_action(self, action: np.ndarray) -> np.ndarray:
         given = action

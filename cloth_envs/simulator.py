@@ -376,6 +376,22 @@ class ClothSimulator:
             m.cam_pos[self.camera_id] += rng.uniform(-r.camera_jitter, r.camera_jitter, 3)
         m.flex_rgba[0] = rgba
 
+    # Model fields that set_visuals edits: with set_material's material, the episode's model edits.
+    VISUAL_FIELDS = ("flex_rgba", "light_dir", "cam_pos")
+
+    def get_visuals(self) -> dict[str, np.ndarray]:
+        """Copies of the model fields :meth:`set_visuals` changes."""
+        return {name: getattr(self.model, name).copy() for name in self.VISUAL_FIELDS}
+
+    def restore_visuals(self, visuals: dict[str, np.ndarray]) -> None:
+        """Put back fields from :meth:`get_visuals` (same model layout required)."""
+        for name in self.VISUAL_FIELDS:
+            target = getattr(self.model, name)
+            value = np.asarray(visuals[name])
+            if value.shape != target.shape:
+                raise ValueError(f"visuals[{name!r}] must have shape {target.shape}, got {value.shape}")
+            target[:] = value
+
     def render(self, height: int = 128, width: int = 128) -> np.ndarray:
         """RGB uint8 image (height, width, 3) from the fixed camera."""
         check_image_size(height, width)

@@ -41,6 +41,7 @@ class ClothFoldEnv(ClothEnv):
     """
 
     default_material = "stretchable"
+    _episode_state_attrs = ClothEnv._episode_state_attrs + ("_fixed_initial",)
 
     def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03,
                  yaw_noise: float = 0.2, **kwargs: Any) -> None:

@@ -41,6 +41,7 @@ class ClothPlaceEnv(ClothEnv):
     """
 
     default_material = "stretchable"
+    _episode_state_attrs = ClothEnv._episode_state_attrs + ("target_pose",)
 
     def __init__(self, success_threshold: float = 0.035, target_range: float = 0.12,
                  yaw_range: float = 0.6, **kwargs: Any) -> None:
