@@ -226,6 +226,9 @@ class ServoPolicyBase:
     ) -> None:
         if goal_mode not in GOAL_MODES:
             raise ValueError(f"goal_mode must be one of {GOAL_MODES}, got {goal_mode!r}")
+        for nm, val in (("gain", gain), ("control_rate", control_rate), ("reach_tol", reach_tol)):
+            if isinstance(val, (bool, np.bool_)) or not isinstance(val, (int, float, np.integer, np.floating)):
+                raise ValueError(f"{nm} must be a real number, got {val!r} ({type(val).__name__})")
         for nm, val in (("gain", gain), ("control_rate", control_rate)):
             if not np.isfinite(val) or val <= 0:
                 raise ValueError(f"{nm} must be a positive finite number, got {val}")
@@ -492,6 +495,8 @@ class ServoPolicyBase:
         (episode state is kept per batch index and reset where ``episode_start`` is true);
         the controller is deterministic.
         """
+        if not isinstance(deterministic, (bool, np.bool_)):
+            raise ValueError(f"deterministic must be True or False, got {deterministic!r}")
         goal_imgs = None
         if isinstance(observation, Mapping):
             if "image" not in observation:

@@ -12,8 +12,12 @@ distinct samples, so no word is repeated).
 
 File format (``save``/``load``): one ``.npz`` with arrays ``delta_s`` (N, D) float32,
 ``delta_r`` (N, n_dof) float32 and ``header``, a 0-d unicode array holding JSON with
-``format_version``, ``feature_config``, ``meta``, shapes and a SHA-256 of the arrays. It is read
-with ``allow_pickle=False``.
+``format_version``, ``feature_config``, ``meta``, shapes and a SHA-256 over the arrays and every
+other header field (all of them change behaviour: a changed feature config changes the actions).
+It is read with ``allow_pickle=False``, and every header field is type-checked.
+
+Loading: ``VisualFeedbackDictionary.load(path)`` then ``dictionary.make_feature()`` (the feature
+stored in the file, fitted foreground included). A feature passed to ``load`` must match it.
 """
 
 from __future__ import annotations
@@ -31,17 +35,59 @@ from .common import as_float_array, canonical_json, feature_config_of
 
 __all__ = ["FORMAT_VERSION", "VisualFeedbackDictionary", "build_dictionary", "sample_word_pairs"]
 
-FORMAT_VERSION = 1
+# 2: the checksum covers the header too (version 1 covered the arrays only).
+FORMAT_VERSION = 2
 _KIND = "how_policy.VisualFeedbackDictionary"
+_HEADER_TYPES: dict[str, tuple[type, str]] = {
+    "kind": (str, "a string"),
+    "format_version": (int, "an integer"),
+    "n_words": (int, "a positive integer"),
+    "feature_dim": (int, "a positive integer"),
+    "n_dof": (int, "a positive integer"),
+    "feature_config": (dict, "a JSON object"),
+    "meta": (dict, "a JSON object"),
+    "sha256": (str, "a 64-digit hex string"),
+}
 
 
-def _digest(delta_s: np.ndarray, delta_r: np.ndarray) -> str:
+def _digest(delta_s: np.ndarray, delta_r: np.ndarray, header: dict) -> str:
+    """SHA-256 of the header (all fields but ``sha256``, canonical JSON) and of the arrays."""
     h = hashlib.sha256()
+    h.update(canonical_json({k: v for k, v in header.items() if k != "sha256"}).encode())
     for a in (delta_s, delta_r):
         a = np.ascontiguousarray(a)
         h.update(str(a.dtype).encode() + str(a.shape).encode())
         h.update(a.tobytes())
     return h.hexdigest()
+
+
+def _config_differences(a: Any, b: Any, prefix: str = "") -> list[str]:
+    """Dotted names of the fields where two JSON values differ (no values: they can be arrays)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        out = []
+        for k in sorted(set(a) | set(b)):
+            name = f"{prefix}.{k}" if prefix else str(k)
+            if k not in a or k not in b:
+                out.append(f"{name} ({'missing in the dictionary' if k not in a else 'missing in the given'})")
+            else:
+                out.extend(_config_differences(a[k], b[k], name))
+        return out
+    return [] if a == b else [prefix or "<root>"]
+
+
+def _check_header_fields(header: dict, path: str) -> None:
+    for key, (typ, allowed) in _HEADER_TYPES.items():
+        if key not in header:
+            raise ValueError(f"{path}: header is missing key {key!r}")
+        value = header[key]
+        ok = isinstance(value, typ) and not isinstance(value, bool)
+        if ok and key in ("n_words", "feature_dim", "n_dof"):
+            ok = value >= 1
+        if ok and key == "sha256":
+            ok = len(value) == 64 and all(c in "0123456789abcdef" for c in value)
+        if not ok:
+            shown = repr(value) if len(repr(value)) <= 60 else f"a {type(value).__name__}"
+            raise ValueError(f"{path}: header field {key!r} must be {allowed}, got {shown}")
 
 
 @dataclass
@@ -93,16 +139,30 @@ class VisualFeedbackDictionary:
         other = feature_config_of(feature_or_config)
         a = json.loads(canonical_json(self.feature_config))
         b = json.loads(canonical_json(other))
-        if a != b:
-            keys = sorted(set(a) | set(b))
-            diff = [k for k in keys if a.get(k, "<missing>") != b.get(k, "<missing>")]
-            shown = ", ".join(f"{k}: {a.get(k, '<missing>')!r} != {b.get(k, '<missing>')!r}" for k in diff[:5])
-            raise ValueError(f"feature config does not match the dictionary's (dictionary != given): {shown}")
+        diff = _config_differences(a, b)
+        if diff:
+            shown = ", ".join(diff[:6]) + (f" and {len(diff) - 6} more" if len(diff) > 6 else "")
+            hint = ""
+            if any(d.startswith("state") for d in diff):
+                hint = " (the dictionary's feature carries fitted state: use dictionary.make_feature())"
+            raise ValueError(f"feature config does not match the dictionary's, differing fields: {shown}{hint}")
+
+    def make_feature(self) -> Any:
+        """The feature the dictionary was built with, rebuilt from the stored config (fitted
+        foreground included): ``VisualFeedbackDictionary.load(path).make_feature()``."""
+        from .features import feature_from_config
+
+        if not self.feature_config:
+            raise ValueError("this dictionary stores no feature config; pass the feature explicitly")
+        try:
+            return feature_from_config(self.feature_config)
+        except (ValueError, TypeError, KeyError) as exc:
+            raise ValueError(f"the dictionary's feature_config does not describe a how_policy feature ({exc})") from exc
 
     # ------------------------------------------------------------------ I/O
     def header(self) -> dict:
         """The JSON header written by :meth:`save`."""
-        return {
+        header = {
             "kind": _KIND,
             "format_version": FORMAT_VERSION,
             "n_words": self.n_words,
@@ -110,8 +170,9 @@ class VisualFeedbackDictionary:
             "n_dof": self.n_dof,
             "feature_config": self.feature_config,
             "meta": self.meta,
-            "sha256": _digest(self.delta_s, self.delta_r),
         }
+        header["sha256"] = _digest(self.delta_s, self.delta_r, header)
+        return header
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the dictionary to ``path`` (an ``.npz`` file; the name is used as given)."""
@@ -126,11 +187,16 @@ class VisualFeedbackDictionary:
     def load(cls, path: str | os.PathLike, feature: Any = None) -> "VisualFeedbackDictionary":
         """Read a dictionary written by :meth:`save` and validate it.
 
-        ``feature``: optional feature object (or config dict) that will be used with the
-        dictionary; a mismatch with the stored feature config raises ``ValueError``.
-        Raises ``ValueError`` for a corrupt or truncated file, a missing key, another format
-        version, inconsistent shapes, non-finite values or a checksum mismatch.
+        The feature to use with it is stored in the file: ``load(path).make_feature()``.
+        ``feature``: optional feature object (or config dict) to check against the stored one; a
+        mismatch raises ``ValueError`` naming the differing fields. (An unfitted
+        ``make_feature("how+hog")`` never matches a how-based dictionary, whose feature carries
+        the fitted foreground.) Raises ``ValueError`` naming the file (and the field) for a
+        corrupt or truncated file, a missing or ill-typed header field, another format version,
+        inconsistent shapes, non-finite values or a checksum mismatch (arrays or header).
         """
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path must be a str or os.PathLike to a .npz dictionary, got {path!r}")
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"no dictionary file at {path!r}")
@@ -160,14 +226,13 @@ class VisualFeedbackDictionary:
             raise ValueError(f"{path}: header is not valid JSON ({exc})") from exc
         if not isinstance(header, dict):
             raise ValueError(f"{path}: header is not a JSON object")
-        for key in ("kind", "format_version", "n_words", "feature_dim", "n_dof", "feature_config", "meta", "sha256"):
-            if key not in header:
-                raise ValueError(f"{path}: header is missing key {key!r}")
+        _check_header_fields(header, path)
         if header["kind"] != _KIND:
             raise ValueError(f"{path}: not a visual feedback dictionary (kind {header['kind']!r})")
         if header["format_version"] != FORMAT_VERSION:
             raise ValueError(
-                f"{path}: unsupported format version {header['format_version']!r} (this code reads {FORMAT_VERSION})"
+                f"{path}: unsupported format version {header['format_version']!r} (this code reads "
+                f"{FORMAT_VERSION}; version 1 files predate the header checksum: rebuild with scripts.build_dictionary)"
             )
         for name, arr in (("delta_s", delta_s), ("delta_r", delta_r)):
             if arr.dtype != np.float32 or arr.ndim != 2:
@@ -181,11 +246,14 @@ class VisualFeedbackDictionary:
                 f"{path}: inconsistent shapes: delta_s {delta_s.shape} (header {want_s}), "
                 f"delta_r {delta_r.shape} (header {want_r})"
             )
-        if _digest(delta_s, delta_r) != header["sha256"]:
-            raise ValueError(f"{path}: checksum mismatch, the arrays were modified or corrupted")
-        out = cls(delta_s, delta_r, dict(header["feature_config"] or {}), dict(header["meta"]))
+        if _digest(delta_s, delta_r, header) != header["sha256"]:
+            raise ValueError(f"{path}: checksum mismatch, the arrays or the header were modified or corrupted")
+        out = cls(delta_s, delta_r, dict(header["feature_config"]), dict(header["meta"]))
         if feature is not None:
-            out.check_feature(feature)
+            try:
+                out.check_feature(feature)
+            except ValueError as exc:
+                raise ValueError(f"{path}: {exc}") from exc
         return out
 
 

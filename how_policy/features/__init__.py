@@ -30,6 +30,8 @@ Parameters (keyword arguments of :func:`make_feature`; each applies to the block
 
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any
 
 from how_policy.features.base import (
@@ -87,6 +89,28 @@ def _parse_name(name: str) -> list[str]:
     return parts
 
 
+def _check_param(name: str, value: Any, default: Any) -> None:
+    """A parameter has the kind of its default: int, finite real, str, or a sequence of those."""
+    if isinstance(default, (tuple, list)):
+        if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)) or not value:
+            raise ValueError(f"feature parameter {name} must be a non-empty sequence like {default!r}, got {value!r}")
+        for i, v in enumerate(value):
+            _check_param(f"{name}[{i}]", v, default[0])
+        return
+    if isinstance(default, str):
+        ok = isinstance(value, str)
+        kind = "a string"
+    elif isinstance(default, bool):
+        ok, kind = isinstance(value, bool), "True or False"
+    elif isinstance(default, numbers.Integral):
+        ok, kind = isinstance(value, numbers.Integral) and not isinstance(value, bool), "an integer"
+    else:
+        ok = (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value))
+        kind = "a finite real number"
+    if not ok:
+        raise ValueError(f"feature parameter {name} must be {kind} (default {default!r}), got {value!r}")
+
+
 def make_feature(name: str, **params: Any) -> CompositeFeature:
     """Build a feature from its name (``"how"``, ``"hog"``, ``"color"`` or a ``"+"``-combination).
 
@@ -104,6 +128,8 @@ def make_feature(name: str, **params: Any) -> CompositeFeature:
     unknown = sorted(set(params) - set(accepted))
     if unknown:
         raise ValueError(f"unknown parameter(s) {unknown} for feature {name!r}; accepted: {sorted(accepted)}")
+    for key, value in params.items():
+        _check_param(key, value, accepted[key])
     full = {**accepted, **params}
     blocks = [cls(**{k: full[k] for k in cls.PARAMS}) for cls in classes]
     return CompositeFeature("+".join(parts), blocks, full)
