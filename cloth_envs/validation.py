@@ -96,7 +96,7 @@ def check_bool(name: str, value: Any) -> bool:
 def check_choice(name: str, value: Any, choices: Sequence[Any]) -> Any:
     """One of ``choices`` (compared by equality; unhashable values are refused cleanly)."""
     try:
-        ok = any(value == c and type(value) is type(c) for c in choices)
+        ok = any(isinstance(value, type(c)) and value == c for c in choices)
     except Exception:  # an array compared to a str, say
         ok = False
     if not ok:
