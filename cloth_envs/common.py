@@ -8,6 +8,7 @@ images, normalised performance, instability handling and rendering.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import replace
 from typing import Any, ClassVar
 
@@ -21,21 +22,18 @@ from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
 from cloth_envs.materials import Material, Randomization, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
 from cloth_envs.simulator import (
+    MAX_IMAGE_SIZE,
     ROBOT_GRIPPERS,
     ClothSimulator,
-    GripperSpec,
     SimConfig,
     VisualRandomization,
-    check_image_size,
     human_hand,
 )
+from cloth_envs.validation import (check_bool, check_choice, check_image_size_arg, check_instance, check_int,
+                                   check_positive)
 
 OBS_MODES = ("rgb", "rgb_goal", "state")
-
-
-def _image_shape(size: int | tuple[int, int]) -> tuple[int, int]:
-    height, width = (size, size) if isinstance(size, (int, np.integer)) else tuple(size)
-    return int(height), int(width)
+STATE_FORMAT = "cloth_envs.ClothEnv.state/1"
 
 
 class ClothEnv(gym.Env, EzPickle):
@@ -79,6 +77,12 @@ class ClothEnv(gym.Env, EzPickle):
     robot_grippers: ClassVar[tuple[str, ...]] = tuple(g.name for g in ROBOT_GRIPPERS)
     default_goal_mode: ClassVar[str] = "single"
     goal_modes: ClassVar[tuple[str, ...]] = ("single", "sequence")
+    #: Names of the per-episode attributes that :meth:`get_state` copies and :meth:`set_state` puts
+    #: back; a task adds its own (``_episode_state_attrs = ClothEnv._episode_state_attrs + (...)``).
+    _episode_state_attrs: ClassVar[tuple[str, ...]] = (
+        "_p0", "goals", "goal_index", "_reached", "goal_mode", "_last_good_state", "elapsed_steps",
+        "_np_random_seed",
+    )
 
     def __init__(
         self,
@@ -105,28 +109,32 @@ class ClothEnv(gym.Env, EzPickle):
             timestep=timestep, goal_mode=goal_mode,
         )
         self.goal_mode = self._check_goal_mode(goal_mode)
-        if obs_mode not in OBS_MODES:
-            raise ValueError(f"unknown obs_mode {obs_mode!r}; choose one of {OBS_MODES}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; supported: {self.metadata['render_modes']}")
-        if not max_step > 0 or frame_skip < 1 or not timestep > 0:
-            raise ValueError("max_step and timestep must be positive and frame_skip >= 1")
+        # Every argument is checked here, before anything is built (cloth_envs.validation).
+        check_choice("obs_mode", obs_mode, OBS_MODES)
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, self.metadata["render_modes"])
+        max_step = check_positive("max_step", max_step)
+        frame_skip = check_int("frame_skip", frame_skip, minimum=1)
+        timestep = check_positive("timestep", timestep)
+        cloth_size = check_positive("cloth_size", cloth_size)
+        cloth_count = check_int("cloth_count", cloth_count, minimum=3)
+        material = get_material(self.default_material if material is None else material)
+        check_instance("physics_ranges", physics_ranges, (Randomization, type(None)), "a Randomization or None")
+        self._closed = False
         self.obs_mode = obs_mode
-        self.image_shape = _image_shape(image_size)
+        self.image_shape = check_image_size_arg("image_size", image_size, MAX_IMAGE_SIZE)
         self.render_mode = render_mode
-        self.render_size = _image_shape(render_size)
-        self.max_step = float(max_step)
-        self.frame_skip = int(frame_skip)
-        self.randomize_physics = randomize_physics
+        self.render_size = check_image_size_arg("render_size", render_size, MAX_IMAGE_SIZE)
+        self.max_step = max_step
+        self.frame_skip = frame_skip
+        self.randomize_physics = check_bool("randomize_physics", randomize_physics)
         self.physics_ranges = physics_ranges or Randomization()
-        self.visual_ranges = VisualRandomization() if randomize_visuals else None
+        self.visual_ranges = VisualRandomization() if check_bool("randomize_visuals", randomize_visuals) else None
         self.metadata = {**self.metadata, "render_fps": round(1.0 / (timestep * frame_skip))}
-        for size in (self.image_shape, self.render_size):
-            check_image_size(*size)
         self.dt = float(timestep * frame_skip)
         self.sim = ClothSimulator(self._sim_config(SimConfig(
             mesh=self._make_mesh(cloth_size, cloth_count),
-            material=get_material(material or self.default_material),
+            material=material,
             timestep=timestep,
         )))
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
@@ -289,6 +297,7 @@ class ClothEnv(gym.Env, EzPickle):
     # ----------------------------------------------------------------- Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Start an episode. ``options={"goal_mode": m}`` changes the goal mode from this episode on."""
+        self._check_open("reset")
         super().reset(seed=seed)
         options = dict(options or {})
         if "goal_mode" in options:
@@ -317,6 +326,7 @@ class ClothEnv(gym.Env, EzPickle):
         return self._observation(), info
 
     def step(self, action: np.ndarray):
+        self._check_open("step")
         if self._last_good_state is None:
             raise RuntimeError("call reset() before step()")
         action = self._check_action(action)
@@ -338,11 +348,77 @@ class ClothEnv(gym.Env, EzPickle):
         reward = float(info["normalized_performance"])
         return self._observation(), reward, False, not stable, info
 
+    # ----------------------------------------------------------------- episode state
+    def _state_signature(self) -> dict[str, Any]:
+        return {
+            "env": type(self).__name__,
+            "id": None if self.spec is None else self.spec.id,
+            "obs_mode": self.obs_mode,
+            "image_shape": list(self.image_shape),
+            "physics_size": int(self.sim.get_state().size),
+            "n_vertices": int(self.sim.mesh.n_vertices),
+            "grippers": list(self.sim.gripper_names),
+            "attrs": list(self._episode_state_attrs),
+        }
+
+    def get_state(self) -> dict[str, Any]:
+        """A snapshot of the whole episode, for :meth:`set_state` on this env or one made alike.
+
+        It holds the physics (``mj_getState``: positions, velocities, mocap poses, grasps), the
+        episode's material and visuals (model edits of ``randomize_physics``/``randomize_visuals``),
+        the RNG state and deep copies of the task's bookkeeping (``_episode_state_attrs``: start
+        performance, goals, step count, ...). Wrappers keep their own state (e.g. ``TimeLimit``'s
+        step count): call this on ``env.unwrapped``.
+        """
+        self._check_open("get_state")
+        if self._last_good_state is None:
+            raise RuntimeError("call reset() before get_state()")
+        return {
+            "format": STATE_FORMAT,
+            "signature": self._state_signature(),
+            "physics": self.sim.get_state(),
+            "material": self.sim.material,
+            "visuals": self.sim.get_visuals(),
+            "np_random": copy.deepcopy(self.np_random.bit_generator.state),
+            "attrs": {name: copy.deepcopy(getattr(self, name)) for name in self._episode_state_attrs},
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Continue the episode saved by :meth:`get_state`: the following steps, observations and
+        infos are identical to those of the uninterrupted episode. The state can be restored many
+        times. Raises ``ValueError`` for a state of another env, id, obs mode or shape."""
+        self._check_open("set_state")
+        if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
+            raise ValueError(f"state must be a dict from {type(self).__name__}.get_state() (format {STATE_FORMAT!r}), "
+                             f"got {type(state).__name__}")
+        missing = {"signature", "physics", "material", "visuals", "np_random", "attrs"} - set(state)
+        if missing:
+            raise ValueError(f"state is missing {sorted(missing)}")
+        mine, theirs = self._state_signature(), state["signature"]
+        differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+        if differ:
+            shown = ", ".join(f"{k}: {theirs.get(k)!r} (this env: {mine.get(k)!r})" for k in differ)
+            raise ValueError(f"state comes from another env: {shown}")
+        sim = self.sim
+        sim.set_material(state["material"])  # before the physics: mj_setConst may touch data
+        sim.restore_visuals(state["visuals"])
+        sim.set_state(state["physics"])
+        self.np_random.bit_generator.state = copy.deepcopy(state["np_random"])
+        for name, value in state["attrs"].items():
+            setattr(self, name, copy.deepcopy(value))
+
     def _check_action(self, action: np.ndarray) -> np.ndarray:
+        given = action
         try:
-            action = np.asarray(action, dtype=np.float64)
+            action = np.asarray(action)
         except (TypeError, ValueError) as err:
-            raise ValueError(f"action must be numeric, got {type(action).__name__}") from err
+            raise ValueError(f"action must be a real array of shape {self.action_space.shape}, "
+                             f"got {type(given).__name__}") from err
+        # Only integers and floats: bool is a mistake, complex lost its imaginary part, a str parsed.
+        if action.dtype.kind not in "iuf":
+            raise ValueError(f"action must be a real (int or float) array of shape {self.action_space.shape}, "
+                             f"got dtype {action.dtype}: {given!r}")
+        action = action.astype(np.float64)
         if action.shape != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape}, got {action.shape}")
         if not np.isfinite(action).all():
@@ -366,12 +442,19 @@ class ClothEnv(gym.Env, EzPickle):
         }
 
     def render(self) -> np.ndarray | None:
+        self._check_open("render")
         if self.render_mode == "rgb_array":
             return self.sim.render(*self.render_size)
         return None
 
     def close(self) -> None:
+        """Free the renderers; afterwards step, reset and render raise RuntimeError (close is idempotent)."""
         self.sim.close()
+        self._closed = True
+
+    def _check_open(self, method: str) -> None:
+        if self._closed:
+            raise RuntimeError(f"{method}() called after close(): this {type(self).__name__} is closed; make a new env")
 
     # ----------------------------------------------------------------- helpers for tasks
     def _hold(self, keypoints: tuple[str, ...]) -> None:
@@ -400,6 +483,7 @@ class HumanClothEnv(ClothEnv):
     human_keypoints: ClassVar[tuple[str, ...]] = ()
     human_side: ClassVar[tuple[float, float]] = (0.0, 1.0)
     intentions: ClassVar[tuple[Intention, ...]] = ()  # what the person may do (hand offsets)
+    _episode_state_attrs = ClothEnv._episode_state_attrs + ("_human_rng", "_human_start", "_human_episode")
 
     def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
                  **kwargs: Any) -> None:
@@ -413,6 +497,15 @@ class HumanClothEnv(ClothEnv):
         self.human: HumanPolicy = human if human is not None else self.scripted_human
         self._human_rng = np.random.default_rng(0)
         self._human_start = np.zeros((len(self.human_keypoints), 3))
+
+    @property
+    def _human_episode(self) -> dict:
+        """The scripted human's draws of this episode (part of :meth:`get_state`)."""
+        return self.scripted_human.episode_state()
+
+    @_human_episode.setter
+    def _human_episode(self, state: dict) -> None:
+        self.scripted_human.restore(state)
 
     @property
     def human_names(self) -> list[str]:

@@ -13,6 +13,7 @@ generator seeded from the env's seed. The env validates what it returns.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -164,6 +165,18 @@ class ScriptedHuman:
         self._segments = segments
         self._tremor_freq = rng.uniform(0.6, 2.0, (2, *start.shape))  # Hz, two sinusoids per axis
         self._tremor_phase = rng.uniform(0.0, 2 * np.pi, (2, *start.shape))
+
+    _EPISODE_FIELDS = ("start_positions", "intention_index", "first_intention_index", "amplitude", "_segments",
+                       "_tremor_freq", "_tremor_phase")
+
+    def episode_state(self) -> dict:
+        """What :meth:`reset` drew (for an env's ``get_state``)."""
+        return {name: copy.deepcopy(getattr(self, name)) for name in self._EPISODE_FIELDS}
+
+    def restore(self, state: dict) -> None:
+        """Put back an :meth:`episode_state`."""
+        for name in self._EPISODE_FIELDS:
+            setattr(self, name, copy.deepcopy(state[name]))
 
     def _clip(self, points: np.ndarray) -> np.ndarray:
         return points if self.clip is None else np.clip(points, self.clip[0], self.clip[1])

@@ -10,6 +10,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.common import HumanClothEnv
 from cloth_envs.goals import Goal, folded_in_air
 from cloth_envs.human import Intention
+from cloth_envs.validation import check_nonnegative, check_positive
 from cloth_envs.metrics import mean_distance
 
 ROBOT_HELD = ("corner_mm", "corner_pm")  # the near edge (-y)
@@ -58,6 +59,7 @@ class ClothHumanFoldEnv(HumanClothEnv):
     """
 
     default_material = "towel"
+    _episode_state_attrs = HumanClothEnv._episode_state_attrs + ("_flat",)
     default_goal_mode = "set"
     goal_modes = ("set", "single")
     human_keypoints = HUMAN_HELD
@@ -65,6 +67,8 @@ class ClothHumanFoldEnv(HumanClothEnv):
     intentions = INTENTIONS
 
     def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03, **kwargs: Any) -> None:
+        success_threshold = check_positive("success_threshold", success_threshold)
+        position_noise = check_nonnegative("position_noise", position_noise)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, position_noise=position_noise, **kwargs)
         self.success_threshold = success_threshold

@@ -11,6 +11,7 @@ from cloth_envs.common import HumanClothEnv
 from cloth_envs.goals import Goal, fold_part
 from cloth_envs.human import Intention
 from cloth_envs.mesh import ClothMesh, shirt_outline
+from cloth_envs.validation import check_nonnegative
 
 ROBOT_HELD = ("left_sleeve", "right_sleeve")
 HUMAN_HELD = ("hem_center",)
@@ -61,6 +62,7 @@ class ClothHumanShirtEnv(HumanClothEnv):
     """
 
     default_material = "stretchable"
+    _episode_state_attrs = HumanClothEnv._episode_state_attrs + ("_flat", "_segments")
     default_goal_mode = "sequence"
     goal_modes = ("sequence",)
     human_keypoints = HUMAN_HELD
@@ -68,6 +70,8 @@ class ClothHumanShirtEnv(HumanClothEnv):
     intentions = INTENTIONS
 
     def __init__(self, position_noise: float = 0.02, yaw_noise: float = 0.1, **kwargs: Any) -> None:
+        position_noise = check_nonnegative("position_noise", position_noise)
+        yaw_noise = check_nonnegative("yaw_noise", yaw_noise)
         super().__init__(**kwargs)
         EzPickle.__init__(self, position_noise=position_noise, yaw_noise=yaw_noise, **kwargs)
         self.position_noise = position_noise

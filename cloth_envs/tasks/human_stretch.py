@@ -10,6 +10,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.common import HumanClothEnv
 from cloth_envs.goals import Goal
 from cloth_envs.human import Intention
+from cloth_envs.validation import check_int, check_nonnegative, check_positive
 from cloth_envs.metrics import aligned_distance
 
 ROBOT_HELD = ("corner_mm", "corner_pm")
@@ -80,6 +81,7 @@ class ClothHumanStretchEnv(HumanClothEnv):
     """
 
     default_material = "unstretchable"
+    _episode_state_attrs = HumanClothEnv._episode_state_attrs + ("_reference", "_robot_start", "_within", "_counted")
     goal_modes = ("single",)
     human_keypoints = HUMAN_HELD
     human_side = (0.0, 1.0)
@@ -87,6 +89,9 @@ class ClothHumanStretchEnv(HumanClothEnv):
 
     def __init__(self, tolerance: float = 0.012, grace_steps: int = 10, position_noise: float = 0.03,
                  **kwargs: Any) -> None:
+        tolerance = check_positive("tolerance", tolerance)
+        grace_steps = check_int("grace_steps", grace_steps, minimum=0)
+        position_noise = check_nonnegative("position_noise", position_noise)
         super().__init__(**kwargs)
         EzPickle.__init__(self, tolerance=tolerance, grace_steps=grace_steps, position_noise=position_noise,
                           **kwargs)
