@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from cloth_envs.display import PassiveViewer
 from cloth_envs.goals import GOAL_MODES, Goal
 from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
 from cloth_envs.materials import Material, Randomization, get_material
@@ -60,7 +61,9 @@ class ClothEnv(gym.Env, EzPickle):
     :param obs_mode: ``"rgb"`` (HxWx3 uint8 image), ``"rgb_goal"`` (Dict ``image``, ``goal_image``)
         or ``"state"`` (float32 gripper, keypoint and particle positions).
     :param image_size: observation image size, an int or (height, width), up to 480x640.
-    :param render_mode: ``None`` or ``"rgb_array"``.
+    :param render_mode: ``None``, ``"rgb_array"`` or ``"human"`` (MuJoCo's passive viewer through the
+        task camera, updated at every reset and step at ``render_fps``; needs a display, else a
+        RuntimeError naming ``xvfb-run`` and ``MUJOCO_GL``).
     :param render_size: (height, width) of :meth:`render` frames.
     :param cloth_count: vertices per side of the square cloth (default 12: 144 vertices).
     :param cloth_size: side of the square cloth, metres.
@@ -74,7 +77,7 @@ class ClothEnv(gym.Env, EzPickle):
     :param goal_mode: ``None`` (the task's default) or one of the task's ``goal_modes``.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
     default_material: ClassVar[str] = "unstretchable"
     robot_grippers: ClassVar[tuple[str, ...]] = tuple(g.name for g in ROBOT_GRIPPERS)
     default_goal_mode: ClassVar[str] = "single"
@@ -129,6 +132,7 @@ class ClothEnv(gym.Env, EzPickle):
             material=get_material(material or self.default_material),
             timestep=timestep,
         )))
+        self._viewer = PassiveViewer(self.sim, self.metadata["render_fps"]) if render_mode == "human" else None
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
         self._other_idx = [i for i in range(self.sim.n_grippers) if i not in self._robot_idx]
         self.action_space = spaces.Box(-1.0, 1.0, (3 * len(self.robot_grippers),), np.float32)
@@ -314,6 +318,7 @@ class ClothEnv(gym.Env, EzPickle):
             goal_costs=np.array([g.cost for g in self.goals]),
             goal_mode=self.goal_mode,
         )
+        self.render()  # a no-op unless render_mode="human"
         return self._observation(), info
 
     def step(self, action: np.ndarray):
@@ -336,6 +341,7 @@ class ClothEnv(gym.Env, EzPickle):
         self._after_control_step()
         info = self._info(unstable=not stable)
         reward = float(info["normalized_performance"])
+        self.render()  # a no-op unless render_mode="human"
         return self._observation(), reward, False, not stable, info
 
     def _check_action(self, action: np.ndarray) -> np.ndarray:
@@ -368,9 +374,13 @@ class ClothEnv(gym.Env, EzPickle):
     def render(self) -> np.ndarray | None:
         if self.render_mode == "rgb_array":
             return self.sim.render(*self.render_size)
+        if self._viewer is not None:
+            self._viewer.sync()
         return None
 
     def close(self) -> None:
+        if self._viewer is not None:
+            self._viewer.close()
         self.sim.close()
 
     # ----------------------------------------------------------------- helpers for tasks
