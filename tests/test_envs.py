@@ -9,8 +9,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
+from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 import cloth_envs
+from cloth_envs.display import display_available
 from cloth_envs.experts import ScriptedExpert
 from cloth_envs.metrics import covered_area, fold_distance
 
@@ -33,7 +35,9 @@ def test_registered_with_time_limit(env_id: str) -> None:
 
 def test_gymnasium_checker(env_id: str) -> None:
     env = gym.make(env_id, render_mode="rgb_array", render_size=(64, 64))
-    gym_check_env(env.unwrapped, skip_render_check=False)
+    # The checker re-makes the env in every listed render mode, and "human" needs a display.
+    gym_check_env(env.unwrapped, skip_render_check=not display_available())
+    env_render_passive_checker(env.unwrapped)  # rgb_array is checked everywhere
     env.close()
 
 
