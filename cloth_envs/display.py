@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 import time
 from typing import Any
 
@@ -52,6 +53,7 @@ class PassiveViewer:
         self.sim = sim
         self.period = 1.0 / fps
         self._handle: Any = None
+        self._threads: list[threading.Thread] = []
         self._last_sync = 0.0
 
     def sync(self) -> None:
@@ -59,8 +61,10 @@ class PassiveViewer:
             import mujoco
             import mujoco.viewer
 
+            before = set(threading.enumerate())
             self._handle = mujoco.viewer.launch_passive(self.sim.model, self.sim.data,
                                                         show_left_ui=False, show_right_ui=False)
+            self._threads = [t for t in threading.enumerate() if t not in before]
             with self._handle.lock():
                 self._handle.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
                 self._handle.cam.fixedcamid = self.sim.camera_id
@@ -75,4 +79,8 @@ class PassiveViewer:
     def close(self) -> None:
         if self._handle is not None:
             self._handle.close()
+            # Wait for the viewer's thread to tear its window down: exiting while it still runs
+            # raced GLFW's atexit terminate and aborted in libGLdispatch (1 of 4 runs under Xvfb).
+            for thread in self._threads:
+                thread.join(timeout=5.0)
             self._handle = None
