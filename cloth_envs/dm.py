@@ -31,7 +31,8 @@ Gymnasium's by construction and ``control_timestep()`` is the env's 1 / ``render
 - Seeding: the first episode after :func:`load` is ``env.reset(seed=seed)``, each later one
   ``env.reset()`` (seed=None), which continues the env's own generator. So episode k equals the
   k-th ``reset`` of ``gym.make(env_id)`` after ``reset(seed=seed)``; ``seed=None`` draws fresh
-  entropy as Gymnasium does. ``env.task.random`` is ``RandomState(seed)`` (used by nothing here).
+  entropy as Gymnasium does. ``env.task.random`` is ``RandomState(seed)`` (the viewer's random
+  policy draws from it).
 - Rendering: ``physics.render`` is the simulator's kept ``mujoco.Renderer`` (dm_control's own
   builds a new scene per call, 6.5-7 ms against 1.6-1.9 ms at 128x128, and mixing the two renderers
   corrupted frames after one was closed), always through the task camera.

@@ -57,13 +57,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.env_id not in cloth_envs.TASKS:
         parser.error(f"env_id {args.env_id!r} is not registered; choose one of {list(cloth_envs.TASKS)}")
+    if args.seed < 0:
+        parser.error(f"--seed {args.seed} must be a non-negative int")
     return args
 
 
 def main(argv: list[str] | None = None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
-    require_display("The dm_control viewer", "python -m cloth_envs.view " + " ".join(argv))
+    try:
+        require_display("The dm_control viewer", "python -m cloth_envs.view " + " ".join(argv))
+    except RuntimeError as err:  # the message says what to do; a traceback would bury it
+        sys.exit(f"cloth_envs.view: {err}")
     if os.environ.get("MUJOCO_GL") != "glfw":
         print(f"cloth_envs.view: MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}; the viewer needs glfw, "
               "restarting with MUJOCO_GL=glfw", file=sys.stderr, flush=True)
@@ -86,7 +91,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except RuntimeError as err:  # no display: the message says what to do, a traceback would not
-        sys.exit(f"cloth_envs.view: {err}")
+    main()

@@ -17,7 +17,7 @@ from dm_env import test_utils
 
 import cloth_envs
 from cloth_envs import dm
-from cloth_envs.view import make_policy
+from cloth_envs.view import make_policy, parse_args
 
 ENV_IDS = list(cloth_envs.TASKS)
 # Small images and short episodes keep each id to a few seconds; the time limit is the env's own.
@@ -190,6 +190,16 @@ def test_viewer_policies_follow_the_gymnasium_expert(env_id: str) -> None:
         spec.validate(make_policy(kind, env)(timestep))
     env.close()
     reference.close()
+
+
+def test_viewer_arguments(capsys: pytest.CaptureFixture) -> None:
+    args = parse_args([ENV_IDS[-1], "--policy", "random", "--seed", "4"])
+    assert (args.env_id, args.policy, args.seed) == (ENV_IDS[-1], "random", 4)
+    for argv, message in ((["Nope-v0"], "'Nope-v0' is not registered"), ([ENV_IDS[0], "--seed", "-1"], "--seed -1"),
+                          ([ENV_IDS[0], "--policy", "greedy"], "invalid choice: 'greedy'")):
+        with pytest.raises(SystemExit):
+            parse_args(argv)
+        assert message in capsys.readouterr().err
 
 
 def test_viewer_without_display_fails_clearly() -> None:
