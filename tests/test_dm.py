@@ -107,14 +107,15 @@ def test_specs_match_observations(env_id: str, obs_mode: str, keys: list[str]) -
 def test_time_limit_and_control_rate(env_id: str) -> None:
     env = dm.load(env_id, seed=0, image_size=16)
     assert env.control_timestep() == pytest.approx(1.0 / env.physics.env.metadata["render_fps"])
+    # The default episode length is the registered one (full episodes cost seconds per id: the
+    # LAST step itself is checked on 3- and 5-step limits above and in the mixin).
+    assert env.physics.env.spec.max_episode_steps == gym.spec(env_id).max_episode_steps > 0
+    env.close()
+    env = dm.load(env_id, seed=0, image_size=16, max_episode_steps=2)
     env.reset()
-    steps, timestep = 0, None
-    while timestep is None or not timestep.last():
-        timestep = env.step(np.zeros(6, np.float32))
-        steps += 1
-    assert steps == gym.spec(env_id).max_episode_steps
-    assert timestep.discount == 1.0 and not env.physics.info["sim_unstable"]
-    assert env.step(np.zeros(6, np.float32)).first()  # step after LAST starts a new episode
+    steps = [env.step(np.zeros(6, np.float32)) for _ in range(3)]
+    assert [t.step_type for t in steps] == [dm_env.StepType.MID, dm_env.StepType.LAST, dm_env.StepType.FIRST]
+    assert steps[1].discount == 1.0 and not env.physics.info["sim_unstable"]
     env.close()
 
 
@@ -125,8 +126,11 @@ def test_physics_wraps_the_simulation_without_copy() -> None:
     assert env.physics.model.ptr is sim.model and env.physics.data.ptr is sim.data
     env.reset()
     env.step(np.ones(6, np.float32))
-    name = sim.gripper_names[0]
-    assert np.array_equal(env.physics.named.data.mocap_pos[name], sim.gripper_positions()[0])
+    named = env.physics.named.data.mocap_pos  # dm_control's named indexing over the flex model
+    names = named.axes.row.names
+    assert len(names) == sim.n_grippers
+    assert all(np.array_equal(named[n], p) for n, p in zip(names, sim.data.mocap_pos))
+    assert np.array_equal(sim.data.mocap_pos[sim.mocap_ids], sim.gripper_positions())
     assert env.physics.time() == pytest.approx(sim.data.time) and sim.data.time > 0
     env.close()
 
