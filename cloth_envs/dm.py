@@ -16,14 +16,14 @@ of the Gymnasium env (``env.step(action)``: ``frame_skip`` MuJoCo steps), hence 
 Gymnasium's by construction and ``control_timestep()`` is the env's 1 / ``render_fps``.
 :class:`ClothTask` only maps between the two interfaces.
 
-- Action: ``BoundedArray`` from the Gymnasium action space (``(6,)`` float32 in [-1, 1] for the
-  robot tasks); the Gymnasium env clips and validates it.
+- Action: ``BoundedArray`` from the Gymnasium action space (``(6,)`` float32 in [-1, 1]: the two
+  robot grippers); the Gymnasium env clips and validates it.
 - Observation: an ``OrderedDict`` per ``obs_mode``: ``"rgb"`` -> ``pixels`` (HxWx3 uint8);
   ``"rgb_goal"`` -> ``pixels``, ``goal_pixels``; ``"state"`` -> ``state`` (float32). Metrics are not
   in the observation (an agent would read privileged state from them): they are in the side
   channel ``env.physics.info``, the Gymnasium ``info`` of the latest reset or step
   (``normalized_performance``, ``is_success``, the task's metric terms, ``sim_unstable``; at reset
-  also ``goal_image`` and ``goal_gripper_positions``).
+  also ``goal_image``, ``goal_gripper_positions`` and the goal list).
 - Reward: the Gymnasium reward, the task's ``normalized_performance``.
 - Termination: a Gymnasium ``terminated`` gives a LAST step with discount 0; a truncation (the
   registered time limit, or an unstable simulation: ``env.physics.info["sim_unstable"]``) a LAST
@@ -48,7 +48,6 @@ import numpy as np
 from gymnasium import spaces
 
 try:
-    import dm_env
     from dm_control.mujoco import Physics, wrapper
     from dm_control.rl import control
     from dm_control.suite import base
