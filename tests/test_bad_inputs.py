@@ -44,7 +44,7 @@ ENV_CASES = [
     ({"cloth_count": 12.5}, ValueError, r"cloth_count must be an integer, got 12\.5"),
     ({"obs_mode": "depth"}, ValueError, r"obs_mode must be one of \['rgb', 'rgb_goal', 'state'\], got 'depth'"),
     ({"obs_mode": ["rgb"]}, ValueError, r"obs_mode must be one of"),
-    ({"render_mode": "rgb"}, ValueError, r"render_mode must be one of \['rgb_array'\], got 'rgb'"),
+    ({"render_mode": "rgb"}, ValueError, r"render_mode must be one of \['rgb_array', 'human'\], got 'rgb'"),
     ({"randomize_physics": "yes"}, TypeError, r"randomize_physics must be True or False, got 'yes'"),
     ({"randomize_visuals": 1}, TypeError, r"randomize_visuals must be True or False, got 1"),
     ({"physics_ranges": (0.5, 2.0)}, TypeError, r"physics_ranges must be a Randomization or None"),
