@@ -34,6 +34,19 @@ from cloth_envs.validation import (check_bool, check_choice, check_image_size_ar
                                    check_positive)
 
 OBS_MODES = ("rgb", "rgb_goal", "state")
+SIM_OPTIONS = ("vertex_radius", "self_collision", "self_collision_mode", "contact_margin", "solver_tolerance",
+               "solver_iterations")
+
+
+def _check_sim_options(options: dict[str, Any] | None) -> dict[str, Any]:
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise TypeError(f"sim_options must be a dict or None, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(SIM_OPTIONS))
+    if unknown:
+        raise ValueError(f"sim_options has unknown keys {unknown}; allowed: {SIM_OPTIONS}")
+    return dict(options)
 STATE_FORMAT = "cloth_envs.ClothEnv.state/1"
 
 
@@ -73,6 +86,9 @@ class ClothEnv(gym.Env, EzPickle):
     :param frame_skip: physics steps per control step.
     :param timestep: physics timestep, seconds (control rate = 1 / (timestep * frame_skip)).
     :param goal_mode: ``None`` (the task's default) or one of the task's ``goal_modes``.
+    :param sim_options: physics settings of :class:`~cloth_envs.simulator.SimConfig` to change
+        (``vertex_radius``, ``self_collision``, ``self_collision_mode``, ``contact_margin``,
+        ``solver_tolerance``, ``solver_iterations``).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
@@ -103,13 +119,14 @@ class ClothEnv(gym.Env, EzPickle):
         frame_skip: int = 10,
         timestep: float = 0.01,
         goal_mode: str | None = None,
+        sim_options: dict[str, Any] | None = None,
     ) -> None:
         EzPickle.__init__(
             self, obs_mode=obs_mode, image_size=image_size, render_mode=render_mode,
             render_size=render_size, cloth_count=cloth_count, cloth_size=cloth_size, material=material,
             randomize_physics=randomize_physics, physics_ranges=physics_ranges,
             randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
-            timestep=timestep, goal_mode=goal_mode,
+            timestep=timestep, goal_mode=goal_mode, sim_options=sim_options,
         )
         self.goal_mode = self._check_goal_mode(goal_mode)
         # Every argument is checked here, before anything is built (cloth_envs.validation).
@@ -139,6 +156,7 @@ class ClothEnv(gym.Env, EzPickle):
             mesh=self._make_mesh(cloth_size, cloth_count),
             material=material,
             timestep=timestep,
+            **_check_sim_options(sim_options),
         )))
         self._viewer = PassiveViewer(self.sim, self.metadata["render_fps"]) if render_mode == "human" else None
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
@@ -546,7 +564,7 @@ class HumanClothEnv(ClothEnv):
         return []
 
     def _hold_in_air(self, robot_keypoints: tuple[str, ...], height: float, spread: float = 1.0,
-                     settle_steps: int = 30) -> np.ndarray:
+                     settle_time: float = 0.3) -> np.ndarray:
         """Hold the cloth flat at ``height`` (randomly offset by ``position_noise``), its size scaled
         by ``spread``: the robot takes ``robot_keypoints``, the person ``human_keypoints``; then the
         cloth settles into its hanging shape. Returns the flat layout it started from."""
@@ -557,7 +575,7 @@ class HumanClothEnv(ClothEnv):
         sim.set_particle_positions(flat)
         self._hold(robot_keypoints)
         self._grasp_human()
-        sim.settle(settle_steps)
+        sim.settle(sim.substeps(settle_time))
         return flat
 
     def _grasp_human(self) -> None:

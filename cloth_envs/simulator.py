@@ -199,7 +199,17 @@ class VisualRandomization:
 
 @dataclass(frozen=True)
 class SimConfig:
-    """Everything that defines a cloth scene. Variants are made by ``dataclasses.replace``."""
+    """Everything that defines a cloth scene. Variants are made by ``dataclasses.replace``.
+
+    :param timestep: physics timestep, s.
+    :param vertex_radius: collision radius of each cloth vertex, m.
+    :param self_collision: whether the cloth collides with itself (needed for real folds).
+    :param self_collision_mode: MuJoCo's flex ``selfcollide`` mode when ``self_collision``:
+        ``"auto"``, ``"narrow"``, ``"bvh"`` or ``"sap"``.
+    :param contact_margin: flex contact margin, m (contacts start this far before touching).
+    :param solver_tolerance: CG solver tolerance.
+    :param solver_iterations: CG solver iteration cap.
+    """
 
     mesh: ClothMesh = field(default_factory=square_grid)
     material: Material | str = "unstretchable"
@@ -207,8 +217,28 @@ class SimConfig:
     timestep: float = 0.01
     vertex_radius: float = 0.004
     self_collision: bool = True
+    self_collision_mode: str = "auto"
+    contact_margin: float = 0.0
+    solver_tolerance: float = 1e-5
+    solver_iterations: int = 100
     cloth_rgba: tuple[float, float, float, float] = (0.15, 0.35, 0.75, 1.0)
     workspace: Workspace = field(default_factory=Workspace)
+
+    def __post_init__(self) -> None:
+        if self.self_collision_mode not in SELF_COLLISION_MODES:
+            raise ValueError(f"self_collision_mode must be one of {SELF_COLLISION_MODES}, "
+                             f"got {self.self_collision_mode!r}")
+        for name in ("timestep", "vertex_radius", "solver_tolerance"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        if not (isinstance(self.contact_margin, (int, float)) and 0 <= self.contact_margin < 0.05):
+            raise ValueError(f"contact_margin must be in [0, 0.05) m, got {self.contact_margin!r}")
+        if not (isinstance(self.solver_iterations, int) and 1 <= self.solver_iterations <= 10_000):
+            raise ValueError(f"solver_iterations must be an int in [1, 10000], got {self.solver_iterations!r}")
+
+
+SELF_COLLISION_MODES = ("auto", "narrow", "bvh", "sap")
 
 
 class ClothSimulator:
@@ -249,6 +279,8 @@ class ClothSimulator:
         cfg = self.config
         scene = mujoco.MjSpec.from_string(resources.files("cloth_envs").joinpath("assets/scene.xml").read_text())
         scene.option.timestep = cfg.timestep
+        scene.option.tolerance = cfg.solver_tolerance
+        scene.option.iterations = cfg.solver_iterations
         friction = [self.base_material.friction, 0.005, 0.0001]
         table = scene.geom("table")
         table.friction = friction
@@ -272,14 +304,14 @@ class ClothSimulator:
         cfg, mesh, mat = self.config, self.mesh, self.base_material
         points = np.column_stack([mesh.vertices, np.full(mesh.n_vertices, height)])
         friction = f"{mat.friction!r} 0.005 0.0001"
-        selfcollide = "auto" if cfg.self_collision else "none"
+        selfcollide = cfg.self_collision_mode if cfg.self_collision else "none"
         return mujoco.MjSpec.from_string(f"""<mujoco><worldbody>
   <flexcomp name="{_FLEX_NAME}" type="direct" dim="2" radius="{cfg.vertex_radius!r}" mass="{mat.mass!r}"
             rgba="{' '.join(map(repr, cfg.cloth_rgba))}"
             point="{' '.join(f'{v:.6f}' for v in points.ravel())}" element="{' '.join(map(str, mesh.faces.ravel()))}">
     <elasticity young="{mat.young!r}" poisson="{mat.poisson!r}" thickness="{mat.thickness!r}"
                 damping="{mat.damping!r}" elastic2d="both"/>
-    <contact condim="3" friction="{friction}" selfcollide="{selfcollide}"/>
+    <contact condim="3" friction="{friction}" selfcollide="{selfcollide}" margin="{cfg.contact_margin!r}"/>
   </flexcomp>
 </worldbody></mujoco>""")
 
@@ -399,6 +431,11 @@ class ClothSimulator:
     def settle(self, n_substeps: int) -> bool:
         """Let the cloth rest with the grippers where they are."""
         return self.step(self.gripper_positions(), n_substeps)
+
+    def substeps(self, seconds: float) -> int:
+        """Physics steps in ``seconds`` (at least 1): set-up motions are given in seconds, so that
+        they mean the same at any timestep."""
+        return max(1, round(seconds / self.model.opt.timestep))
 
     def is_stable(self) -> bool:
         """False if the state is non-finite, a vertex flies off, or MuJoCo flagged a divergence."""

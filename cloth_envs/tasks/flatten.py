@@ -79,9 +79,9 @@ class ClothFlattenEnv(ClothEnv):
         lifted[:, 2] = rng.uniform(*self.crumple_height)
         lowered = together.copy()
         lowered[:, 2] = sim.cloth_height + rng.uniform(0.0, 0.03)
-        for targets, substeps in ((lifted, 40), (lowered, 40)):
-            sim.step(targets, substeps)
-        sim.settle(40)
+        for targets in (lifted, lowered):
+            sim.step(targets, sim.substeps(0.4))
+        sim.settle(sim.substeps(0.4))
 
     def _make_goals(self, mode: str) -> list[Goal]:
         final = Goal("flat", self._flat, self._flat[[self.sim.mesh.keypoints[k] for k in HELD]],

@@ -77,7 +77,7 @@ class ClothHumanFoldEnv(HumanClothEnv):
 
     def _setup_episode(self) -> None:
         # The towel sags into its hanging shape before the person moves.
-        self._flat = self._hold_in_air(ROBOT_HELD, HOLD_HEIGHT, settle_steps=30)
+        self._flat = self._hold_in_air(ROBOT_HELD, HOLD_HEIGHT, settle_time=0.3)
 
     def _make_goals(self, mode: str) -> list[Goal]:
         keys = self.sim.mesh.keypoints

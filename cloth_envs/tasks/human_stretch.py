@@ -103,7 +103,7 @@ class ClothHumanStretchEnv(HumanClothEnv):
 
     def _setup_episode(self) -> None:
         # The sheet takes its stretched, slightly sagging shape: the reference.
-        self._hold_in_air(ROBOT_HELD, HOLD_HEIGHT, spread=SPREAD, settle_steps=40)
+        self._hold_in_air(ROBOT_HELD, HOLD_HEIGHT, spread=SPREAD, settle_time=0.4)
         self._reference = self.sim.particle_positions()
         self._robot_start = self.robot_gripper_positions()
         self._within = self._counted = 0

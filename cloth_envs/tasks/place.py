@@ -69,8 +69,8 @@ class ClothPlaceEnv(ClothEnv):
         self._hold(HELD)
         lifted = sim.gripper_positions()
         lifted[:, 2] = rng.uniform(0.08, 0.2)
-        sim.step(lifted, 40)
-        sim.settle(30)
+        sim.step(lifted, sim.substeps(0.4))
+        sim.settle(sim.substeps(0.3))
         while True:  # the target differs from the start by at least 8 cm
             center = rng.uniform(-self.target_range, self.target_range, 2)
             if np.linalg.norm(center - start_center) > 0.08:
