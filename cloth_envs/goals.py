@@ -45,6 +45,18 @@ class Goal:
     tolerance: float = 0.03
     image: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        # Read-only arrays: the same goal objects are handed out in every reset info.
+        for name in ("particles", "robot_grippers", "other_grippers", "image"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            array = np.array(value, dtype=np.uint8 if name == "image" else np.float64)
+            if name != "image" and (array.ndim != 2 or array.shape[-1] != 3):
+                raise ValueError(f"goal {self.name!r}: {name} must have shape (k, 3), got {array.shape}")
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
     def distance(self, particles: np.ndarray) -> float:
         """Mean distance (m) of ``particles`` to this goal's particles."""
         return float(np.linalg.norm(np.asarray(particles) - self.particles, axis=1).mean())
