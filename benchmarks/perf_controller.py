@@ -6,7 +6,8 @@ trajectories by :func:`build_dictionary` (every sampled pair kept, no K-means: t
 what is measured), then closed-loop servo episodes with :class:`DictionaryServoPolicy`
 (``rho=0.1``, ``max_atoms=32``, the policy defaults). Reported:
 coding ms/step (``Dᵀe`` plus the Lasso solve plus the velocity) with cold starts and with
-per-env warm starts, the median number of active atoms, and the ratio to the target (1.5 ms).
+per-env warm starts, the median number of active atoms, and the ratio target / measured (1.5 ms
+target; >= 1 meets it, as in every :mod:`benchmarks.records` figure).
 
 Image part (when ``how_policy.features`` is importable): 128x128 synthetic cloth images
 (``cloth_image`` with a 6-D configuration: centre, radius, wrinkle amplitude, colour shift), the
@@ -27,6 +28,7 @@ from typing import Callable
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from benchmarks import records
 from how_policy.dictionary import build_dictionary
 from how_policy.policy import DictionaryServoPolicy
 
@@ -78,7 +80,7 @@ def _episode(policy: DictionaryServoPolicy, s, rng: np.random.Generator, steps: 
     return t_total / steps * 1e3, float(np.median(ks)) if ks else float("nan"), float(np.linalg.norm(r - goal) / e0)
 
 
-def _bench_synthetic(args) -> list[dict]:
+def _bench_synthetic(args, record: records.Record) -> list[dict]:
     rows = []
     for D in DIMS:
         for n_dic in N_DICS:
@@ -103,10 +105,18 @@ def _bench_synthetic(args) -> list[dict]:
                 f"servo error left {res['final_rel_err']:.1%}",
                 flush=True,
             )
+            target = CODING_TARGET_MS if (D, n_dic) == (3000, 500) else None  # the target's setting
+            config = dict(part="synthetic", D=D, N_dic=n_dic)
+            for mode in ("cold", "warm"):
+                record.add("coding_ms_per_step", res[mode], "ms", target, higher_is_better=False, start=mode, **config)
+                record.add("coding_ms_per_step_median", res[mode + "_median"], "ms", higher_is_better=False,
+                           start=mode, **config)
+            record.add("active_atoms", res["k"], "words", **config)
+            record.add("servo_error_left", 100 * res["final_rel_err"], "%", higher_is_better=False, **config)
     return rows
 
 
-def _bench_images(args) -> None:
+def _bench_images(args, record: records.Record) -> None:
     try:
         from how_policy.features import make_feature
         from how_policy.features.synthetic import cloth_image
@@ -158,8 +168,11 @@ def _bench_images(args) -> None:
         f"128x128 how+hog (D={vfd.feature_dim}), N_dic=500 (K-means of 2000 pairs, built in {t_build:.1f} s), "
         f"median {np.median(ks):.0f} active atoms: features {best_feat:.3f} ms + coding "
         f"{best_total - best_feat:.3f} ms = {best_total:.3f} ms/step via predict(); "
-        f"ratio to the {STEP_TARGET_MS:.0f} ms target {best_total / STEP_TARGET_MS:.2f}"
+        f"ratio {STEP_TARGET_MS:.0f} ms target / measured {STEP_TARGET_MS / best_total:.2f} (>= 1 meets it)"
     )
+    config = dict(part="images", feature="how+hog", image="128x128", N_dic=500, D=vfd.feature_dim)
+    record.add("features_plus_coding_ms_per_step", best_total, "ms", STEP_TARGET_MS, higher_is_better=False, **config)
+    record.add("features_ms_per_step", best_feat, "ms", **config)
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
@@ -170,16 +183,19 @@ def main(argv: list[str] | None = None) -> list[dict]:
     p.add_argument("--max-atoms", type=int, default=32, help="cap on active words per solve (0: none)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-images", action="store_true", help="skip the features-plus-coding part")
+    records.add_json_argument(p)
     args = p.parse_args(argv)
+    record = records.Record("controller", packages=("scikit-learn",))
     with threadpool_limits(limits=1):
-        rows = _bench_synthetic(args)
+        rows = _bench_synthetic(args, record)
         big = [r for r in rows if r["D"] == 3000 and r["N"] == 500][0]
         print(
-            f"target: coding < {CODING_TARGET_MS} ms at D=3000, N_dic=500 -> ratio cold "
-            f"{big['cold'] / CODING_TARGET_MS:.2f}, warm {big['warm'] / CODING_TARGET_MS:.2f} (< 1 meets it)"
+            f"target: coding < {CODING_TARGET_MS} ms at D=3000, N_dic=500 -> ratio (target / measured) cold "
+            f"{CODING_TARGET_MS / big['cold']:.2f}, warm {CODING_TARGET_MS / big['warm']:.2f} (>= 1 meets it)"
         )
         if not args.no_images:
-            _bench_images(args)
+            _bench_images(args, record)
+    record.finish(args.json)
     return rows
 
 

@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from benchmarks import records
 from how_policy.features import make_feature
 from how_policy.features.synthetic import cloth_image
 
@@ -23,6 +24,8 @@ FEATURES = ["how", "hog", "color", "how+hog", "how+hog+color"]
 SIZES = [(128, 128), (480, 640)]
 TARGET_FPS = {(128, 128): 1000.0, (480, 640): 60.0}
 TARGET_FEATURE = "how+hog"
+AGREEMENT_COSINE = 0.999  # fast vs reference HOW vector, at least
+AGREEMENT_REL_L2 = 0.03  # at most
 
 
 def _images(h: int, w: int, n: int, seed: int) -> list[np.ndarray]:
@@ -60,7 +63,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--frames", type=int, default=200, help="frames per repeat at 128x128 (fewer at 480x640)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-reference", action="store_true", help="skip the fast-vs-reference check")
+    records.add_json_argument(parser)
     args = parser.parse_args(argv)
+    record = records.Record("features", packages=("opencv-python-headless",))
 
     cv2.setNumThreads(1)
     with threadpool_limits(1):
@@ -77,11 +82,18 @@ def main(argv: list[str] | None = None) -> None:
                 dim = make_feature(name).dim((h, w, 3))
                 tgt = f"{target:8.0f}" if name == TARGET_FEATURE else f"{'':>8}"
                 print(f"{name:<15}{f'{h}x{w}':>9}{dim:>7}{sec * 1e3:10.3f}{fps:10.0f}{tgt}{mark}")
+                record.add("frames_per_s", fps, "frames/s", target if name == TARGET_FEATURE else None,
+                           feature=name, image=f"{h}x{w}", dim=dim)
         if not args.no_reference:
-            print("fast vs reference HOW vector (target: cosine >= 0.999, relative L2 <= 3 %):")
+            print(f"fast vs reference HOW vector (target: cosine >= {AGREEMENT_COSINE}, "
+                  f"relative L2 <= {100 * AGREEMENT_REL_L2:.0f} %):")
             for h, w in SIZES + [(96, 160)]:
                 cos, rel = _agreement(h, w, args.seed + 1)
                 print(f"  {h}x{w}: cosine {cos:.5f}, relative L2 error {100 * rel:.2f} %")
+                record.add("how_fast_vs_reference_cosine", cos, "cosine", AGREEMENT_COSINE, image=f"{h}x{w}")
+                record.add("how_fast_vs_reference_rel_l2", 100 * rel, "%", 100 * AGREEMENT_REL_L2,
+                           higher_is_better=False, image=f"{h}x{w}")
+    record.finish(args.json)
 
 
 if __name__ == "__main__":
