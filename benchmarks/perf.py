@@ -3,6 +3,11 @@
     python -m benchmarks.perf envs        # env steps/s, reset time, memory, scaling
     python -m benchmarks.perf features    # HOW/HOG/colour frames/s, fast path vs reference
     python -m benchmarks.perf controller  # sparse coding latency per step
+    python -m benchmarks.perf peer        # ours vs PyBullet cloth side by side (extra: .[peer])
+
+Every suite prints each figure against its target (ratio >= 1 meets it) and writes a JSON record
+(``--json PATH``, default ``outputs/perf/<suite>-<UTC timestamp>.json``) through
+:mod:`benchmarks.records`; a new suite adds its module here and uses ``records.Record``.
 """
 
 from __future__ import annotations
@@ -11,7 +16,7 @@ import importlib
 import sys
 
 SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",
-          "controller": "benchmarks.perf_controller"}
+          "controller": "benchmarks.perf_controller", "peer": "benchmarks.perf_peer"}
 
 
 def main(argv: list[str] | None = None) -> None:
