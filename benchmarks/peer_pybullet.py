@@ -28,6 +28,7 @@ from cloth_envs.metrics import fold_distance
 
 PHYSICS_HZ = 500  # DEDO's sim_freq
 STEPS_PER_ACTION = 8  # DEDO's sim_steps_per_action
+FLEW_OFF = 1.0  # m from the origin: a vertex out there means the solver blew up (the workspace is < 0.5 m)
 
 
 @dataclass(frozen=True)
@@ -280,6 +281,9 @@ def fold_episode(task: FoldTask, render_hz: float | None, settings: PeerSettings
     finally:
         cloth.close()
     total, pair, drift = fold_distance(final, task.moving, task.fixed, task.start[task.fixed])
+    # Measured: one 16x16 episode of three ended with vertices metres away (fold distance 6.1 m) while
+    # its twins folded (3.7 cm); PyBullet's self-collision is not deterministic run to run.
+    stable = bool(np.isfinite(final).all() and np.abs(final).max() < FLEW_OFF)
     return {"sim_s": sim_time, "wall_s": wall, "rtf": sim_time / wall, "frames": frames,
             "fold_distance": total, "pair_distance": pair, "fixed_drift": drift,
-            "success": bool(total < task.success_threshold), "finite": bool(np.isfinite(final).all())}
+            "success": bool(stable and total < task.success_threshold), "stable": stable}

@@ -24,6 +24,8 @@ import argparse
 import time
 from typing import Any
 
+import numpy as np
+
 from benchmarks import records
 
 RATIO_TARGET = 3.0  # ours / PyBullet real-time factor, 12x12 with rendering
@@ -67,7 +69,7 @@ def ours_fold_episode(count: int, seed: int, render: bool, sim_seconds: float | 
             env.close()
     return {"sim_s": sim_time, "wall_s": wall, "rtf": sim_time / wall, "frames": steps + 1 if render else 0,
             "fold_distance": float(info["fold_distance"]), "success": bool(info["is_success"]),
-            "finite": not info.get("sim_unstable", False)}
+            "stable": not info.get("sim_unstable", False)}
 
 
 def run(counts: tuple[int, ...], repeats: int, seed: int, sim_seconds: float | None,
@@ -76,6 +78,7 @@ def run(counts: tuple[int, ...], repeats: int, seed: int, sim_seconds: float | N
     from benchmarks import peer_pybullet as peer
 
     best: dict[int, dict[str, dict[str, Any]]] = {n: {} for n in counts}
+    folds: dict[int, dict[str, list[dict[str, Any]]]] = {n: {} for n in counts}
     tasks = {n: peer.FoldTask.from_env(n, seed) for n in counts}
     if sim_seconds is not None:
         tasks = {n: _shortened(t, sim_seconds) for n, t in tasks.items()}
@@ -87,7 +90,8 @@ def run(counts: tuple[int, ...], repeats: int, seed: int, sim_seconds: float | N
                 r = episode()
                 print(f"  repeat {rep + 1}/{repeats} {n}x{n} {key:20s} RTF {r['rtf']:6.2f} "
                       f"({r['sim_s']:.2f} s in {r['wall_s']:.2f} s, {r['frames']} frames), "
-                      f"fold distance {r['fold_distance']:.4f} m", flush=True)
+                      f"fold distance {r['fold_distance']:.4f} m{'' if r['stable'] else ' (blew up)'}", flush=True)
+                folds[n].setdefault(key, []).append(r)
                 if key not in best[n] or r["rtf"] > best[n][key]["rtf"]:
                     best[n][key] = r
     threshold = next(iter(tasks.values())).success_threshold
@@ -97,7 +101,13 @@ def run(counts: tuple[int, ...], repeats: int, seed: int, sim_seconds: float | N
             simulator, mode = key.split("/")
             config = dict(simulator=simulator, vertices=f"{n}x{n}", render=mode)
             record.add("real_time_factor", r["rtf"], "x real time", **config)
-            record.add("fold_distance", r["fold_distance"], "m", threshold, higher_is_better=False, **config)
+            # Fold outcome of every repeat (PyBullet's differ run to run); the median distance.
+            episodes = folds[n][key]
+            record.add("fold_distance", float(np.median([e["fold_distance"] for e in episodes])), "m", threshold,
+                       higher_is_better=False, **config)
+            record.add("fold_success_rate", np.mean([e["success"] for e in episodes]), "episodes", **config)
+            r["successes"] = f"{sum(e['success'] for e in episodes)}/{len(episodes)}"
+            r["median_fold_distance"] = float(np.median([e["fold_distance"] for e in episodes]))
         ratios = {"none": ("mujoco/none", "pybullet/none"),
                   "dedo_per_action": ("mujoco/10hz", "pybullet/per_action"),
                   "equal_frames_10hz": ("mujoco/10hz", "pybullet/10hz")}
@@ -116,7 +126,7 @@ def _shortened(task: Any, sim_seconds: float) -> Any:
 
 def table(best: dict[int, dict[str, dict[str, Any]]]) -> str:
     """The README table: one row per simulator and vertex count."""
-    lines = ["| vertices | simulator | RTF, no rendering | RTF, 128x128 rendering | fold (distance) |",
+    lines = ["| vertices | simulator | RTF, no rendering | RTF, 128x128 rendering | folds succeeded (distance) |",
              "|---|---|---|---|---|"]
     for n, b in best.items():
         ours, theirs = b["mujoco/10hz"], b["pybullet/per_action"]
@@ -132,7 +142,7 @@ def table(best: dict[int, dict[str, dict[str, Any]]]) -> str:
 
 
 def _fold(r: dict[str, Any]) -> str:
-    return f"{'yes' if r['success'] else 'no'} ({100 * r['fold_distance']:.1f} cm)"
+    return f"{r.get('successes', 'yes' if r['success'] else 'no')} (median {100 * r.get('median_fold_distance', r['fold_distance']):.1f} cm)"
 
 
 def main(argv: list[str] | None = None) -> dict[int, dict[str, dict[str, Any]]]:
