@@ -4,7 +4,8 @@
         [--settings ref,dt0.02x5,...] [--out benchmarks/results/physics_study]
 
 Every setting keeps the 10 Hz control rate (timestep x substeps = 0.1 s) and is compared with the
-reference (timestep 0.01 s x 10 substeps, CG tolerance 1e-5, self-collision "auto") on every
+reference (timestep 0.01 s x 10 substeps, CG tolerance 1e-5, self-collision "auto": the default
+until this study chose 0.025 s x 4 at tolerance 1e-4, ``dt0.025x4-tol1e-4``) on every
 registered task:
 
 - ``cpu ms/step``: process CPU time per control step of the scripted expert with 128x128 images
@@ -46,15 +47,15 @@ class Setting:
 
 
 SETTINGS = {s.name: s for s in (
-    Setting("ref", 0.01, 10),
-    Setting("dt0.0125x8", 0.0125, 8),
-    Setting("dt0.02x5", 0.02, 5),
-    Setting("dt0.025x4", 0.025, 4),
-    Setting("dt0.05x2", 0.05, 2),
+    Setting("ref", 0.01, 10, {"solver_tolerance": 1e-5}),
+    Setting("dt0.0125x8", 0.0125, 8, {"solver_tolerance": 1e-5}),
+    Setting("dt0.02x5", 0.02, 5, {"solver_tolerance": 1e-5}),
+    Setting("dt0.025x4", 0.025, 4, {"solver_tolerance": 1e-5}),
+    Setting("dt0.05x2", 0.05, 2, {"solver_tolerance": 1e-5}),
     Setting("dt0.02x5-tol1e-4", 0.02, 5, {"solver_tolerance": 1e-4}),
     Setting("dt0.025x4-tol1e-4", 0.025, 4, {"solver_tolerance": 1e-4}),
-    Setting("dt0.02x5-bvh", 0.02, 5, {"self_collision_mode": "bvh"}),
-    Setting("dt0.02x5-iter20", 0.02, 5, {"solver_iterations": 20}),
+    Setting("dt0.02x5-bvh", 0.02, 5, {"self_collision_mode": "bvh", "solver_tolerance": 1e-5}),
+    Setting("dt0.02x5-iter20", 0.02, 5, {"solver_iterations": 20, "solver_tolerance": 1e-5}),
 )}
 
 

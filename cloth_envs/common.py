@@ -116,8 +116,8 @@ class ClothEnv(gym.Env, EzPickle):
         physics_ranges: Randomization | None = None,
         randomize_visuals: bool = False,
         max_step: float = 0.02,
-        frame_skip: int = 10,
-        timestep: float = 0.01,
+        frame_skip: int = 4,
+        timestep: float = 0.025,
         goal_mode: str | None = None,
         sim_options: dict[str, Any] | None = None,
     ) -> None:

@@ -214,12 +214,17 @@ class SimConfig:
     mesh: ClothMesh = field(default_factory=square_grid)
     material: Material | str = "unstretchable"
     grippers: tuple[GripperSpec, ...] = ROBOT_GRIPPERS
-    timestep: float = 0.01
+    # The default physics, chosen by benchmarks/physics_study.py (benchmarks/results/physics_study.md):
+    # 0.025 s x 4 substeps per 10 Hz control step with CG tolerance 1e-4 ran the expert 1.7-3.3x
+    # faster than 0.01 s x 10 at 1e-5 (fold 3.3x), every expert still succeeding, particles within
+    # 0.8 cm (mean) of the reference trajectories, no unstable soak episode; 0.05 s x 2 broke the
+    # flatten expert.
+    timestep: float = 0.025
     vertex_radius: float = 0.004
     self_collision: bool = True
     self_collision_mode: str = "auto"
     contact_margin: float = 0.0
-    solver_tolerance: float = 1e-5
+    solver_tolerance: float = 1e-4
     solver_iterations: int = 100
     cloth_rgba: tuple[float, float, float, float] = (0.15, 0.35, 0.75, 1.0)
     workspace: Workspace = field(default_factory=Workspace)

@@ -79,11 +79,14 @@ def test_material_presets_and_randomization() -> None:
 def test_runtime_material_equals_compiled() -> None:
     """Editing the material in place behaves like compiling the model with it."""
     heavier = Material(young=3e4, damping=4e-3, mass=0.1, friction=0.8)
-    edited = ClothSimulator(SimConfig(material="stretchable"))
+    # A tight solver tolerance isolates the model from the solver: at the default 1e-4 the CG stops
+    # early enough that the 1e-12 differences of the two models grow to 4 mm over this 1.25 s swing
+    # (measured; 1.6e-8 m at 1e-8).
+    edited = ClothSimulator(SimConfig(material="stretchable", solver_tolerance=1e-8))
     edited.reset()
     edited.set_material(heavier)
     edited.base_material = heavier  # keep it through the test's own steps
-    compiled = ClothSimulator(SimConfig(material=heavier))
+    compiled = ClothSimulator(SimConfig(material=heavier, solver_tolerance=1e-8))
     compiled.reset()
     for sim in (edited, compiled):
         sim.set_particle_positions(sim.flat_configuration(height=0.1))

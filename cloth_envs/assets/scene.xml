@@ -1,7 +1,8 @@
 <!-- The one scene asset. cloth_envs.simulator adds the cloth, grippers and grasp equalities with MjSpec. -->
 <mujoco model="cloth_scene">
-  <!-- Flex elasticity runs only under the discrete integrator; CG beat Newton on contact-heavy folds. -->
-  <option timestep="0.01" integrator="discrete" solver="CG" tolerance="1e-5" cone="pyramidal"/>
+  <!-- Flex elasticity runs only under the discrete integrator; CG beat Newton on contact-heavy folds.
+       Timestep and tolerance are set from SimConfig (defaults from benchmarks/physics_study.py). -->
+  <option timestep="0.025" integrator="discrete" solver="CG" tolerance="1e-4" cone="pyramidal"/>
   <visual>
     <!-- No shadow map: 5-40x faster offscreen on llvmpipe, diffuse shading still shows wrinkles. -->
     <quality shadowsize="0" offsamples="0"/>
