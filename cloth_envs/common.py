@@ -331,22 +331,38 @@ class ClothEnv(gym.Env, EzPickle):
         return self._observation(), info
 
     def step(self, action: np.ndarray):
+        # Three parts so that cloth_envs.vector.ClothVectorEnv can run the physics of many envs in
+        # parallel threads (the middle part touches only this env's MjData) and the rest in order.
+        return self._finish_step(self._physics_step(self._step_targets(action)))
+
+    def _step_targets(self, action: np.ndarray) -> np.ndarray:
+        """Step part 1: check the env and the action; every gripper's target for the coming step."""
         self._check_open("step")
         if self._last_good_state is None:
             raise RuntimeError("call reset() before step()")
         action = self._check_action(action)
-        sim = self.sim
-        targets = sim.gripper_positions()
+        targets = self.sim.gripper_positions()
         targets[self._robot_idx] += action.reshape(-1, 3) * self.max_step
         others = self._other_gripper_targets()
         if others is not None:
             targets[self._other_idx] = others
+        return targets
+
+    def _physics_step(self, targets: np.ndarray) -> bool:
+        """Step part 2: the physics substeps towards ``targets``; False if the simulation went
+        unstable (the state is then back at the last finite one). Touches only this env's
+        simulator, so different envs may run it in different threads."""
+        sim = self.sim
         stable = sim.step(targets, self.frame_skip)
-        self.elapsed_steps += 1
         if stable:
             self._last_good_state = sim.get_state()
         else:  # end cleanly from the last finite state rather than hand NaN to the caller
             sim.set_state(self._last_good_state)
+        return stable
+
+    def _finish_step(self, stable: bool):
+        """Step part 3: bookkeeping, goals, info, reward, viewer sync and the observation."""
+        self.elapsed_steps += 1
         self._update_goal()
         self._after_control_step()
         info = self._info(unstable=not stable)
