@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 from gymnasium.envs.registration import register
 
@@ -64,9 +65,18 @@ TASKS: dict[str, TaskSpec] = {
 }
 
 
+def _vector_env(env_id: str, num_envs: int, **kwargs):
+    """``gym.make_vec``'s creator for ``vectorization_mode="vector_entry_point"`` (and the default
+    mode): a :class:`cloth_envs.vector.ClothVectorEnv`; kwargs may include ``num_threads``."""
+    from cloth_envs.vector import ClothVectorEnv  # imported on use: it imports the env classes
+
+    return ClothVectorEnv(env_id, num_envs, **kwargs)
+
+
 def register_all() -> None:
     for spec in TASKS.values():
-        register(id=spec.env_id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps)
+        register(id=spec.env_id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps,
+                 vector_entry_point=partial(_vector_env, spec.env_id))
 
 
 def task_ids(tag: str | None = None) -> list[str]:

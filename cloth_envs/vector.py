@@ -1,0 +1,215 @@
+"""N cloth envs in one process, their physics stepped in parallel threads.
+
+    envs = cloth_envs.vector.ClothVectorEnv("ClothFold-v0", 4, num_threads=2)
+    envs = gym.make_vec("ClothFold-v0", 4, vectorization_mode="vector_entry_point")  # the same
+    obs, infos = envs.reset(seed=0)          # env i gets seed 0 + i
+    obs, rewards, terminated, truncated, infos = envs.step(envs.action_space.sample())
+
+A :class:`gymnasium.vector.VectorEnv` with the behaviour of Gymnasium 1.x's ``SyncVectorEnv``
+(autoreset ``NEXT_STEP``, vector infos with ``_key`` masks, ``reset(seed=int)`` seeding env i with
+seed + i); its observations, rewards, flags and infos are bit for bit those of N ``gym.make`` envs.
+:class:`ClothSB3VecEnv` adapts it to Stable-Baselines3's ``VecEnv`` (imported lazily: cloth_envs
+does not need SB3).
+
+How: each env's step is split in three (:meth:`ClothEnv._step_targets`, ``_physics_step``,
+``_finish_step``). Targets are computed in order in the calling thread, the physics of all envs
+runs in a thread pool, then goals, infos and images follow in order in the calling thread. The
+physics can run in threads because MuJoCo's Python ``mj_step`` releases the GIL (measured: 100
+substeps of two ClothFold envs, 2.13x faster in 2 threads than one after the other) and each env
+has its own MjModel and MjData, so every env runs exactly the code and data of a single env (hence
+identical results). Rendering stays in the calling thread: an EGL context belongs to the thread
+that made it current, and at 128x128 a render costs ~1 ms against ~25-30 ms of physics.
+
+``mujoco.rollout`` was the other route, rejected: it returns states of ``mjSTATE_FULLPHYSICS`` (no
+grasp switches, no final warmstart), cannot stop at the first unstable substep as
+:meth:`ClothSimulator.step` does, and a first try with mocap positions as controls did not
+reproduce ``mj_step``'s state (max difference 0.2 after 20 substeps).
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from copy import deepcopy
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate
+
+from cloth_envs.common import ClothEnv
+from cloth_envs.registry import TASKS
+from cloth_envs.validation import check_choice, check_int
+
+__all__ = ["ClothVectorEnv", "ClothSB3VecEnv", "available_cores"]
+
+
+def available_cores() -> int:
+    """CPU cores this process may run on (the affinity mask where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def _task_id(env_id: Any) -> str:
+    """A registered cloth id; ``"cloth_envs:ClothFold-v0"`` is accepted like ``gym.make`` does."""
+    name = env_id.split(":", 1)[1] if isinstance(env_id, str) and env_id.startswith("cloth_envs:") else env_id
+    return check_choice("env_id", name, tuple(TASKS))
+
+
+class ClothVectorEnv(VectorEnv):
+    """``num_envs`` envs of ``env_id`` (made with ``gym.make(env_id, **env_kwargs)``), physics in
+    ``num_threads`` threads (default: one per available core, at most ``num_envs``).
+
+    ``env_kwargs`` go to every env (``max_episode_steps`` too: the time limit is kept here, with
+    the same rule as Gymnasium's ``TimeLimit``). Observations are copies (``SyncVectorEnv``'s
+    ``copy=True``). ``render()`` returns a tuple of every env's frame.
+    """
+
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, env_id: str, num_envs: int, num_threads: int | None = None, **env_kwargs: Any) -> None:
+        env_id = _task_id(env_id)
+        num_envs = check_int("num_envs", num_envs, minimum=1)
+        if num_threads is None:
+            num_threads = min(num_envs, available_cores())
+        num_threads = check_int("num_threads", num_threads, minimum=1, maximum=num_envs)
+        self.env_id = env_id
+        self.num_envs = num_envs
+        self.num_threads = num_threads
+        self.envs: list[gym.Env] = []
+        self._pool: ThreadPoolExecutor | None = None
+        try:
+            self.envs = [gym.make(env_id, **env_kwargs) for _ in range(num_envs)]
+        except BaseException:
+            self.close()
+            raise
+        self._cloth: list[ClothEnv] = [env.unwrapped for env in self.envs]
+        first = self.envs[0]
+        self.max_episode_steps: int | None = first.spec.max_episode_steps if first.spec is not None else None
+        self.metadata = {**first.metadata, "autoreset_mode": AutoresetMode.NEXT_STEP}
+        self.render_mode = first.render_mode
+        self.spec = None
+        self.single_observation_space = first.observation_space
+        self.single_action_space = first.action_space
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._observations = create_empty_array(self.single_observation_space, num_envs)
+        self._env_obs: list[Any] = [None] * num_envs
+        self._elapsed = np.zeros(num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(num_envs, dtype=np.bool_)
+        self._needs_reset = True
+        if num_threads > 1:
+            self._pool = ThreadPoolExecutor(max_workers=num_threads, thread_name_prefix="cloth-physics")
+
+    # ----------------------------------------------------------------- per-env parts (also for SB3)
+    def reset_env(self, index: int, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Reset env ``index`` only: (observation, info), as its ``gym.make`` env would give."""
+        obs, info = self._cloth[index].reset(seed=seed, options=options)
+        self._elapsed[index] = 0
+        self._env_obs[index] = obs
+        return obs, info
+
+    def step_envs(self, actions: Any, indices: list[int]) -> list[tuple[Any, float, bool, bool, dict]]:
+        """Step the envs ``indices`` with ``actions`` (one per index; nothing resets here): each
+        one's (observation, reward, terminated, truncated, info), as its ``gym.make`` env gives."""
+        cloth = [self._cloth[i] for i in indices]
+        targets = [env._step_targets(a) for env, a in zip(cloth, actions)]  # all checks before any physics
+        if self._pool is None or len(cloth) < 2:
+            stable = [env._physics_step(t) for env, t in zip(cloth, targets)]
+        else:
+            stable = list(self._pool.map(lambda et: et[0]._physics_step(et[1]), zip(cloth, targets)))
+        results = []
+        for i, env, ok in zip(indices, cloth, stable):
+            obs, reward, terminated, truncated, info = env._finish_step(ok)
+            self._elapsed[i] += 1
+            if self.max_episode_steps is not None and self._elapsed[i] >= self.max_episode_steps:
+                truncated = True  # gymnasium.wrappers.TimeLimit's rule
+            self._env_obs[i] = obs
+            results.append((obs, reward, terminated, truncated, info))
+        return results
+
+    def batched_observations(self) -> Any:
+        """A copy of the current observations of every env, batched."""
+        self._observations = concatenate(self.single_observation_space, self._env_obs, self._observations)
+        return deepcopy(self._observations)
+
+    # ----------------------------------------------------------------- VectorEnv API
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        elif isinstance(seed, (list, tuple)) and len(seed) == self.num_envs:
+            seeds = list(seed)
+        else:
+            raise ValueError(f"seed must be None, an int (env i gets seed + i) or a list of {self.num_envs} "
+                             f"seeds (num_envs), got {seed!r}")
+        infos: dict[str, Any] = {}
+        for i, s in enumerate(seeds):
+            _, info = self.reset_env(i, seed=s, options=options)
+            infos = self._add_info(infos, info, i)
+        self._autoreset[:] = False
+        self._needs_reset = False
+        return self.batched_observations(), infos
+
+    def step(self, actions: Any):
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step()")
+        actions = list(iterate(self.action_space, actions))
+        if len(actions) != self.num_envs:
+            raise ValueError(f"actions must hold one action per env ({self.num_envs}), got {len(actions)}")
+        rewards = np.zeros(self.num_envs, dtype=np.float64)
+        terminated = np.zeros(self.num_envs, dtype=np.bool_)
+        truncated = np.zeros(self.num_envs, dtype=np.bool_)
+        env_infos: list[dict[str, Any]] = [{}] * self.num_envs
+        stepping = [i for i in range(self.num_envs) if not self._autoreset[i]]
+        for i in np.flatnonzero(self._autoreset):  # NEXT_STEP: this step resets, reward 0, flags False
+            _, env_infos[i] = self.reset_env(int(i))
+        for i, (_, reward, term, trunc, info) in zip(stepping, self.step_envs([actions[i] for i in stepping], stepping)):
+            rewards[i], terminated[i], truncated[i], env_infos[i] = reward, term, trunc, info
+        infos: dict[str, Any] = {}
+        for i, info in enumerate(env_infos):
+            infos = self._add_info(infos, info, i)
+        self._autoreset = terminated | truncated
+        return self.batched_observations(), rewards, terminated, truncated, infos
+
+    def render(self) -> tuple[Any, ...]:
+        return tuple(env.render() for env in self._cloth)
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Call (or read) ``name`` on every env, like ``SyncVectorEnv.call``."""
+        results = []
+        for env in self.envs:
+            attr = env.get_wrapper_attr(name)
+            results.append(attr(*args, **kwargs) if callable(attr) else attr)
+        return tuple(results)
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        return self.call(name)
+
+    def set_attr(self, name: str, values: Any) -> None:
+        if not isinstance(values, (list, tuple)):
+            values = [values] * self.num_envs
+        if len(values) != self.num_envs:
+            raise ValueError(f"values must hold one value per env ({self.num_envs}), got {len(values)}")
+        for env, value in zip(self.envs, values):
+            env.set_wrapper_attr(name, value)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+        for env in self.envs:
+            env.close()
+
+
+def __getattr__(name: str) -> Any:
+    # ClothSB3VecEnv subclasses SB3's VecEnv, so it lives in a module that imports SB3; loaded on use.
+    if name == "ClothSB3VecEnv":
+        from cloth_envs.sb3_vec import ClothSB3VecEnv
+
+        return ClothSB3VecEnv
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
