@@ -3,6 +3,7 @@
     python -m benchmarks.perf envs        # env steps/s, reset time, memory, scaling
     python -m benchmarks.perf features    # HOW/HOG/colour frames/s, fast path vs reference
     python -m benchmarks.perf controller  # sparse coding latency per step
+    python -m benchmarks.perf vector      # N envs: ClothVectorEnv vs AsyncVectorEnv, SubprocVecEnv
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import importlib
 import sys
 
 SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",
-          "controller": "benchmarks.perf_controller"}
+          "controller": "benchmarks.perf_controller", "vector": "benchmarks.perf_vector"}
 
 
 def main(argv: list[str] | None = None) -> None:

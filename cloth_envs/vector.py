@@ -29,7 +29,7 @@ reproduce ``mj_step``'s state (max difference 0.2 after 20 substeps).
 from __future__ import annotations
 
 import os
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from copy import deepcopy
 from typing import Any
 
@@ -117,19 +117,26 @@ class ClothVectorEnv(VectorEnv):
         one's (observation, reward, terminated, truncated, info), as its ``gym.make`` env gives."""
         cloth = [self._cloth[i] for i in indices]
         targets = [env._step_targets(a) for env, a in zip(cloth, actions)]  # all checks before any physics
+        results: list[Any] = [None] * len(cloth)
         if self._pool is None or len(cloth) < 2:
-            stable = [env._physics_step(t) for env, t in zip(cloth, targets)]
-        else:
-            stable = list(self._pool.map(lambda et: et[0]._physics_step(et[1]), zip(cloth, targets)))
-        results = []
-        for i, env, ok in zip(indices, cloth, stable):
-            obs, reward, terminated, truncated, info = env._finish_step(ok)
-            self._elapsed[i] += 1
-            if self.max_episode_steps is not None and self._elapsed[i] >= self.max_episode_steps:
-                truncated = True  # gymnasium.wrappers.TimeLimit's rule
-            self._env_obs[i] = obs
-            results.append((obs, reward, terminated, truncated, info))
+            for k, (env, t) in enumerate(zip(cloth, targets)):
+                results[k] = self._finish(indices[k], env._physics_step(t))
+            return results
+        # Each env is finished (info, image) in this thread as soon as its physics is done, while the
+        # pool runs the others: for N > threads this keeps both cores busy during the renders.
+        futures = {self._pool.submit(env._physics_step, t): k for k, (env, t) in enumerate(zip(cloth, targets))}
+        for future in as_completed(futures):
+            k = futures[future]
+            results[k] = self._finish(indices[k], future.result())
         return results
+
+    def _finish(self, index: int, stable: bool) -> tuple[Any, float, bool, bool, dict]:
+        obs, reward, terminated, truncated, info = self._cloth[index]._finish_step(stable)
+        self._elapsed[index] += 1
+        if self.max_episode_steps is not None and self._elapsed[index] >= self.max_episode_steps:
+            truncated = True  # gymnasium.wrappers.TimeLimit's rule
+        self._env_obs[index] = obs
+        return obs, reward, terminated, truncated, info
 
     def batched_observations(self) -> Any:
         """A copy of the current observations of every env, batched."""

@@ -1,0 +1,161 @@
+"""Vector env throughput: total env steps/s of N envs (128x128 RGB observations, seeded random
+actions) for a loop over N single envs, cloth_envs.vector.ClothVectorEnv (threads = min(N, 2)),
+Gymnasium's AsyncVectorEnv (forkserver) and SB3's SubprocVecEnv, N = 1, 2, 4, 8.
+
+    python -m benchmarks.perf vector [--envs ClothFold-v0 ClothPlace-v0] [--sizes 1 2 4 8]
+                                     [--steps 64] [--repeats 2] [--json outputs/perf_vector.json]
+
+Each measurement runs in a fresh interpreter, one at a time; the best of ``--repeats`` is kept
+(the machine may be shared: the load average is printed and recorded). Episodes are made long
+(``max_episode_steps=10_000``) so that the timed steps hold no resets: this measures stepping.
+Target: ClothVectorEnv with 2 threads at N = 2 at least 1.8x the single-env rate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+METHODS = ("single", "cloth_vector", "async", "subproc")
+TARGET_RATIO = 1.8  # ClothVectorEnv, N = 2, 2 threads, against the single env (N = 1)
+LONG_EPISODES = 10_000  # max_episode_steps: no resets inside the timed window
+WARMUP_STEPS = 2  # first renders build the renderers
+
+
+def _make(method: str, env_id: str, n: int) -> Any:
+    """The N-env object of ``method``: a list of envs (``single``) or a vector env."""
+    import gymnasium as gym
+
+    import cloth_envs  # noqa: F401
+
+    if method == "single":
+        return [gym.make(env_id, max_episode_steps=LONG_EPISODES) for _ in range(n)]
+    if method == "cloth_vector":
+        from cloth_envs.vector import ClothVectorEnv
+
+        return ClothVectorEnv(env_id, n, num_threads=min(n, 2), max_episode_steps=LONG_EPISODES)
+    if method == "async":
+        return gym.make_vec(f"cloth_envs:{env_id}", n, vectorization_mode="async",
+                            vector_kwargs={"context": "forkserver"}, max_episode_steps=LONG_EPISODES)
+    if method == "subproc":
+        from stable_baselines3.common.env_util import make_vec_env
+        from stable_baselines3.common.vec_env import SubprocVecEnv
+
+        return make_vec_env(f"cloth_envs:{env_id}", n_envs=n, vec_env_cls=SubprocVecEnv,
+                            env_kwargs={"max_episode_steps": LONG_EPISODES})
+    raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+
+
+def measure(method: str, env_id: str, n: int, total_steps: int) -> dict[str, float]:
+    """Time ``total_steps`` env steps (at least 8 per env) of ``method`` with N envs."""
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    rng = np.random.default_rng(0)
+    vector_steps = max(8, math.ceil(total_steps / n))
+    actions = rng.uniform(-1, 1, (WARMUP_STEPS + vector_steps, n, 6)).astype(np.float32)
+    with threadpool_limits(1):
+        envs = _make(method, env_id, n)
+        if method == "single":
+            for i, env in enumerate(envs):
+                env.reset(seed=i)
+
+            def step(a: np.ndarray) -> None:
+                for env, ai in zip(envs, a):
+                    env.step(ai)
+        elif method == "subproc":
+            envs.seed(0)
+            envs.reset()
+            step = envs.step
+        else:
+            envs.reset(seed=0)
+            step = envs.step
+        for a in actions[:WARMUP_STEPS]:
+            step(a)
+        start = time.perf_counter()
+        for a in actions[WARMUP_STEPS:]:
+            step(a)
+        elapsed = time.perf_counter() - start
+        for env in envs if method == "single" else [envs]:
+            env.close()
+    return {"steps_per_s": n * vector_steps / elapsed, "env_steps": n * vector_steps, "seconds": elapsed}
+
+
+def _run(method: str, env_id: str, n: int, total_steps: int) -> dict[str, float]:
+    """``measure`` in a fresh interpreter (a Pool worker is daemonic and may not start the async
+    envs' own worker processes)."""
+    out = subprocess.run([sys.executable, "-m", "benchmarks.perf_vector", "--measure", method, env_id, str(n),
+                          str(total_steps)], capture_output=True, text=True, check=False)
+    if out.returncode != 0:
+        raise RuntimeError(f"{method} {env_id} N={n} failed:\n{out.stderr[-2000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _loadavg() -> list[float]:
+    try:
+        return [float(x) for x in Path("/proc/loadavg").read_text().split()[:3]]
+    except OSError:
+        return []
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--envs", nargs="+", default=["ClothFold-v0", "ClothPlace-v0"])
+    parser.add_argument("--sizes", nargs="+", type=int, default=[1, 2, 4, 8], help="values of N")
+    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--steps", type=int, default=64, help="env steps timed per measurement (total over N)")
+    parser.add_argument("--repeats", type=int, default=2, help="runs per configuration; the best is kept")
+    parser.add_argument("--json", type=Path, default=Path("outputs/perf_vector.json"))
+    parser.add_argument("--measure", nargs=4, metavar=("METHOD", "ENV", "N", "STEPS"), help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.measure:
+        method, env_id, n, steps = args.measure
+        print(json.dumps(measure(method, env_id, int(n), int(steps))))
+        return
+    for name, value in (("--steps", args.steps), ("--repeats", args.repeats), *(("--sizes", n) for n in args.sizes)):
+        if value < 1:
+            raise SystemExit(f"{name} must be >= 1, got {value}")
+
+    record: dict[str, Any] = {"cores": os.cpu_count(), "loadavg_start": _loadavg(), "steps": args.steps,
+                              "repeats": args.repeats, "results": []}
+    print(f"load average at start: {record['loadavg_start']} on {os.cpu_count()} cores (best of {args.repeats})")
+    for env_id in args.envs:
+        base = None
+        print(f"\n{env_id}: total env steps/s (ratio to one single env)")
+        print(f"{'N':>3s} " + " ".join(f"{m:>18s}" for m in args.methods))
+        for n in args.sizes:
+            row = []
+            for method in args.methods:
+                runs = [_run(method, env_id, n, args.steps)["steps_per_s"] for _ in range(args.repeats)]
+                best = max(runs)
+                if method == "single" and n == 1:
+                    base = best
+                record["results"].append({"env_id": env_id, "method": method, "num_envs": n,
+                                          "threads": min(n, 2) if method == "cloth_vector" else None,
+                                          "steps_per_s": best, "runs": runs})
+                row.append(f"{best:8.1f}" + (f" (x{best / base:4.2f})" if base else " " * 8))
+            print(f"{n:3d} " + " ".join(f"{cell:>18s}" for cell in row))
+        if base:
+            vec2 = [r for r in record["results"] if r["env_id"] == env_id and r["method"] == "cloth_vector"
+                    and r["num_envs"] == 2]
+            if vec2:
+                ratio = vec2[0]["steps_per_s"] / base
+                record.setdefault("target", {})[env_id] = {"ratio_n2": ratio, "target": TARGET_RATIO}
+                print(f"ClothVectorEnv N=2, 2 threads: x{ratio:.2f} the single env (target x{TARGET_RATIO}): "
+                      f"{ratio / TARGET_RATIO:.2f} of target")
+    record["loadavg_end"] = _loadavg()
+    print(f"\nload average at end: {record['loadavg_end']}")
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(record, indent=1))
+    print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
