@@ -6,7 +6,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import partial
 
 from gymnasium.envs.registration import register
 
@@ -65,18 +64,12 @@ TASKS: dict[str, TaskSpec] = {
 }
 
 
-def _vector_env(env_id: str, num_envs: int, **kwargs):
-    """``gym.make_vec``'s creator for ``vectorization_mode="vector_entry_point"`` (and the default
-    mode): a :class:`cloth_envs.vector.ClothVectorEnv`; kwargs may include ``num_threads``."""
-    from cloth_envs.vector import ClothVectorEnv  # imported on use: it imports the env classes
-
-    return ClothVectorEnv(env_id, num_envs, **kwargs)
-
-
 def register_all() -> None:
     for spec in TASKS.values():
         register(id=spec.env_id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps,
-                 vector_entry_point=partial(_vector_env, spec.env_id))
+                 # A string (the spec stays serialisable, e.g. for Minari): cloth_envs.vector resolves
+                 # make_<id> to ClothVectorEnv for that id. make_vec's default mode then uses it.
+                 vector_entry_point=f"cloth_envs.vector:make_{spec.env_id}")
 
 
 def task_ids(tag: str | None = None) -> list[str]:

@@ -20,10 +20,11 @@ has its own MjModel and MjData, so every env runs exactly the code and data of a
 identical results). Rendering stays in the calling thread: an EGL context belongs to the thread
 that made it current, and at 128x128 a render costs ~1 ms against ~25-30 ms of physics.
 
-``mujoco.rollout`` was the other route, rejected: it returns states of ``mjSTATE_FULLPHYSICS`` (no
-grasp switches, no final warmstart), cannot stop at the first unstable substep as
-:meth:`ClothSimulator.step` does, and a first try with mocap positions as controls did not
-reproduce ``mj_step``'s state (max difference 0.2 after 20 substeps).
+``mujoco.rollout`` was the other route, not taken: it returns states of ``mjSTATE_FULLPHYSICS``
+(no grasp switches) and no final warmstart, it cannot stop at the first unstable substep as
+:meth:`ClothSimulator.step` does, and a first try (mocap positions as controls, the initial
+warmstart given) did not reproduce ``mj_step``'s states (max difference 0.2 after 20 substeps;
+the cause was not pursued, since the threads above are exact by construction).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from copy import deepcopy
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -91,7 +93,6 @@ class ClothVectorEnv(VectorEnv):
         self.max_episode_steps: int | None = first.spec.max_episode_steps if first.spec is not None else None
         self.metadata = {**first.metadata, "autoreset_mode": AutoresetMode.NEXT_STEP}
         self.render_mode = first.render_mode
-        self.spec = None
         self.single_observation_space = first.observation_space
         self.single_action_space = first.action_space
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -219,4 +220,8 @@ def __getattr__(name: str) -> Any:
         from cloth_envs.sb3_vec import ClothSB3VecEnv
 
         return ClothSB3VecEnv
+    # The registered vector_entry_point "cloth_envs.vector:make_<id>": gym.make_vec calls it with
+    # num_envs and the env kwargs (num_threads included).
+    if name.startswith("make_") and name[len("make_"):] in TASKS:
+        return partial(ClothVectorEnv, name[len("make_"):])
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -160,3 +160,10 @@ def test_bad_calls_leave_envs_untouched() -> None:
     envs.close()
     with pytest.raises(RuntimeError, match="close"):
         envs.reset(seed=0)
+
+
+def test_spec_stays_serialisable() -> None:
+    # Minari (and EnvSpec.pprint) serialise the spec: the vector entry point must be a string.
+    spec = gym.spec("ClothFold-v0")
+    assert spec.vector_entry_point == "cloth_envs.vector:make_ClothFold-v0"
+    assert "make_ClothFold-v0" in spec.to_json()
