@@ -4,6 +4,7 @@
     python -m benchmarks.perf features    # HOW/HOG/colour frames/s, fast path vs reference
     python -m benchmarks.perf controller  # sparse coding latency per step
     python -m benchmarks.perf peer        # ours vs PyBullet cloth side by side (extra: .[peer])
+    python -m benchmarks.perf vector      # N envs: ClothVectorEnv vs AsyncVectorEnv, SubprocVecEnv
 
 Every suite prints each figure against its target (ratio >= 1 meets it) and writes a JSON record
 (``--json PATH``, default ``outputs/perf/<suite>-<UTC timestamp>.json``) through
@@ -16,7 +17,8 @@ import importlib
 import sys
 
 SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",
-          "controller": "benchmarks.perf_controller", "peer": "benchmarks.perf_peer"}
+          "controller": "benchmarks.perf_controller", "peer": "benchmarks.perf_peer",
+          "vector": "benchmarks.perf_vector"}
 
 
 def main(argv: list[str] | None = None) -> None:

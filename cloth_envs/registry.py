@@ -66,7 +66,10 @@ TASKS: dict[str, TaskSpec] = {
 
 def register_all() -> None:
     for spec in TASKS.values():
-        register(id=spec.env_id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps)
+        register(id=spec.env_id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps,
+                 # A string (the spec stays serialisable, e.g. for Minari): cloth_envs.vector resolves
+                 # make_<id> to ClothVectorEnv for that id. make_vec's default mode then uses it.
+                 vector_entry_point=f"cloth_envs.vector:make_{spec.env_id}")
 
 
 def task_ids(tag: str | None = None) -> list[str]:
