@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cloth_envs.metrics import mean_distance
+
 GOAL_MODES = ("single", "set", "sequence")
 
 
@@ -59,7 +61,7 @@ class Goal:
 
     def distance(self, particles: np.ndarray) -> float:
         """Mean distance (m) of ``particles`` to this goal's particles."""
-        return float(np.linalg.norm(np.asarray(particles) - self.particles, axis=1).mean())
+        return mean_distance(particles, self.particles)
 
 
 def rotate_about_line(points: np.ndarray, point_on_line: np.ndarray, direction: np.ndarray,

@@ -19,6 +19,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from cloth_envs.validation import check_nonnegative, check_positive
+
 
 @dataclass(frozen=True)
 class Intention:
@@ -102,14 +104,10 @@ class ScriptedHuman:
                  tremor: float = 0.0015, clip: tuple[Sequence[float], Sequence[float]] | None = None) -> None:
         if not intentions:
             raise ValueError("ScriptedHuman needs at least one intention")
-        if not (np.isfinite(speed) and speed > 0):
-            raise ValueError(f"human_speed must be a positive finite number, got {speed!r}")
-        if not (np.isfinite(noise) and noise >= 0):
-            raise ValueError(f"human_noise must be a finite number >= 0, got {noise!r}")
         self.intentions = tuple(intentions)
         self.dt = float(dt)
-        self.speed = float(speed)
-        self.noise = float(noise)
+        self.speed = check_positive("human_speed", speed)
+        self.noise = check_nonnegative("human_noise", noise)
         self.segment_time = segment_time
         self.start_delay = start_delay
         self.pause_probability = pause_probability
@@ -130,10 +128,6 @@ class ScriptedHuman:
     def intention(self) -> Intention:
         """The intention the person ends up following (privileged)."""
         return self.intentions[self.intention_index]
-
-    @property
-    def n_hands(self) -> int:
-        return self.start_positions.shape[0]
 
     def reset(self, rng: np.random.Generator, start_positions: np.ndarray) -> None:
         """Draw this episode's behaviour; the hands start at ``start_positions`` (n_hands, 3)."""
@@ -180,11 +174,6 @@ class ScriptedHuman:
 
     def _clip(self, points: np.ndarray) -> np.ndarray:
         return points if self.clip is None else np.clip(points, self.clip[0], self.clip[1])
-
-    @property
-    def duration(self) -> float:
-        """Seconds until the hands reach their last keyframe."""
-        return self._segments[-1].t1 if self._segments else 0.0
 
     def nominal_targets(self, step: int) -> np.ndarray:
         """Hand targets at the end of control step ``step`` without tremor."""

@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.common import HumanClothEnv
-from cloth_envs.goals import Goal
+from cloth_envs.goals import Goal, rotate_about_line
 from cloth_envs.human import Intention
 from cloth_envs.validation import check_int, check_nonnegative, check_positive
 from cloth_envs.metrics import aligned_distance
@@ -31,23 +31,17 @@ INTENTIONS = (
 )
 
 
-def edge_transform(start: np.ndarray, now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The rigid motion that carries edge ``start`` (2, 3) to ``now``.
-
-    Returns (R, centre_start, centre_now): the minimal rotation R turning the edge direction, and
-    the edge midpoints, so that ``x -> centre_now + R @ (x - centre_start)`` moves a rigid body with
-    the edge.
-    """
+def follow_edge(points: np.ndarray, start: np.ndarray, now: np.ndarray) -> np.ndarray:
+    """``points`` moved rigidly with an edge that went from ``start`` (2, 3) to ``now``: the
+    translation of its midpoint and the smallest rotation that turns its direction."""
     a, b = start[1] - start[0], now[1] - now[0]
     a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
     axis = np.cross(a, b)
-    sin, cos = np.linalg.norm(axis), float(a @ b)
-    rotation = np.eye(3)
-    if sin > 1e-12:
-        k = axis / sin
-        skew = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        rotation = np.eye(3) + sin * skew + (1 - cos) * skew @ skew
-    return rotation, start.mean(axis=0), now.mean(axis=0)
+    angle = float(np.arctan2(np.linalg.norm(axis), a @ b))
+    c0, c1 = start.mean(axis=0), now.mean(axis=0)
+    if angle < 1e-12:
+        return c1 + (points - c0)
+    return c1 + rotate_about_line(points - c0, np.zeros(3), axis, angle)
 
 
 class ClothHumanStretchEnv(HumanClothEnv):
@@ -132,5 +126,4 @@ class ClothHumanStretchEnv(HumanClothEnv):
 
     def expert_targets(self) -> np.ndarray:
         """Privileged: the robot corners moved rigidly with the person's edge."""
-        rotation, c0, c1 = edge_transform(self._human_start, self.next_human_positions())
-        return c1 + (self._robot_start - c0) @ rotation.T
+        return follow_edge(self._robot_start, self._human_start, self.next_human_positions())
