@@ -33,22 +33,21 @@ def measure(env_id: str, n_steps: int, n_resets: int, kwargs: dict[str, Any]) ->
     from threadpoolctl import threadpool_limits
 
     import cloth_envs  # noqa: F401
-    from cloth_envs.experts import ScriptedExpert
+    from cloth_eval.episodes import run_episode
+    from cloth_eval.policies import make_policy
 
     with threadpool_limits(1):
-        env = gym.make(env_id, **kwargs)
-        expert = ScriptedExpert(env)
+        env = gym.make(env_id, max_episode_steps=n_steps, **kwargs)
         env.reset(seed=0)  # first reset builds the renderer
         resets = []
         for seed in range(1, n_resets + 1):
             start = time.perf_counter()
             env.reset(seed=seed)
             resets.append(time.perf_counter() - start)
-        expert.reset()
-        start = time.perf_counter()
-        for _ in range(n_steps):
-            env.step(expert.act())
-        step_time = (time.perf_counter() - start) / n_steps
+        marks: list[float] = []
+        ep = run_episode(env, make_policy("expert", env), 1, on_reset=lambda *a: marks.append(time.perf_counter()),
+                         on_step=lambda *a: marks.append(time.perf_counter()))
+        step_time = (marks[-1] - marks[0]) / ep.row["steps"]
         env.close()
     return {
         "steps_per_s": 1.0 / step_time,

@@ -62,25 +62,22 @@ SETTINGS = {s.name: s for s in (
 def _expert_episode(env_id: str, setting: Setting, seed: int, record: bool) -> dict[str, Any]:
     import gymnasium as gym
 
-    from cloth_envs.experts import ScriptedExpert
+    from cloth_eval.episodes import run_episode
+    from cloth_eval.policies import make_policy
 
     env = gym.make(env_id, **setting.env_kwargs())
-    env.reset(seed=seed)
-    expert = ScriptedExpert(env)
-    expert.reset()
-    particles, cpu, steps, done = [], 0.0, 0, False
-    while not done:
-        action = expert.act()
-        start = time.process_time()
-        _, _, terminated, truncated, info = env.step(action)
-        cpu += time.process_time() - start
-        steps += 1
-        done = terminated or truncated
-        if record:
+    particles, marks = [], []
+
+    def mark(*args) -> None:  # process time between transitions: the step plus the expert's act()
+        marks.append(time.process_time())
+        if record and len(args) > 2:
             particles.append(env.unwrapped.sim.particle_positions().copy())
+
+    row = run_episode(env, make_policy("expert", env), seed, on_reset=mark, on_step=mark).row
     env.close()
-    return {"success": bool(info["is_success"]), "unstable": bool(info["sim_unstable"]), "cpu_s": cpu,
-            "steps": steps, "particles": np.array(particles) if record else None}
+    return {"success": bool(row["is_success"]), "unstable": bool(row["sim_unstable"]),
+            "cpu_s": marks[-1] - marks[0], "steps": row["steps"],
+            "particles": np.array(particles) if record else None}
 
 
 def _soak(env_id: str, setting: Setting, n_steps: int, seed: int = 0) -> dict[str, int]:

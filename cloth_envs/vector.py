@@ -40,7 +40,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate
 
-from cloth_envs.common import ClothEnv
+from cloth_envs.env import ClothEnv
 from cloth_envs.registry import TASKS
 from cloth_envs.validation import check_choice, check_int
 

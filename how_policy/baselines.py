@@ -22,7 +22,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .common import ServoPolicyBase, as_float_array
+from .servo import ServoPolicyBase
+from .validation import as_float_array
 from .dictionary import VisualFeedbackDictionary
 
 __all__ = [

@@ -31,7 +31,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .common import as_float_array, canonical_json, feature_config_of
+from .validation import as_float_array, canonical_json, feature_config_of
 
 __all__ = ["FORMAT_VERSION", "VisualFeedbackDictionary", "build_dictionary", "sample_word_pairs"]
 

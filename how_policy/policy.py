@@ -3,7 +3,7 @@
 Per step: ``e = s(I) - s*``; sparse-code ``e`` over the dictionary words Δs (Lasso, see
 :mod:`how_policy.sparse`); ``v = -λ Σ_i β_i Δr_i``; env action
 ``clip((v / control_rate) / max_step, -1, 1)`` as float32. Goal handling (single / set /
-sequence) and the SB3 ``predict`` interface live in :class:`how_policy.common.ServoPolicyBase`.
+sequence) and the SB3 ``predict`` interface live in :class:`how_policy.servo.ServoPolicyBase`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .common import ServoPolicyBase, as_float_array
+from .servo import ServoPolicyBase
+from .validation import as_float_array
 from .dictionary import VisualFeedbackDictionary
 from .sparse import SparseCoder
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .common import as_float_array
+from .validation import as_float_array
 
 _TINY = 1e-300  # positive stand-in for zero (slacks, just-added coefficients)
 

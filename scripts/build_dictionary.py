@@ -18,81 +18,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-import warnings
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Sequence
 
-import numpy as np
-
-from scripts.common import (
-    Trajectory,
-    fit_feature,
-    load_trajectories,
-    single_thread,
-    trajectory_features,
-)
-
-
-def load_training_data(datasets: Sequence[str], root: str | None = None) -> tuple[list[Trajectory], dict]:
-    """Trajectories of one or more datasets of the same env, and a combined description."""
-    trajs: list[Trajectory] = []
-    metas = []
-    for spec in datasets:
-        t, m = load_trajectories(spec, root)
-        trajs += t
-        metas.append(m)
-    for key in ("env_id", "control_rate", "max_step"):
-        values = {str(m[key]) for m in metas}
-        if len(values) != 1:
-            raise ValueError(f"datasets disagree on {key}: {sorted(values)}")
-    meta = {
-        "env_id": metas[0]["env_id"],
-        "control_rate": float(metas[0]["control_rate"]),
-        "max_step": float(metas[0]["max_step"]),
-        "datasets": [m["path"] for m in metas],
-        "sources": sorted({m["source"] for m in metas}),
-        "train_seeds": sorted({t.seed for t in trajs}),
-    }
-    return trajs, meta
-
-
-def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, feature: str = "how+hog", *,
-                            n_pairs: int = 5000, n_words: int = 300, seed: int = 0, fit_frames: int = 64,
-                            feature_params: dict[str, Any] | None = None, progress: bool = True,
-                            features: Sequence[np.ndarray] | None = None):
-    """Fit the feature, compute frame features (unless given) and build the dictionary.
-
-    Returns ``(dictionary, fitted feature, per-trajectory features)``.
-    """
-    from how_policy.dictionary import build_dictionary
-
-    t0 = time.perf_counter()
-    feat = fit_feature(feature, trajs, n_frames=fit_frames, seed=seed, **(feature_params or {}))
-    if features is None:
-        features = trajectory_features(feat, trajs, progress=progress, desc=f"features {feature}")
-    t_feat = time.perf_counter() - t0
-    configs = [t.configs for t in trajs]
-    t1 = time.perf_counter()
-    vfd = build_dictionary(features, configs, n_pairs=n_pairs, n_words=n_words,
-                           frame_rate=meta["control_rate"], rng=np.random.default_rng(seed),
-                           feature_config=feat.config())
-    if not np.any(np.linalg.norm(vfd.delta_s, axis=1) > 0):
-        warnings.warn(f"feature {feature!r} is constant on the training frames: every word has Δs = 0, "
-                      "so a servo on this dictionary cannot move", RuntimeWarning, stacklevel=2)
-    vfd.meta.update({
-        "env_id": meta["env_id"],
-        "control_rate": meta["control_rate"],
-        "max_step": meta["max_step"],
-        "datasets": list(meta.get("datasets", [])),
-        "sources": list(meta.get("sources", [])),
-        "train_seeds": list(meta.get("train_seeds", [])),
-        "feature": feature,
-        "seed": int(seed),
-        "fit_frames": int(fit_frames),
-        "seconds_features": round(t_feat, 2),
-        "seconds_kmeans": round(time.perf_counter() - t1, 2),
-    })
-    return vfd, feat, list(features)
+from cloth_eval.dictionaries import build_from_trajectories, load_training_data
+from cloth_eval.episodes import single_thread
 
 
 def main(argv: Sequence[str] | None = None) -> int:

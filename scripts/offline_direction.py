@@ -28,19 +28,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from scripts.build_dictionary import build_from_trajectories, load_training_data
-from scripts.common import (
-    DEFAULT_OUTPUTS,
-    Trajectory,
-    attach_goal_images,
-    load_dataset,
-    load_trajectories,
-    single_thread,
-    task_name,
-    trajectory_features,
-    write_csv,
-    write_json,
-)
+from cloth_eval.datasets import DEFAULT_OUTPUTS, Trajectory, attach_goal_images, load_dataset, load_trajectories
+from cloth_eval.dictionaries import build_from_trajectories, load_training_data, trajectory_features
+from cloth_eval.episodes import single_thread, task_name
+from cloth_eval.reports import write_csv, write_json
 
 PAPER = {  # percent, Jia et al. 2018, Table "Comparison between Deformable Features"
     "hog": {"ClothFlatten-v0": 71.44, "ClothPlace-v0": 67.31, "ClothFold-v0": 82.62},

@@ -13,7 +13,6 @@ import csv
 import json
 import os
 from pathlib import Path
-from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -23,38 +22,11 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 import cloth_envs  # noqa: E402
-from cloth_envs.experts import ScriptedExpert  # noqa: E402
-from scripts.common import parse_seeds  # noqa: E402
+from cloth_eval.episodes import run_episode  # noqa: E402
+from cloth_eval.policies import make_policy  # noqa: E402
+from cloth_eval.seeds import parse_seeds  # noqa: E402
 
 STRIP_FRAMES = 8
-
-
-def episode(env: gym.Env, policy: str, seed: int, keep_frames: bool
-            ) -> tuple[dict[str, Any], list[np.ndarray], list[np.ndarray]]:
-    """One episode with the scripted expert, uniform random actions (seeded) or none (``zero``);
-    returns the metrics, the goal images and the frames."""
-    obs, info = env.reset(seed=seed)
-    expert = ScriptedExpert(env)
-    expert.reset()
-    rng = np.random.default_rng(seed)
-    goals = list(info["goal_images"])
-    frames = [obs] if keep_frames else []
-    done, steps, ret = False, 0, 0.0
-    while not done:
-        if policy == "expert":
-            action = expert.act()
-        elif policy == "random":
-            action = rng.uniform(-1, 1, 6).astype(np.float32)
-        else:
-            action = np.zeros(6, np.float32)
-        obs, reward, terminated, truncated, info = env.step(action)
-        ret += reward
-        steps += 1
-        done = terminated or truncated
-        if keep_frames:
-            frames.append(obs)
-    metrics = {k: float(v) for k, v in info.items() if np.isscalar(v) and not isinstance(v, str)}
-    return {"seed": seed, "steps": steps, "return": ret, **metrics}, goals, frames
 
 
 def strip(goals: list[np.ndarray], frames: list[np.ndarray], n: int = STRIP_FRAMES) -> np.ndarray:
@@ -82,13 +54,14 @@ def main(argv: list[str] | None = None) -> None:
         folder = args.out / env_id
         folder.mkdir(parents=True, exist_ok=True)
         results = []
+        policy = make_policy(args.policy, env)
         for i, seed in enumerate(tqdm(args.seeds, desc=f"{env_id} {args.policy}")):
-            result, goals, frames = episode(env, args.policy, seed, keep_frames=i == 0)
-            results.append(result)
+            ep = run_episode(env, policy, seed, keep_frames=i == 0)
+            results.append(ep.row)
             if i == 0:
-                iio.imwrite(folder / "strip.png", strip(goals, frames))
+                iio.imwrite(folder / "strip.png", strip(ep.goal_images, ep.frames))
                 if args.gif:
-                    iio.imwrite(folder / "episode.gif", np.stack(frames), duration=100, loop=0)
+                    iio.imwrite(folder / "episode.gif", np.stack(ep.frames), duration=100, loop=0)
         env.close()
         mean = {k: float(np.mean([r[k] for r in results])) for k in results[0] if k != "seed"}
         (folder / "metrics.json").write_text(json.dumps(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -13,7 +14,6 @@ from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 import cloth_envs
 from cloth_envs.display import display_available
-from cloth_envs.experts import ScriptedExpert
 from cloth_envs.metrics import covered_area, fold_distance
 
 ENV_IDS = list(cloth_envs.TASKS)
@@ -279,35 +279,41 @@ def test_vector_envs_after_parent_rendered() -> None:
     vec.close()
 
 
+def test_sb3_subproc_workers_from_python_c() -> None:
+    # Gymnasium 1.x discovers no entry-point plugins, so a bare id is unknown in a forkserver worker
+    # of a `python -c` parent; the "cloth_envs:" prefix (what cloth_eval.rl uses) imports it there.
+    code = ("from stable_baselines3.common.env_util import make_vec_env\n"
+            "from stable_baselines3.common.vec_env import SubprocVecEnv\n"
+            "v = make_vec_env('cloth_envs:ClothFold-v0', n_envs=2, vec_env_cls=SubprocVecEnv,\n"
+            "                 vec_env_kwargs={'start_method': 'forkserver'}, env_kwargs={'image_size': 48})\n"
+            "print('OBS', v.reset().shape); v.close()\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                            env={**os.environ, "MUJOCO_GL": "egl"})
+    assert result.returncode == 0 and "OBS (2, 48, 48, 3)" in result.stdout, result.stderr[-2000:]
+
+
+def test_record_video_writes_an_mp4(tmp_path) -> None:
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make("ClothFold-v0", render_mode="rgb_array", max_episode_steps=3), str(tmp_path / "videos"),
+                      episode_trigger=lambda episode: True, disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, terminated, truncated, _ = env.step(np.zeros(6, np.float32))
+        done = terminated or truncated
+    env.close()
+    videos = list((tmp_path / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_expert_beats_random(env_id: str) -> None:
-    env = gym.make(env_id)
-    expert = ScriptedExpert(env)
-    rng = np.random.default_rng(0)
-    expert_success, random_success = 0, 0
-    for seed in (1000, 1001, 1002):
-        for policy in ("expert", "random"):
-            env.reset(seed=seed)
-            expert.reset()
-            done = False
-            while not done:
-                action = expert.act() if policy == "expert" else rng.uniform(-1, 1, 6)
-                _, _, terminated, truncated, info = env.step(action)
-                done = terminated or truncated
-            if policy == "expert":
-                expert_success += info["is_success"]
-            else:
-                random_success += info["is_success"]
-    assert expert_success >= 2
-    assert random_success <= 1
-    env.close()
+    from cloth_eval.episodes import evaluate
 
-
-@pytest.mark.parametrize("env_id", ["ClothFold-v0", "ClothHumanStretch-v0"])
-def test_ppo_cnn_smoke(env_id: str) -> None:
-    from stable_baselines3 import PPO
-
-    model = PPO("CnnPolicy", gym.make(env_id), n_steps=256, batch_size=64, n_epochs=1, seed=0, device="cpu")
-    model.learn(512)
-    action, _ = model.predict(model.env.reset(), deterministic=True)
-    assert action.shape == (1, 6)
+    seeds = [1000, 1001, 1002]
+    expert = evaluate(env_id, "expert", seeds, progress=False)
+    random = evaluate(env_id, "random", seeds, progress=False)
+    assert expert["success_rate"] >= 2 / 3
+    assert random["success_rate"] <= 1 / 3
+    assert expert["mean_normalized_performance"] > random["mean_normalized_performance"]

@@ -9,6 +9,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from cloth_eval.episodes import run_episode
+from cloth_eval.policies import make_policy
+
 import cloth_envs
 from cloth_envs.experts import ScriptedExpert
 from cloth_envs.human import Intention, ScriptedHuman
@@ -168,17 +171,19 @@ def test_set_goals_show_the_hands_where_each_intention_ends() -> None:
 
 def _rollout(env_id: str, seed: int, policy: str) -> dict:
     env = gym.make(env_id)
-    env.reset(seed=seed)
-    expert = ScriptedExpert(env)
-    expert.reset()
-    moved = 0.0
-    start = env.unwrapped.human_positions()
-    for _ in range(env.spec.max_episode_steps):
-        *_, info = env.step(expert.act() if policy == "expert" else np.zeros(6, np.float32))
-        moved = max(moved, float(np.abs(env.unwrapped.human_positions() - start).max()))
-        assert not info["sim_unstable"]
+    moved, start = [0.0], []
+
+    def track(*_):
+        start.append(env.unwrapped.human_positions().copy())
+
+    def step(*args):
+        moved[0] = max(moved[0], float(np.abs(env.unwrapped.human_positions() - start[0]).max()))
+        assert not args[-1]["sim_unstable"]
+
+    row = run_episode(env, make_policy(policy, env), seed, on_reset=track, on_step=step).row
+    assert row["steps"] == env.spec.max_episode_steps
     env.close()
-    return {**info, "human_moved": moved}
+    return {**row, "human_moved": moved[0]}
 
 
 @pytest.mark.parametrize("env_id", HUMAN_IDS)

@@ -10,15 +10,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from scripts import build_dictionary, collect_demos, evaluate_servo, offline_direction  # noqa: E402
-from scripts.common import (  # noqa: E402
-    SmoothNoise,
-    attach_goal_images,
-    load_trajectories,
-    make_env,
-    parse_seeds,
-    resolve_dataset,
-)
+from cloth_eval.datasets import attach_goal_images, collect, load_trajectories, resolve_dataset  # noqa: E402
+from cloth_eval.episodes import evaluate, make_env  # noqa: E402
+from cloth_eval.policies import SmoothNoise, make_policy  # noqa: E402
+from cloth_eval.seeds import parse_seeds  # noqa: E402
+from scripts import build_dictionary, offline_direction  # noqa: E402
 
 ENV = "ClothFold-v0"
 STEPS = 8
@@ -28,8 +24,8 @@ STEPS = 8
 def data(tmp_path_factory):
     root = tmp_path_factory.mktemp("datasets")
     before = os.environ.get("MINARI_DATASETS_PATH")
-    train = collect_demos.collect(ENV, [0], "both", root, "cloth/t-train-v0", max_steps=STEPS, progress=False)
-    test = collect_demos.collect(ENV, [7], "expert", root, "cloth/t-test-v0", max_steps=STEPS, progress=False)
+    train = collect(ENV, [0], "both", root, "cloth/t-train-v0", max_steps=STEPS, ref_seeds=[1000], progress=False)
+    test = collect(ENV, [7], "expert", root, "cloth/t-test-v0", max_steps=STEPS, ref_seeds=(), progress=False)
     assert os.environ.get("MINARI_DATASETS_PATH") == before  # restored, nothing under ~/.minari
     dict_path = root / "dict.npz"
     rc = build_dictionary.main(["--dataset", str(train), "--feature", "how+hog", "--n-pairs", "120",
@@ -85,7 +81,7 @@ def test_dataset_resolution_and_refusals(data):
     with pytest.raises(FileNotFoundError):
         resolve_dataset("cloth/missing-v0", data["root"])
     with pytest.raises(FileExistsError):
-        collect_demos.collect(ENV, [0], "expert", data["root"], "cloth/t-train-v0", max_steps=2, progress=False)
+        collect(ENV, [0], "expert", data["root"], "cloth/t-train-v0", max_steps=2, progress=False)
     trajs, meta = load_trajectories(data["test"])
     trajs[0].goal_digest = trajs[0].goal_digest[::-1].copy()
     with pytest.raises(ValueError, match="differs"):
@@ -109,8 +105,8 @@ def test_dictionary_stores_fitted_feature(data):
 
 @pytest.mark.parametrize("method", ["how", "interaction", "broyden", "random"])
 def test_policies_act_on_the_env(data, method):
-    res = evaluate_servo.evaluate(ENV, seeds=[1000], method=method, dictionary=str(data["dict"]),
-                                  max_steps=4, progress=False)
+    params = {"dictionary": str(data["dict"])} if method != "random" else {}
+    res = evaluate(ENV, method, [1000], params=params, max_steps=4, progress=False)
     row = res["per_seed"][0]
     assert row["steps"] == 4 and np.isfinite(row["normalized_performance"])
     assert 0.0 <= res["success_rate"] <= 1.0 and res["latency"]["n"] == 3
@@ -118,7 +114,7 @@ def test_policies_act_on_the_env(data, method):
 
 def test_how_policy_actions(data):
     env = make_env(ENV, obs_mode="rgb_goal")
-    pol = evaluate_servo.make_policy("how", env, str(data["dict"]))
+    pol = make_policy("how", env, dictionary=str(data["dict"]))
     assert pol.max_step == env.unwrapped.max_step == 0.02 and pol.control_rate == 10.0
     obs, _ = env.reset(seed=3)
     moved = 0.0
@@ -130,7 +126,7 @@ def test_how_policy_actions(data):
     assert moved > 0  # away from the goal the servo moves
     env.close()
     with pytest.raises(ValueError, match="built on"):
-        evaluate_servo.make_policy("how", make_env("ClothPlace-v0"), str(data["dict"]))
+        make_policy("how", make_env("ClothPlace-v0"), dictionary=str(data["dict"]))
 
 
 def test_offline_direction_accuracy(data):
@@ -145,3 +141,42 @@ def test_offline_direction_accuracy(data):
     with pytest.raises(ValueError, match="overlap"):
         offline_direction.run([str(data["train"])], [str(data["train"])], ["hog"], n_pairs=50, n_words=5,
                               progress=False)
+
+
+def test_dataset_metadata_reference_scores_and_checksum(data):
+    import minari
+    from minari import MinariDataset
+
+    from cloth_eval.datasets import AUTHOR, load_dataset
+
+    ds = MinariDataset(data["train"])
+    meta = ds.storage.metadata
+    assert meta["author"] == {AUTHOR} and not meta["description"].lstrip().startswith("{")
+    assert meta["ref_max_score"] > meta["ref_min_score"]  # expert above random on the validation seed
+    scores = minari.get_normalized_score(ds, np.array([meta["ref_min_score"], meta["ref_max_score"]]))
+    np.testing.assert_allclose(scores, [0.0, 1.0])
+    assert "ref_min_score" not in MinariDataset(data["test"]).storage.metadata  # ref_seeds=() records none
+    # a changed record (here the step size a dictionary would be built with) fails the checksum
+    _, record = load_dataset(data["test"])
+    record.pop("path")
+    ds_test = MinariDataset(data["test"])
+    ds_test.storage.update_metadata({"cloth_servo_suite": {**record, "max_step": 0.03}})
+    with pytest.raises(ValueError, match="checksum"):
+        load_dataset(data["test"])
+    ds_test.storage.update_metadata({"cloth_servo_suite": record})
+    load_dataset(data["test"])
+
+
+def test_servo_through_the_registry_under_evaluate_policy(data):
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    venv = DummyVecEnv([lambda: Monitor(make_env(ENV, max_steps=4, obs_mode="rgb_goal"))])
+    policy = make_policy("how", venv.envs[0], dictionary=str(data["dict"]))
+    venv.seed(1000)
+    mean, _ = evaluate_policy(policy, venv, n_eval_episodes=1)
+    res = evaluate(ENV, "how", [1000], params={"dictionary": str(data["dict"])}, max_steps=4,
+                   goal_mode="single", progress=False)
+    assert mean == pytest.approx(res["mean_return"], abs=1e-5)  # the same episode both ways
+    venv.close()

@@ -106,20 +106,6 @@ def test_sb3_adapter_equals_dummy_vec_env() -> None:
     ref.close()
 
 
-def test_sb3_ppo_cnn_smoke() -> None:
-    from stable_baselines3 import PPO
-
-    from cloth_envs.vector import ClothSB3VecEnv
-
-    vec = ClothSB3VecEnv("ClothFold-v0", N, image_size=64)
-    model = PPO("CnnPolicy", vec, n_steps=32, batch_size=32, n_epochs=1, seed=0, device="cpu")
-    model.learn(64)
-    assert model.num_timesteps == 64
-    actions, _ = model.predict(vec.reset())
-    assert actions.shape == (N, 6)
-    vec.close()
-
-
 def test_make_vec_entry_point() -> None:
     envs = gym.make_vec("ClothFold-v0", 2, vectorization_mode="vector_entry_point", num_threads=1, image_size=64)
     assert isinstance(envs, ClothVectorEnv) and envs.num_threads == 1 and envs.spec.id == "ClothFold-v0"

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import EzPickle
 
-from cloth_envs.common import ClothEnv
+from cloth_envs.env import ClothEnv
 from cloth_envs.experts import lay_down_goals, lay_down_to_goal
 from cloth_envs.goals import Goal
 from cloth_envs.metrics import covered_area
@@ -46,7 +46,7 @@ class ClothFlattenEnv(ClothEnv):
 
     :param success_threshold: coverage counted as success.
     :param crumple_height: (low, high) height range the corners are lifted to while crumpling, m.
-    Other arguments: see :class:`cloth_envs.common.ClothEnv`.
+    Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
     default_material = "stretchable"

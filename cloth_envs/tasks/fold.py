@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import EzPickle
 
-from cloth_envs.common import ClothEnv
+from cloth_envs.env import ClothEnv
 from cloth_envs.goals import Goal, fold_part
 from cloth_envs.metrics import fold_distance
 from cloth_envs.validation import check_nonnegative, check_positive
@@ -40,7 +40,7 @@ class ClothFoldEnv(ClothEnv):
     :param success_threshold: fold distance counted as success, metres.
     :param position_noise: half-range of the random start offset, metres.
     :param yaw_noise: half-range of the random start rotation, radians.
-    Other arguments: see :class:`cloth_envs.common.ClothEnv`.
+    Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
     default_material = "stretchable"

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import EzPickle
 
-from cloth_envs.common import ClothEnv
+from cloth_envs.env import ClothEnv
 from cloth_envs.experts import lay_down_goals, lay_down_to_goal
 from cloth_envs.goals import Goal
 from cloth_envs.metrics import mean_distance
@@ -40,7 +40,7 @@ class ClothPlaceEnv(ClothEnv):
     :param success_threshold: placement distance counted as success, metres.
     :param target_range: half-range of the target centre on the table, metres.
     :param yaw_range: half-range of start and target rotation, radians.
-    Other arguments: see :class:`cloth_envs.common.ClothEnv`.
+    Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
     default_material = "stretchable"

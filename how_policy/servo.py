@@ -1,5 +1,5 @@
-"""Shared helpers for the servo controllers: input checks, observation batching, action
-conversion, goal handling and an SB3-style ``predict`` base class.
+"""The servo controllers' base: action conversion, goal handling (single / set / sequence) and an
+SB3-style ``predict``.
 
 Conventions used by every controller in this package:
 
@@ -13,132 +13,16 @@ Conventions used by every controller in this package:
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-__all__ = [
-    "Feature",
-    "GOAL_MODES",
-    "as_float_array",
-    "as_image_batch",
-    "canonical_json",
-    "feature_config_of",
-    "velocity_to_action",
-    "ServoPolicyBase",
-]
+from .validation import as_float_array, as_image_batch
+
+__all__ = ["GOAL_MODES", "velocity_to_action", "ServoPolicyBase"]
 
 GOAL_MODES = ("single", "set", "sequence")
-
-
-@runtime_checkable
-class Feature(Protocol):
-    """The feature interface the controllers use (implemented in ``how_policy.features``)."""
-
-    name: str
-
-    def __call__(self, image: np.ndarray) -> np.ndarray: ...
-
-    def config(self) -> dict: ...
-
-
-# --------------------------------------------------------------------------------------------
-# Input checks
-# --------------------------------------------------------------------------------------------
-
-
-def as_float_array(
-    x: Any,
-    name: str,
-    *,
-    ndim: int | tuple[int, ...] | None = None,
-    shape: tuple[int | None, ...] | None = None,
-    dtype: Any = np.float64,
-    finite: bool = True,
-) -> np.ndarray:
-    """Convert ``x`` to a float array and check dimensions, shape and finiteness.
-
-    ``shape`` may contain ``None`` for free axes. Raises ``ValueError`` with ``name`` in the
-    message on any violation.
-    """
-    try:
-        arr = np.asarray(x)
-    except Exception as exc:  # pragma: no cover - exotic inputs
-        raise ValueError(f"{name}: cannot convert to an array ({exc})") from exc
-    if arr.dtype == object or not (
-        np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_
-    ):
-        raise ValueError(f"{name}: expected a numeric array, got dtype {arr.dtype}")
-    if np.iscomplexobj(arr):
-        raise ValueError(f"{name}: complex values are not supported")
-    arr = arr.astype(dtype, copy=False)
-    if ndim is not None:
-        allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
-        if arr.ndim not in allowed:
-            raise ValueError(f"{name}: expected {' or '.join(map(str, allowed))}-D, got shape {arr.shape}")
-    if shape is not None:
-        if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
-            want = "(" + ", ".join("?" if s is None else str(s) for s in shape) + ")"
-            raise ValueError(f"{name}: expected shape {want}, got {arr.shape}")
-    if finite and arr.size and not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: contains NaN or infinite values")
-    return arr
-
-
-def as_image_batch(obs: Any, name: str = "observation") -> tuple[np.ndarray, bool]:
-    """Return ``(images (B, H, W, 3) uint8, was_single)`` from HWC, CHW, BHWC or BCHW input.
-
-    A trailing axis of size 3 means channel-last; otherwise an axis of size 3 in the channel
-    position (axis 0 for 3-D, axis 1 for 4-D) means channel-first. Integer arrays outside
-    ``[0, 255]`` and float arrays are refused (pass uint8 images).
-    """
-    arr = np.asarray(obs)
-    if arr.ndim == 3:
-        single = True
-        arr = arr[None]
-    elif arr.ndim == 4:
-        single = False
-    else:
-        raise ValueError(
-            f"{name}: expected an image (H,W,3)/(3,H,W) or a batch (B,H,W,3)/(B,3,H,W), got shape {arr.shape}"
-        )
-    if arr.shape[-1] != 3:
-        if arr.shape[1] == 3:
-            arr = np.moveaxis(arr, 1, -1)
-        else:
-            raise ValueError(f"{name}: no channel axis of size 3 in shape {np.asarray(obs).shape}")
-    if arr.shape[0] == 0:
-        raise ValueError(f"{name}: empty batch")
-    if arr.dtype != np.uint8:
-        if not np.issubdtype(arr.dtype, np.integer):
-            raise ValueError(f"{name}: expected uint8 images, got dtype {arr.dtype}")
-        if arr.size and (arr.min() < 0 or arr.max() > 255):
-            raise ValueError(f"{name}: integer image values outside [0, 255]")
-        arr = arr.astype(np.uint8)
-    return np.ascontiguousarray(arr), single
-
-
-def canonical_json(obj: Any) -> str:
-    """JSON text with sorted keys after a JSON round trip (tuples become lists)."""
-    try:
-        return json.dumps(json.loads(json.dumps(obj)), sort_keys=True, separators=(",", ":"))
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"not JSON-serialisable: {exc}") from exc
-
-
-def feature_config_of(feature_or_config: Any) -> dict:
-    """``feature.config()`` for a feature object, or the dict itself."""
-    if isinstance(feature_or_config, Mapping):
-        return dict(feature_or_config)
-    cfg = getattr(feature_or_config, "config", None)
-    if not callable(cfg):
-        raise ValueError("expected a feature object with .config() or a feature config dict")
-    out = cfg()
-    if not isinstance(out, Mapping):
-        raise ValueError("feature.config() must return a dict")
-    return dict(out)
 
 
 # --------------------------------------------------------------------------------------------

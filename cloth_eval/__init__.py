@@ -1,0 +1,17 @@
+"""The evaluation layer: every method by name, one episode loop, datasets, dictionaries and RL runs.
+
+* :mod:`cloth_eval.policies`: the policy registry (``make_policy(name, env, **params)``).
+* :mod:`cloth_eval.episodes`: ``run_episode`` / ``evaluate`` and the metric rule.
+* :mod:`cloth_eval.datasets`: the demonstration format, Minari I/O and collection.
+* :mod:`cloth_eval.dictionaries`: dictionaries built from datasets.
+* :mod:`cloth_eval.rl`: SB3 PPO / SAC training, zoo-format hyperparams, model loading.
+* :mod:`cloth_eval.seeds`: the disjoint seed splits.
+* :mod:`cloth_eval.reports`: result files.
+
+It depends on ``cloth_envs`` and ``how_policy``; neither depends on it.
+"""
+
+from cloth_eval.episodes import Episode, evaluate, run_episode
+from cloth_eval.policies import POLICIES, make_policy
+
+__all__ = ["Episode", "POLICIES", "evaluate", "make_policy", "run_episode"]

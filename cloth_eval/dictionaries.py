@@ -1,0 +1,107 @@
+"""Dictionary building from recorded demonstrations (the paper's Algorithm 2 on a dataset).
+
+:func:`load_training_data` combines datasets of one env; :func:`build_from_trajectories` fits the
+feature's foreground model on training frames, computes every frame's feature and calls
+``how_policy.dictionary.build_dictionary`` with the env's control rate as the frame rate
+``C_fr``. The fitted feature config, env id, dataset paths and training seeds go into the
+dictionary's ``meta``.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from typing import Any, Sequence
+
+import numpy as np
+
+from cloth_eval.datasets import Trajectory, load_trajectories
+
+
+def fit_feature(name: str, trajs: Sequence[Trajectory], n_frames: int = 64, seed: int = 0, **params: Any):
+    """A feature ``name`` whose foreground colour mixture is fitted on ``n_frames`` training
+    frames drawn (seeded) from all trajectories."""
+    from how_policy.features import make_feature
+
+    feat = make_feature(name, **params)
+    rng = np.random.default_rng(seed)
+    pool = [(k, i) for k, t in enumerate(trajs) for i in range(len(t))]
+    pick = rng.choice(len(pool), size=min(n_frames, len(pool)), replace=False)
+    feat.fit([trajs[pool[j][0]].images[pool[j][1]] for j in sorted(pick)])
+    return feat
+
+
+def trajectory_features(feature, trajs: Sequence[Trajectory], progress: bool = True,
+                        desc: str = "features") -> list[np.ndarray]:
+    """``feature(image)`` for every frame: one (T+1, D) float32 array per trajectory."""
+    from tqdm import tqdm
+
+    total = sum(len(t) for t in trajs)
+    out = []
+    with tqdm(total=total, desc=desc, unit="frame", disable=not progress, leave=False) as bar:
+        for t in trajs:
+            out.append(np.stack([np.asarray(feature(im), np.float32) for im in t.images]))
+            bar.update(len(t))
+    return out
+
+
+def load_training_data(datasets: Sequence[str], root: str | None = None) -> tuple[list[Trajectory], dict]:
+    """Trajectories of one or more datasets of the same env, and a combined description."""
+    trajs: list[Trajectory] = []
+    metas = []
+    for spec in datasets:
+        t, m = load_trajectories(spec, root)
+        trajs += t
+        metas.append(m)
+    for key in ("env_id", "control_rate", "max_step"):
+        values = {str(m[key]) for m in metas}
+        if len(values) != 1:
+            raise ValueError(f"datasets disagree on {key}: {sorted(values)}")
+    meta = {
+        "env_id": metas[0]["env_id"],
+        "control_rate": float(metas[0]["control_rate"]),
+        "max_step": float(metas[0]["max_step"]),
+        "datasets": [m["path"] for m in metas],
+        "sources": sorted({m["source"] for m in metas}),
+        "train_seeds": sorted({t.seed for t in trajs}),
+    }
+    return trajs, meta
+
+
+def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, feature: str = "how+hog", *,
+                            n_pairs: int = 5000, n_words: int = 300, seed: int = 0, fit_frames: int = 64,
+                            feature_params: dict[str, Any] | None = None, progress: bool = True,
+                            features: Sequence[np.ndarray] | None = None):
+    """Fit the feature, compute frame features (unless given) and build the dictionary.
+
+    Returns ``(dictionary, fitted feature, per-trajectory features)``.
+    """
+    from how_policy.dictionary import build_dictionary
+
+    t0 = time.perf_counter()
+    feat = fit_feature(feature, trajs, n_frames=fit_frames, seed=seed, **(feature_params or {}))
+    if features is None:
+        features = trajectory_features(feat, trajs, progress=progress, desc=f"features {feature}")
+    t_feat = time.perf_counter() - t0
+    configs = [t.configs for t in trajs]
+    t1 = time.perf_counter()
+    vfd = build_dictionary(features, configs, n_pairs=n_pairs, n_words=n_words,
+                           frame_rate=meta["control_rate"], rng=np.random.default_rng(seed),
+                           feature_config=feat.config())
+    if not np.any(np.linalg.norm(vfd.delta_s, axis=1) > 0):
+        warnings.warn(f"feature {feature!r} is constant on the training frames: every word has Δs = 0, "
+                      "so a servo on this dictionary cannot move", RuntimeWarning, stacklevel=2)
+    vfd.meta.update({
+        "env_id": meta["env_id"],
+        "control_rate": meta["control_rate"],
+        "max_step": meta["max_step"],
+        "datasets": list(meta.get("datasets", [])),
+        "sources": list(meta.get("sources", [])),
+        "train_seeds": list(meta.get("train_seeds", [])),
+        "feature": feature,
+        "seed": int(seed),
+        "fit_frames": int(fit_frames),
+        "seconds_features": round(t_feat, 2),
+        "seconds_kmeans": round(time.perf_counter() - t1, 2),
+    })
+    return vfd, feat, list(features)

@@ -1,0 +1,39 @@
+# PPO on the cloth tasks' pixels, in rl-baselines3-zoo's hyperparams format (one key per env id).
+#   python -m scripts.train_rl --algo ppo --env ClothFold-v0
+#   python -m rl_zoo3.train --algo ppo --env ClothFold-v0 --gym-packages cloth_envs -conf cloth_eval/hyperparams/ppo.yml
+# Budget of the full profile: 50k env steps per task, 2 envs (SubprocVecEnv, forkserver), 64x64
+# images (CnnPolicy = NatureCNN; 128x128 renders and convolves ~4x the pixels for the same budget).
+# No frame stack and no VecNormalize: the image shows the grippers and the cloth, and SB3 scales
+# pixels to [0, 1] itself.
+cloth-defaults: &defaults
+  policy: CnnPolicy
+  n_envs: 2
+  n_timesteps: 50000
+  env_kwargs:
+    obs_mode: rgb
+    image_size: 64
+  n_steps: 256          # x 2 envs = 512 transitions per update (5-8 episodes)
+  batch_size: 64
+  n_epochs: 4
+  learning_rate: 0.0003
+  gamma: 0.95           # episodes are 60-100 control steps
+  gae_lambda: 0.9
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  policy_kwargs:
+    log_std_init: -1.0  # std 0.37 of the [-1, 1] actions: explores without saturating every step
+    ortho_init: false
+
+ClothFlatten-v0:
+  <<: *defaults
+ClothPlace-v0:
+  <<: *defaults
+ClothFold-v0:
+  <<: *defaults
+ClothHumanFold-v0:
+  <<: *defaults
+ClothHumanShirt-v0:
+  <<: *defaults
+ClothHumanStretch-v0:
+  <<: *defaults

@@ -1,0 +1,253 @@
+"""Every method by name: the policy registry.
+
+    from cloth_eval.policies import make_policy, POLICIES
+    policy = make_policy("how", env, dictionary="fold.npz", gain=2)
+    policy = make_policy("ppo", env, model="outputs/rl/ppo/ClothFold-v0/seed0")
+
+Each :class:`PolicySpec` says what the method reads (``obs_mode``: ``"rgb_goal"`` for the
+servos, ``"rgb"`` (or the trained model's own settings) for the RL baselines, ``None`` for the
+privileged or blind references, which accept any observation), which parameters it takes and
+whether it is vision-only. :func:`cloth_eval.episodes.evaluate` makes the env each method needs.
+
+Every policy has SB3's ``predict``; the servos and RL models also work with SB3's
+``evaluate_policy`` on a VecEnv (the servo then uses the observation's goal image, i.e. the
+``single`` goal mode).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+
+# --------------------------------------------------------------------------------------------
+# reference policies
+# --------------------------------------------------------------------------------------------
+class SmoothNoise:
+    """Seeded smooth random motion: a stationary AR(1) (discretised Ornstein-Uhlenbeck) process.
+
+    ``x_t = a x_{t-1} + sqrt(1 - a²) σ ε_t`` with ``a = exp(-1/τ)``, ``ε_t ~ N(0, I)``, and
+    ``x_0 ~ N(0, σ² I)``: every step has standard deviation ``σ`` and the correlation decays over
+    ``τ`` steps, so the grippers drift smoothly instead of jittering.
+    """
+
+    def __init__(self, dim: int, std: float, tau: float, rng: np.random.Generator) -> None:
+        if std < 0 or tau <= 0:
+            raise ValueError(f"need std >= 0 and tau > 0, got std={std}, tau={tau}")
+        self.dim, self.std, self.tau, self.rng = int(dim), float(std), float(tau), rng
+        self.a = float(np.exp(-1.0 / self.tau))
+        self.x: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self.x = None
+
+    def sample(self) -> np.ndarray:
+        eps = self.rng.standard_normal(self.dim)
+        if self.x is None:
+            self.x = self.std * eps
+        else:
+            self.x = self.a * self.x + np.sqrt(1.0 - self.a**2) * self.std * eps
+        return self.x.copy()
+
+
+class RandomPolicy:
+    """I.i.d. uniform actions in [-1, 1]^6 (or, ``smooth``, the AR(1) motion of the data
+    collection), seeded per episode from the episode seed."""
+
+    def __init__(self, smooth: bool = False, std: float = 0.6, tau: float = 10.0) -> None:
+        self.smooth, self.std, self.tau = smooth, std, tau
+        self.rng = np.random.default_rng(0)
+        self.noise: SmoothNoise | None = None
+
+    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any] | None = None) -> None:
+        self.rng = np.random.default_rng([int(seed), 7])
+        self.noise = SmoothNoise(6, self.std, self.tau, self.rng) if self.smooth else None
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        if self.noise is not None:
+            return np.clip(self.noise.sample(), -1, 1).astype(np.float32), None
+        return self.rng.uniform(-1.0, 1.0, 6).astype(np.float32), None
+
+
+class ZeroPolicy:
+    """Holds still."""
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        return np.zeros(6, np.float32), None
+
+
+class ExpertPolicy:
+    """The privileged scripted expert of :mod:`cloth_envs.experts` behind the predict interface."""
+
+    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any] | None = None) -> None:
+        from cloth_envs.experts import ScriptedExpert
+
+        self.expert = ScriptedExpert(env)
+        self.expert.reset()
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        if not hasattr(self, "expert"):
+            raise RuntimeError("ExpertPolicy.predict before start_episode(env, seed, info): the expert reads the env")
+        return self.expert.act(), None
+
+
+# --------------------------------------------------------------------------------------------
+# servos
+# --------------------------------------------------------------------------------------------
+class GoalListServo:
+    """A ``how_policy`` servo that follows the env's goal list.
+
+    At each reset (``start_episode``), in ``set`` and ``sequence`` mode, the servo gets every goal
+    image of the episode (and the goal costs, for a sequence) and chooses the goal from the image
+    itself; the observation's ``goal_image`` (the env's current goal, which would reveal the
+    hidden choice) is then dropped. In ``single`` mode, or without ``start_episode`` (SB3's
+    ``evaluate_policy`` on a VecEnv), the observation's goal image is the goal.
+    """
+
+    def __init__(self, servo: Any) -> None:
+        self.servo = servo
+        self.own_goals = False
+
+    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any]) -> None:
+        mode = info.get("goal_mode", "single")
+        self.own_goals = mode != "single"
+        if self.own_goals:
+            self.servo.set_goals(list(info["goal_images"]), info["goal_costs"] if mode == "sequence" else None)
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        if self.own_goals and isinstance(observation, Mapping):
+            observation = {"image": observation["image"]}
+        return self.servo.predict(observation, state, episode_start, deterministic)
+
+    def __getattr__(self, name: str) -> Any:  # the servo's own attributes (gain, remaining_goals, ...)
+        if name == "servo":
+            raise AttributeError(name)
+        return getattr(self.servo, name)
+
+
+def _servo(kind: str) -> Callable[..., Any]:
+    def build(env: Any, dictionary: Any = None, **params: Any) -> GoalListServo:
+        from how_policy.baselines import BroydenServo, InteractionMatrixServo
+        from how_policy.dictionary import VisualFeedbackDictionary
+        from how_policy.features import feature_from_config
+        from how_policy.policy import DictionaryServoPolicy
+
+        from cloth_eval.episodes import control_rate_of, task_name
+
+        if dictionary is None:
+            raise ValueError(f"method {kind!r} needs dictionary=<a .npz path or a VisualFeedbackDictionary>")
+        if not isinstance(dictionary, VisualFeedbackDictionary):
+            dictionary = VisualFeedbackDictionary.load(dictionary)
+        built_on = dictionary.meta.get("env_id")
+        if built_on is not None and env.spec is not None and task_name(built_on) != task_name(env.spec.id):
+            raise ValueError(f"the dictionary was built on {built_on}, not {env.spec.id}")
+        feature = feature_from_config(dictionary.feature_config)
+        params.setdefault("goal_mode", env.unwrapped.goal_mode)
+        params.setdefault("max_step", float(env.unwrapped.max_step))
+        params.setdefault("control_rate", control_rate_of(env))
+        cls = {"how": DictionaryServoPolicy, "interaction": InteractionMatrixServo, "broyden": BroydenServo}[kind]
+        return GoalListServo(cls(dictionary, feature, **params))
+
+    return build
+
+
+# --------------------------------------------------------------------------------------------
+# the registry
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PolicySpec:
+    """A method of the registry.
+
+    :param name: the registry key.
+    :param build: ``build(env, **params) -> policy``.
+    :param description: one line.
+    :param obs_mode: the observation mode the method reads (``None``: any).
+    :param vision: whether it acts from images only (False: privileged or blind).
+    :param params: the parameters it accepts (others raise ValueError); ``required`` must be given.
+    :param required: parameters without a default.
+    :param env_settings: ``env_settings(params) -> env kwargs`` the method needs beyond
+        ``obs_mode`` (a trained model's image size).
+    """
+
+    name: str
+    build: Callable[..., Any]
+    description: str
+    obs_mode: str | None
+    vision: bool
+    params: tuple[str, ...] = ()
+    required: tuple[str, ...] = ()
+    env_settings: Callable[[Mapping[str, Any]], dict] | None = field(default=None, compare=False)
+
+    def env_kwargs(self, params: Mapping[str, Any]) -> dict:
+        """The env kwargs this method needs (``obs_mode`` and the method's own settings)."""
+        out: dict[str, Any] = {"obs_mode": self.obs_mode or "rgb_goal"}
+        if self.env_settings is not None:
+            out.update(self.env_settings(params))
+        return out
+
+
+_SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "max_step", "control_rate", "saturation")
+
+
+def _rl_build(algo: str) -> Callable[..., Any]:
+    def build(env: Any, model: Any = None, deterministic: bool = True) -> Any:
+        from cloth_eval.rl import ModelPolicy
+
+        if model is None:
+            raise ValueError(f"method {algo!r} needs model=<a training run folder or its .zip>")
+        return ModelPolicy.load(model, env, algo=algo, deterministic=deterministic)
+
+    return build
+
+
+def _rl_env_settings(params: Mapping[str, Any]) -> dict:
+    from cloth_eval.rl import run_config
+
+    if params.get("model") is None:
+        return {}
+    return dict(run_config(params["model"])["env_kwargs"])
+
+
+POLICIES: dict[str, PolicySpec] = {s.name: s for s in (
+    PolicySpec("how", _servo("how"), "the visual feedback dictionary servo (the paper's controller)",
+               "rgb_goal", True, _SERVO_PARAMS + ("rho", "alpha", "solver", "max_atoms", "warm_start"),
+               ("dictionary",)),
+    PolicySpec("interaction", _servo("interaction"), "classical servo: least-squares interaction matrix L+",
+               "rgb_goal", True, _SERVO_PARAMS + ("n_components", "ridge", "damping"), ("dictionary",)),
+    PolicySpec("broyden", _servo("broyden"), "classical servo: Broyden-updated Jacobian",
+               "rgb_goal", True, _SERVO_PARAMS + ("n_components", "ridge", "damping", "gamma"), ("dictionary",)),
+    PolicySpec("ppo", _rl_build("ppo"), "a trained SB3 PPO model", "rgb", True, ("model", "deterministic"),
+               ("model",), _rl_env_settings),
+    PolicySpec("sac", _rl_build("sac"), "a trained SB3 SAC model", "rgb", True, ("model", "deterministic"),
+               ("model",), _rl_env_settings),
+    PolicySpec("expert", lambda env: ExpertPolicy(), "the privileged scripted expert (reads the state)", None, False),
+    PolicySpec("random", lambda env: RandomPolicy(), "i.i.d. uniform actions, seeded per episode", None, False),
+    PolicySpec("smooth-random", lambda env, std=0.6, tau=10.0: RandomPolicy(True, std, tau),
+               "the AR(1) smooth random motion of the data collection", None, False, ("std", "tau")),
+    PolicySpec("zero", lambda env: ZeroPolicy(), "holds still", None, False),
+)}
+SERVO_METHODS = ("how", "interaction", "broyden")
+RL_METHODS = ("ppo", "sac")
+
+
+def get_spec(method: str) -> PolicySpec:
+    """The :class:`PolicySpec` of ``method`` (ValueError naming the known methods)."""
+    try:
+        return POLICIES[method]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown method {method!r}; choose one of {sorted(POLICIES)}") from None
+
+
+def make_policy(method: str, env: Any, **params: Any) -> Any:
+    """Build ``method`` for ``env`` with ``params`` (None values mean the default)."""
+    spec = get_spec(method)
+    params = {k: v for k, v in params.items() if v is not None}
+    unknown = sorted(set(params) - set(spec.params))
+    if unknown:
+        raise ValueError(f"method {method!r} takes no parameter(s) {unknown}; it takes {list(spec.params)}")
+    missing = [k for k in spec.required if k not in params]
+    if missing:
+        raise ValueError(f"method {method!r} needs {missing}")
+    return spec.build(env, **params)

@@ -1,0 +1,77 @@
+"""Result files and summaries: JSON/CSV writers, latency statistics, a stopwatch."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+
+
+def write_json(path: str | os.PathLike, obj: Any) -> None:
+    """Write ``obj`` as indented JSON, atomically (a temporary file, then a rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2, sort_keys=False, default=json_default) + "\n")
+    os.replace(tmp, path)
+
+
+def json_default(obj: Any) -> Any:
+    """``json.dumps(default=...)`` for numpy scalars and arrays and paths."""
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON-serialisable: {type(obj).__name__}")
+
+
+def write_csv(path: str | os.PathLike, rows: Sequence[dict[str, Any]]) -> None:
+    """Rows as CSV; the columns are the union of the rows' keys in first-seen order."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: _csv_value(r.get(k)) for k in keys})
+
+
+def _csv_value(v: Any) -> Any:
+    if isinstance(v, (float, np.floating)):
+        return f"{float(v):.6g}"
+    if isinstance(v, (list, tuple, dict, np.ndarray)):
+        return json.dumps(v, default=json_default)
+    return v
+
+
+class Stopwatch:
+    """Accumulates durations (seconds) of ``with sw:`` blocks."""
+
+    def __init__(self) -> None:
+        self.times: list[float] = []
+
+    def __enter__(self) -> "Stopwatch":
+        self._t = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.times.append(time.perf_counter() - self._t)
+
+
+def latency_summary(times_s: Iterable[float]) -> dict[str, float]:
+    """``{"n", "mean_ms", "median_ms", "p95_ms", "max_ms"}`` of durations in seconds."""
+    t = np.asarray(list(times_s), np.float64) * 1e3
+    if t.size == 0:
+        return {"n": 0}
+    return {"n": int(t.size), "mean_ms": float(t.mean()), "median_ms": float(np.median(t)),
+            "p95_ms": float(np.percentile(t, 95)), "max_ms": float(t.max())}

@@ -1,0 +1,378 @@
+"""Reinforcement-learning baselines: SB3 PPO / SAC on the cloth tasks' pixels.
+
+    from cloth_eval.rl import train
+    run = train("ppo", "ClothFold-v0", out="outputs/rl/ppo/ClothFold-v0/seed0")   # resumable
+
+Hyperparameters come from one YAML file per algorithm (``cloth_eval/hyperparams/ppo.yml``,
+``sac.yml``) in rl-baselines3-zoo's format: one key per env id (YAML anchors for the shared
+defaults) with ``n_envs``, ``n_timesteps``, ``policy``, ``env_kwargs``, ``frame_stack`` and the
+algorithm's own arguments. The same file drives the zoo:
+``python -m rl_zoo3.train --algo ppo --env ClothFold-v0 --gym-packages cloth_envs -conf
+cloth_eval/hyperparams/ppo.yml``.
+
+A run folder holds ``config.json`` (the settings, versions, the model files' SHA-256),
+``checkpoints/``, ``best_model.zip`` (best validation normalized performance),
+``final_model.zip``, ``eval.csv`` (the learning curve: return, normalized performance and
+success on the validation seeds at each evaluation), ``progress-<step>.csv`` (SB3's training
+log) and TensorBoard events. ``train(..., resume=True)`` continues from the newest checkpoint.
+SAC checkpoints leave out the replay buffer (about 0.5 GB of images at the default size), so a
+resumed SAC run refills it.
+
+Models are loaded without unpickling (:func:`load_model`): the entries SB3 stores with
+cloudpickle (policy class, spaces, schedules, episode buffers) are rebuilt from ``config.json``,
+and the weights go through ``torch.load(weights_only=True)``.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import os
+import time
+import zipfile
+from collections import deque
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from cloth_eval.episodes import gym_id, make_env, run_episode, summarize, task_name
+from cloth_eval.reports import write_json
+from cloth_eval.seeds import RL_EVAL_SEEDS, rl_train_seed
+
+RUN_FORMAT = "cloth_servo_suite.rl_run/1"
+HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
+ALGOS = ("ppo", "sac")
+ZOO_ONLY_KEYS = ("n_envs", "n_timesteps", "policy", "env_kwargs", "frame_stack", "normalize", "env_wrapper",
+                 "vec_env_wrapper", "callback")
+
+
+def algo_class(algo: str):
+    import stable_baselines3 as sb3
+
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    return {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
+
+
+def hyperparams_path(algo: str) -> Path:
+    algo_class(algo)
+    return HYPERPARAMS_DIR / f"{algo}.yml"
+
+
+def load_hyperparams(algo: str, env_id: str, path: str | os.PathLike | None = None) -> dict[str, Any]:
+    """The zoo-format entry of ``env_id`` in ``path`` (default: the suite's file for ``algo``)."""
+    import yaml
+
+    path = Path(path) if path is not None else hyperparams_path(algo)
+    table = yaml.safe_load(path.read_text())
+    key = task_name(env_id)
+    if key not in table:
+        known = sorted(k for k in table if "-v" in k)
+        raise ValueError(f"{path} has no entry for {key!r}; it has {known}")
+    hp = copy.deepcopy(dict(table[key]))
+    if hp.get("normalize"):
+        raise ValueError(f"{path}: {key}: normalize must be false (the policies scale images themselves)")
+    for k in ("env_wrapper", "vec_env_wrapper", "callback"):
+        if k in hp:
+            raise ValueError(f"{path}: {key}: {k} is not supported by cloth_eval.rl.train; use env_kwargs")
+    if isinstance(hp.get("policy_kwargs"), str):
+        raise ValueError(f"{path}: {key}: write policy_kwargs as a YAML mapping, not a Python string")
+    return hp
+
+
+# --------------------------------------------------------------------------------------------
+# run folders and model loading
+# --------------------------------------------------------------------------------------------
+def _run_dir(path: str | os.PathLike) -> Path:
+    p = Path(path)
+    if p.suffix != ".zip":
+        return p
+    return p.parent.parent if p.parent.name == "checkpoints" else p.parent
+
+
+def run_config(path: str | os.PathLike) -> dict[str, Any]:
+    """``config.json`` of a run folder (or of the folder holding a model .zip)."""
+    cfg_path = _run_dir(path) / "config.json"
+    if not cfg_path.is_file():
+        raise FileNotFoundError(f"no config.json in {cfg_path.parent}: not a run folder of cloth_eval.rl.train")
+    cfg = json.loads(cfg_path.read_text())
+    if cfg.get("format") != RUN_FORMAT:
+        raise ValueError(f"{cfg_path}: format {cfg.get('format')!r}, expected {RUN_FORMAT!r}")
+    return cfg
+
+
+def _model_file(path: str | os.PathLike) -> Path:
+    p = Path(path)
+    if p.suffix == ".zip":
+        return p
+    for name in ("best_model.zip", "final_model.zip"):
+        if (p / name).is_file():
+            return p / name
+    raise FileNotFoundError(f"no best_model.zip or final_model.zip in {p}")
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _constant(value: float):
+    from stable_baselines3.common.utils import ConstantSchedule
+
+    return ConstantSchedule(float(value))
+
+
+def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True):
+    """Load a trained model of a run folder (``best_model.zip``, else ``final_model.zip``) or a
+    checkpoint .zip without unpickling anything; ``check``: the file's SHA-256 must match
+    ``config.json`` (checkpoints are not listed and are not checked)."""
+    import gymnasium as gym
+
+    file = _model_file(path)
+    cfg = run_config(file)
+    if check and file.name in cfg.get("sha256", {}) and _sha256(file) != cfg["sha256"][file.name]:
+        raise ValueError(f"{file}: SHA-256 differs from config.json: the model file changed after training")
+    cls = algo_class(cfg["algo"])
+    with zipfile.ZipFile(file) as zf:
+        stored = json.loads(zf.read("data").decode())
+    hp = cfg["hyperparams"]
+    obs_space = gym.spaces.Box(0, 255, tuple(cfg["model_observation_shape"]), np.uint8)
+    act = cfg["action_space"]
+    act_space = gym.spaces.Box(np.float32(act["low"]), np.float32(act["high"]), (act["dim"],), np.float32)
+    known = {
+        "policy_class": cls.policy_aliases[cfg["policy"]],
+        "observation_space": obs_space,
+        "action_space": act_space,
+        "lr_schedule": _constant(hp.get("learning_rate", 3e-4)),
+        "learning_rate": float(hp.get("learning_rate", 3e-4)),
+        "clip_range": _constant(hp.get("clip_range", 0.2)),
+        "clip_range_vf": None if hp.get("clip_range_vf") is None else _constant(hp["clip_range_vf"]),
+        "ep_info_buffer": deque(maxlen=100),
+        "ep_success_buffer": deque(maxlen=100),
+    }
+    custom = {}
+    for key, item in stored.items():
+        if isinstance(item, dict) and ":serialized:" in item:
+            custom[key] = known.get(key)
+    return cls.load(file, env=env, device="cpu", custom_objects=custom)
+
+
+class ModelPolicy:
+    """A trained SB3 model behind the registry's predict interface, with the run's frame stack."""
+
+    def __init__(self, model: Any, frame_stack: int = 1, deterministic: bool = True) -> None:
+        self.model = model
+        self.frame_stack = int(frame_stack)
+        self.deterministic = bool(deterministic)
+        self._stack: np.ndarray | None = None
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, env: Any = None, algo: str | None = None,
+             deterministic: bool = True) -> "ModelPolicy":
+        cfg = run_config(path)
+        if algo is not None and cfg["algo"] != algo:
+            raise ValueError(f"{path} is a {cfg['algo']} run, not {algo}")
+        if env is not None and env.spec is not None and task_name(env.spec.id) != task_name(cfg["env_id"]):
+            raise ValueError(f"{path} was trained on {cfg['env_id']}, not {env.spec.id}")
+        return cls(load_model(path), cfg.get("frame_stack", 1), deterministic)
+
+    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any] | None = None) -> None:
+        self._stack = None
+
+    def _stacked(self, obs: np.ndarray) -> np.ndarray:
+        if self.frame_stack == 1:
+            return obs
+        c = obs.shape[-1]
+        if self._stack is None:  # as VecFrameStack after a reset: zeros, newest frame last
+            self._stack = np.zeros(obs.shape[:-1] + (c * self.frame_stack,), obs.dtype)
+        self._stack = np.roll(self._stack, -c, axis=-1)
+        self._stack[..., -c:] = obs
+        return self._stack
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        if isinstance(observation, Mapping):
+            observation = observation["image"]
+        obs = np.asarray(observation)
+        if obs.ndim == 3:
+            obs = self._stacked(obs)
+        action, state = self.model.predict(obs, state=state, episode_start=episode_start,
+                                           deterministic=self.deterministic)
+        return np.asarray(action, np.float32), state
+
+
+# --------------------------------------------------------------------------------------------
+# training
+# --------------------------------------------------------------------------------------------
+def evaluate_model(model: Any, env_id: str, seeds: Sequence[int], env_kwargs: Mapping[str, Any],
+                   frame_stack: int = 1) -> dict[str, Any]:
+    """Score ``model`` on ``seeds`` with :func:`cloth_eval.episodes.run_episode` (one env, in process)."""
+    env = make_env(env_id, **dict(env_kwargs))
+    try:
+        policy = ModelPolicy(model, frame_stack)
+        rows = [run_episode(env, policy, s).row for s in seeds]
+    finally:
+        env.close()
+    return summarize(rows)
+
+
+def _callbacks(out: Path, env_id: str, env_kwargs: Mapping[str, Any], frame_stack: int, eval_seeds: Sequence[int],
+               eval_freq: int, checkpoint_freq: int, n_envs: int, algo: str):
+    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+
+    class ClothEvalCallback(BaseCallback):
+        """Every ``eval_freq`` env steps: validation return, normalized performance and success to
+        the logger (TensorBoard + CSV) and ``eval.csv``; keeps ``best_model.zip``."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.last = -1
+            path = out / "eval.csv"
+            self.best = -np.inf
+            if path.is_file():
+                for line in path.read_text().splitlines()[1:]:
+                    self.best = max(self.best, float(line.split(",")[2]))
+
+        def _on_step(self) -> bool:
+            step = self.num_timesteps
+            if self.last < 0:
+                self.last = step - step % eval_freq
+            if step - self.last >= eval_freq:
+                self.last = step - step % eval_freq
+                self.run(step)
+            return True
+
+        def run(self, step: int) -> None:
+            t0 = time.perf_counter()
+            s = evaluate_model(self.model, env_id, eval_seeds, env_kwargs, frame_stack)
+            self.logger.record("eval/mean_return", s["mean_return"])
+            self.logger.record("eval/normalized_performance", s["mean_normalized_performance"])
+            self.logger.record("eval/is_success", s["success_rate"])
+            self.logger.dump(step)
+            path = out / "eval.csv"
+            new = not path.is_file()
+            with open(path, "a") as fh:
+                if new:
+                    fh.write("timesteps,mean_return,mean_normalized_performance,success_rate,wall_s\n")
+                fh.write(f"{step},{s['mean_return']:.6g},{s['mean_normalized_performance']:.6g},"
+                         f"{s['success_rate']:.6g},{time.perf_counter() - t0:.2f}\n")
+            if s["mean_normalized_performance"] > self.best:
+                self.best = s["mean_normalized_performance"]
+                self.model.save(out / "best_model.zip")
+
+    ckpt = CheckpointCallback(save_freq=max(checkpoint_freq // n_envs, 1), save_path=str(out / "checkpoints"),
+                              name_prefix="model", save_replay_buffer=False)
+    return [ckpt, ClothEvalCallback()]
+
+
+def _latest_checkpoint(out: Path) -> tuple[Path, int] | None:
+    found = []
+    for p in (out / "checkpoints").glob("model_*_steps.zip"):
+        try:
+            found.append((int(p.stem.split("_")[1]), p))
+        except ValueError:
+            continue
+    if not found:
+        return None
+    steps, path = max(found)
+    return path, steps
+
+
+def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, Any], frame_stack: int = 1):
+    """The training VecEnv: SB3's ``make_vec_env`` over ``cloth_envs:<id>`` (resolvable in any
+    worker), ``SubprocVecEnv`` with the forkserver start method for ``n_envs > 1`` (no fork of a
+    process that has rendered), env ``i`` seeded with ``rl_train_seed(seed, i)``."""
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecFrameStack
+
+    kw: dict[str, Any] = {"vec_env_cls": DummyVecEnv}
+    if n_envs > 1:
+        kw = {"vec_env_cls": SubprocVecEnv, "vec_env_kwargs": {"start_method": "forkserver"}}
+    venv = make_vec_env(gym_id(env_id), n_envs=n_envs, seed=rl_train_seed(seed), env_kwargs=dict(env_kwargs), **kw)
+    if frame_stack > 1:
+        venv = VecFrameStack(venv, frame_stack)
+    return venv
+
+
+def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: int | None = None, seed: int = 0,
+          n_envs: int | None = None, hyperparams: str | os.PathLike | None = None, resume: bool = False,
+          eval_seeds: Sequence[int] = RL_EVAL_SEEDS, eval_freq: int | None = None,
+          checkpoint_freq: int | None = None, torch_threads: int = 1, progress: bool = True,
+          overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Train ``algo`` on ``env_id`` into the run folder ``out``; returns the run's config.
+
+    ``total_timesteps`` / ``n_envs`` override the YAML's ``n_timesteps`` / ``n_envs``;
+    ``overrides``: further algorithm arguments (e.g. ``{"n_steps": 64}`` for a smoke test).
+    ``resume``: continue from the newest checkpoint in ``out`` (the same settings are required).
+    """
+    import stable_baselines3
+    import torch
+    from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat
+
+    import cloth_envs  # noqa: F401
+
+    torch.set_num_threads(int(torch_threads))
+    hp = load_hyperparams(algo, env_id, hyperparams)
+    hp.update(dict(overrides or {}))
+    n_envs = int(n_envs or hp.pop("n_envs", 1))
+    hp.pop("n_envs", None)
+    total = int(total_timesteps or hp.pop("n_timesteps"))
+    hp.pop("n_timesteps", None)
+    policy = hp.pop("policy")
+    env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
+    frame_stack = int(hp.pop("frame_stack", 1) or 1)
+    hp.pop("normalize", None)
+    eval_freq = int(eval_freq or max(total // 10, 1))
+    checkpoint_freq = int(checkpoint_freq or eval_freq)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    settings = {"format": RUN_FORMAT, "algo": algo, "env_id": task_name(env_id), "policy": policy,
+                "hyperparams": hp, "env_kwargs": env_kwargs, "frame_stack": frame_stack, "n_envs": n_envs,
+                "total_timesteps": total, "seed": int(seed),
+                "train_env_seeds": [rl_train_seed(seed, i) for i in range(n_envs)],
+                "eval_seeds": [int(s) for s in eval_seeds], "eval_freq": eval_freq}
+    cfg_path = out / "config.json"
+    wall_before = 0.0
+    if cfg_path.is_file():
+        old = json.loads(cfg_path.read_text())
+        fixed = [k for k in settings if k not in ("total_timesteps", "eval_freq")]  # a resume may extend the budget
+        same = {k: old.get(k) for k in fixed} == {k: v for k, v in json.loads(json.dumps(settings)).items() if k in fixed}
+        if not resume:
+            raise FileExistsError(f"{out} holds a run already; pass resume=True (--resume) or another folder")
+        if not same:
+            raise ValueError(f"{out}: the settings differ from the run there; resume needs the same settings "
+                             "(or use another folder)")
+        wall_before = float(old.get("train_wall_s", 0.0))
+    venv = make_train_env(env_id, n_envs, seed, env_kwargs, frame_stack)
+    cls = algo_class(algo)
+    t0 = time.perf_counter()
+    try:
+        ckpt = _latest_checkpoint(out) if resume else None
+        done = 0
+        if ckpt is not None:
+            model = load_model(ckpt[0], env=venv, check=False)
+            done = model.num_timesteps
+        else:
+            model = cls(policy, venv, seed=int(seed), verbose=0, device="cpu", **hp)
+        settings["model_observation_shape"] = list(model.observation_space.shape)
+        settings["action_space"] = {"low": float(venv.action_space.low.min()),
+                                    "high": float(venv.action_space.high.max()),
+                                    "dim": int(venv.action_space.shape[0])}
+        settings["versions"] = {"stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__}
+        write_json(cfg_path, settings)
+        formats = [CSVOutputFormat(str(out / f"progress-{done}.csv")), TensorBoardOutputFormat(str(out / "tb"))]
+        model.set_logger(Logger(str(out), formats))
+        callbacks = _callbacks(out, env_id, env_kwargs, frame_stack, eval_seeds, eval_freq, checkpoint_freq,
+                               n_envs, algo)
+        remaining = total - done
+        if remaining > 0:
+            model.learn(remaining, callback=callbacks, reset_num_timesteps=done == 0, progress_bar=progress)
+        model.save(out / "final_model.zip")
+        if not (out / "best_model.zip").is_file():
+            model.save(out / "best_model.zip")
+    finally:
+        venv.close()
+    settings["train_wall_s"] = round(wall_before + time.perf_counter() - t0, 1)
+    settings["sha256"] = {n: _sha256(out / n) for n in ("best_model.zip", "final_model.zip")}
+    write_json(cfg_path, settings)
+    return settings

@@ -1,0 +1,53 @@
+"""Train an SB3 baseline (PPO or SAC) on a cloth task's pixels; resumable.
+
+    python -m scripts.train_rl --algo ppo --env ClothFold-v0 [--seed 0] [--timesteps N] [--resume] \
+        [--out outputs/rl/ppo/ClothFold-v0/seed0] [--hyperparams cloth_eval/hyperparams/ppo.yml]
+    python -m scripts.train_rl --algo ppo --env all        # every registered task, one after another
+
+Hyperparameters: ``cloth_eval/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, keyed by env id).
+The run folder gets checkpoints, ``best_model.zip`` / ``final_model.zip``, ``eval.csv`` (validation
+return, normalized performance and success over training), TensorBoard events and
+``config.json``; see :mod:`cloth_eval.rl`. Score a run like every other method:
+``python -m scripts.evaluate_servo --method ppo --model outputs/rl/ppo/ClothFold-v0/seed0``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from cloth_eval.rl import ALGOS, train
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    import cloth_envs
+
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--algo", choices=ALGOS, required=True)
+    p.add_argument("--env", default="ClothFold-v0", help="an env id, or 'all'")
+    p.add_argument("--seed", type=int, default=0, help="run seed (torch, SB3, the training envs' seeds)")
+    p.add_argument("--timesteps", type=int, default=None, help="override the YAML's n_timesteps")
+    p.add_argument("--n-envs", type=int, default=None, help="override the YAML's n_envs")
+    p.add_argument("--hyperparams", default=None, help="YAML file (default: the suite's for --algo)")
+    p.add_argument("--out", default=None, help="run folder (default outputs/rl/<algo>/<env>/seed<k>)")
+    p.add_argument("--resume", action="store_true", help="continue from the run folder's newest checkpoint")
+    p.add_argument("--torch-threads", type=int, default=1)
+    p.add_argument("--quiet", action="store_true")
+    a = p.parse_args(argv)
+    envs = cloth_envs.task_ids() if a.env == "all" else [a.env]
+    if a.out and len(envs) > 1:
+        p.error("--out names one run folder; leave it out with --env all")
+    for env_id in envs:
+        out = Path(a.out) if a.out else Path("outputs/rl") / a.algo / env_id / f"seed{a.seed}"
+        cfg = train(a.algo, env_id, out, total_timesteps=a.timesteps, seed=a.seed, n_envs=a.n_envs,
+                    hyperparams=a.hyperparams, resume=a.resume, torch_threads=a.torch_threads,
+                    progress=not a.quiet)
+        print(f"{a.algo} {env_id}: {cfg['total_timesteps']} steps in {cfg['train_wall_s']:.0f} s -> {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""The RL path: zoo-format hyperparams for every task, one PPO smoke run (train, resume, load
+without pickle, score through the registry and SB3's evaluate_policy)."""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import tempfile
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import cloudpickle  # noqa: E402
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import cloth_envs  # noqa: E402
+from cloth_eval import rl  # noqa: E402
+from cloth_eval.episodes import evaluate  # noqa: E402
+from cloth_eval.policies import make_policy  # noqa: E402
+from cloth_eval.seeds import RL_EVAL_SEEDS, SPLITS, TEST_SEEDS  # noqa: E402
+
+ENV = "ClothFold-v0"
+SMOKE = {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "env_kwargs": {"obs_mode": "rgb", "image_size": 64}}
+
+
+@pytest.mark.parametrize("algo", rl.ALGOS)
+def test_hyperparams_cover_every_task(algo: str) -> None:
+    for env_id in cloth_envs.task_ids():
+        hp = rl.load_hyperparams(algo, env_id)
+        assert hp["policy"] == "CnnPolicy" and hp["n_timesteps"] > 0 and hp["n_envs"] >= 1
+        assert hp["env_kwargs"]["obs_mode"] == "rgb" and "<<" not in hp  # anchors resolved
+        assert set(hp) - set(rl.ZOO_ONLY_KEYS) <= set(rl.algo_class(algo).__init__.__code__.co_varnames)
+    with pytest.raises(ValueError, match="no entry"):
+        rl.load_hyperparams(algo, "Pendulum-v1")
+
+
+def test_seed_splits_are_disjoint() -> None:
+    ranges = list(SPLITS.values())
+    assert all(set(a).isdisjoint(b) for i, a in enumerate(ranges) for b in ranges[i + 1:])
+    assert set(RL_EVAL_SEEDS) <= set(SPLITS["validation"]) and set(TEST_SEEDS) <= set(SPLITS["test"])
+    assert rl.rl_train_seed(3, 1) in SPLITS["rl_train"]
+
+
+def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatch) -> None:
+    sb3_dirs = {p for p in os.listdir(tempfile.gettempdir()) if p.startswith("SB3-")}
+    out = tmp_path / "ppo"
+    cfg = rl.train("ppo", ENV, out, total_timesteps=128, n_envs=1, eval_seeds=[1500], eval_freq=64,
+                   overrides=SMOKE, progress=False)
+    assert cfg["total_timesteps"] == 128 and cfg["train_env_seeds"] == [rl.rl_train_seed(0, 0)]
+    curve = (out / "eval.csv").read_text().splitlines()
+    assert curve[0].startswith("timesteps,mean_return,mean_normalized_performance,success_rate")
+    assert len(curve) == 1 + 2 and all(np.isfinite([float(x) for x in row.split(",")]).all() for row in curve[1:])
+    assert (out / "progress-0.csv").stat().st_size > 0 and any((out / "tb").iterdir())
+    assert {p for p in os.listdir(tempfile.gettempdir()) if p.startswith("SB3-")} == sb3_dirs  # no stray log dir
+    with pytest.raises(FileExistsError, match="resume"):
+        rl.train("ppo", ENV, out, total_timesteps=128, n_envs=1, overrides=SMOKE, progress=False)
+
+    # resume from the newest checkpoint: the step count continues, the curve grows
+    cfg = rl.train("ppo", ENV, out, total_timesteps=192, n_envs=1, eval_seeds=[1500], eval_freq=64,
+                   overrides=SMOKE, progress=False, resume=True)
+    assert len((out / "eval.csv").read_text().splitlines()) == 1 + 3 and (out / "progress-128.csv").is_file()
+    assert rl.load_model(out / "final_model.zip").num_timesteps == 192
+
+    # the registry loads the run (no unpickling) and scores it like every other method
+    def refuse(*args, **kwargs):
+        raise AssertionError("something was unpickled")
+
+    monkeypatch.setattr(cloudpickle, "loads", refuse)
+    monkeypatch.setattr(pickle, "loads", refuse)
+    res = evaluate(ENV, "ppo", [TEST_SEEDS[0]], params={"model": str(out)}, max_steps=5, progress=False)
+    assert res["per_seed"][0]["steps"] == 5 and np.isfinite(res["mean_normalized_performance"])
+
+    # SB3's own evaluate_policy takes the model (and the registry's policy object)
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    venv = DummyVecEnv([lambda: Monitor(gym.make(ENV, max_episode_steps=5, obs_mode="rgb", image_size=64))])
+    policy = make_policy("ppo", venv.envs[0], model=str(out))
+    venv.seed(TEST_SEEDS[0])
+    mean, _ = evaluate_policy(policy.model, venv, n_eval_episodes=1)
+    venv.seed(TEST_SEEDS[0])
+    mean2, _ = evaluate_policy(policy, venv, n_eval_episodes=1)
+    assert np.isfinite(mean) and mean == pytest.approx(mean2)
+    assert mean == pytest.approx(res["mean_return"], abs=1e-5)  # (Monitor rounds) the same episode as the registry's evaluate
+    action, _ = policy.predict(venv.reset()[0])
+    assert action.shape == (6,) and np.abs(action).max() <= 1
+    venv.close()
+
+    # a changed model file is refused
+    monkeypatch.undo()
+    data = bytearray((out / "best_model.zip").read_bytes())
+    data[-100] ^= 0xFF
+    (out / "best_model.zip").write_bytes(bytes(data))
+    with pytest.raises(ValueError, match="SHA-256"):
+        rl.load_model(out)
+    assert json.loads((out / "config.json").read_text())["format"] == rl.RUN_FORMAT
