@@ -13,7 +13,7 @@ $(BIN)/python:
 
 # Main job (about 2 minutes): every task rolled out by its scripted expert (strips + metrics), then
 # the HOW servo pipeline on ClothFold-v0: expert demonstrations of seeds 0-9 -> a how+hog
-# dictionary -> closed loop on held-out seeds 1000-1004 against the random policy.
+# dictionary -> closed loop on held-out seeds 2000-2004 against the random policy.
 demo: $(BIN)/python
 	$(BIN)/pip install -e ".[rl,data]"
 	$(BIN)/python -m scripts.rollout --policy expert --seeds 0-2 --out $(DEMO)/experts
@@ -22,10 +22,10 @@ demo: $(BIN)/python
 	$(BIN)/python -m scripts.build_dictionary --dataset cloth/fold-expert-s0-9-v0 \
 		--datasets-root $(DEMO)/datasets --feature how+hog --n-pairs 3000 --n-words 200 \
 		--out $(DEMO)/fold-how+hog.npz
-	for method in how random; do \
-		$(BIN)/python -m scripts.evaluate_servo --env ClothFold-v0 --dictionary $(DEMO)/fold-how+hog.npz \
-			--seeds 1000-1004 --method $$method --gain 2 --out $(DEMO)/eval/fold-$$method || exit 1; \
-	done
+	$(BIN)/python -m scripts.evaluate_servo --env ClothFold-v0 --method how --dictionary $(DEMO)/fold-how+hog.npz \
+		--gain 2 --seeds 2000-2004 --out $(DEMO)/eval/fold-how
+	$(BIN)/python -m scripts.evaluate_servo --env ClothFold-v0 --method random --seeds 2000-2004 \
+		--out $(DEMO)/eval/fold-random
 
 test: $(BIN)/python
 	$(BIN)/pip install -e ".[test]"

@@ -6,8 +6,9 @@ seed its method saw. The ranges are disjoint:
 =============  ==============  ===========================================================
 split          seeds           used for
 =============  ==============  ===========================================================
-``demos``      0 - 999         demonstrations behind the dictionaries
-``validation`` 1000 - 1999     parameter choices; the RL evaluation callback (1500 - 1504)
+``demos``      0 - 499         demonstrations behind the dictionaries
+``validation`` 500 - 1999      parameter choices (servo gains: 500 - 509; Minari reference scores:
+                               1000 - 1002; the RL evaluation callback: 1500 - 1504)
 ``test``       2000 - 2999     every held-out table (servo, RL, experts: 2000 - 2019 / 2049)
 ``rl_train``   10000 +         the RL training envs (``10000 + 100 * run seed + env rank``)
 =============  ==============  ===========================================================
@@ -21,8 +22,8 @@ from __future__ import annotations
 from typing import Sequence
 
 SPLITS: dict[str, range] = {
-    "demos": range(0, 1000),
-    "validation": range(1000, 2000),
+    "demos": range(0, 500),
+    "validation": range(500, 2000),
     "test": range(2000, 3000),
     "rl_train": range(10_000, 1_000_000),
 }

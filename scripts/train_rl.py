@@ -3,6 +3,7 @@
     python -m scripts.train_rl --algo ppo --env ClothFold-v0 [--seed 0] [--timesteps N] [--resume] \
         [--out outputs/rl/ppo/ClothFold-v0/seed0] [--hyperparams cloth_eval/hyperparams/ppo.yml]
     python -m scripts.train_rl --algo ppo --env all        # every registered task, one after another
+    python -m scripts.train_rl --plot docs/rl_learning_curves.png   # learning curves of outputs/rl
 
 Hyperparameters: ``cloth_eval/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, keyed by env id).
 The run folder gets checkpoints, ``best_model.zip`` / ``final_model.zip``, ``eval.csv`` (validation
@@ -26,7 +27,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    p.add_argument("--algo", choices=ALGOS, required=True)
+    p.add_argument("--algo", choices=ALGOS, default=None)
+    p.add_argument("--plot", default=None, help="write the learning curves of --root's runs to this PNG and exit")
+    p.add_argument("--root", default="outputs/rl", help="runs root for the default --out and --plot")
     p.add_argument("--env", default="ClothFold-v0", help="an env id, or 'all'")
     p.add_argument("--seed", type=int, default=0, help="run seed (torch, SB3, the training envs' seeds)")
     p.add_argument("--timesteps", type=int, default=None, help="override the YAML's n_timesteps")
@@ -37,11 +40,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--torch-threads", type=int, default=1)
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    if a.plot:
+        from cloth_eval.plots import learning_curves
+
+        print(f"wrote {learning_curves(a.root, cloth_envs.task_ids(), ALGOS, a.plot)}")
+        return 0
+    if a.algo is None:
+        p.error("--algo is required (unless --plot)")
     envs = cloth_envs.task_ids() if a.env == "all" else [a.env]
     if a.out and len(envs) > 1:
         p.error("--out names one run folder; leave it out with --env all")
     for env_id in envs:
-        out = Path(a.out) if a.out else Path("outputs/rl") / a.algo / env_id / f"seed{a.seed}"
+        out = Path(a.out) if a.out else Path(a.root) / a.algo / env_id / f"seed{a.seed}"
         cfg = train(a.algo, env_id, out, total_timesteps=a.timesteps, seed=a.seed, n_envs=a.n_envs,
                     hyperparams=a.hyperparams, resume=a.resume, torch_threads=a.torch_threads,
                     progress=not a.quiet)

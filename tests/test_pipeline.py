@@ -180,3 +180,14 @@ def test_servo_through_the_registry_under_evaluate_policy(data):
                    goal_mode="single", progress=False)
     assert mean == pytest.approx(res["mean_return"], abs=1e-5)  # the same episode both ways
     venv.close()
+
+
+def test_evaluate_cli_lists_methods_and_refuses_flags_a_method_does_not_take(capsys):
+    from scripts import evaluate_servo
+
+    assert evaluate_servo.main(["--list"]) == 0
+    listed = capsys.readouterr().out
+    assert all(name in listed for name in ("how", "interaction", "broyden", "ppo", "sac", "expert", "random"))
+    with pytest.raises(SystemExit):
+        evaluate_servo.main(["--method", "random", "--dictionary", "d.npz"])
+    assert "takes no --dictionary" in capsys.readouterr().err

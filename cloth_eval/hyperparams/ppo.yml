@@ -1,14 +1,15 @@
 # PPO on the cloth tasks' pixels, in rl-baselines3-zoo's hyperparams format (one key per env id).
 #   python -m scripts.train_rl --algo ppo --env ClothFold-v0
 #   python -m rl_zoo3.train --algo ppo --env ClothFold-v0 --gym-packages cloth_envs -conf cloth_eval/hyperparams/ppo.yml
-# Budget of the full profile: 50k env steps per task, 2 envs (SubprocVecEnv, forkserver), 64x64
-# images (CnnPolicy = NatureCNN; 128x128 renders and convolves ~4x the pixels for the same budget).
+# Budget of the full profile: 30k env steps per task, 2 envs (SubprocVecEnv, forkserver), 64x64
+# images (CnnPolicy = NatureCNN; 128x128 renders and convolves ~4x the pixels). Measured at 128x128
+# (`python -m benchmarks.perf rl`): 48 env steps/s with 1 env, 62 with 2.
 # No frame stack and no VecNormalize: the image shows the grippers and the cloth, and SB3 scales
 # pixels to [0, 1] itself.
 cloth-defaults: &defaults
   policy: CnnPolicy
   n_envs: 2
-  n_timesteps: 50000
+  n_timesteps: 30000
   env_kwargs:
     obs_mode: rgb
     image_size: 64

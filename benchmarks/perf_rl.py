@@ -1,0 +1,104 @@
+"""Env steps/s during SB3 ``learn()``: PPO and SAC with 1 and 2 envs, and the 2-env scaling.
+
+    python -m benchmarks.perf rl [--env ClothFold-v0] [--image-size 128] [--steps 1024]
+
+Each configuration runs in a fresh interpreter: the model is built from the suite's YAML
+(``cloth_eval/hyperparams/<algo>.yml``; ``--image-size`` overrides its ``env_kwargs``), warmed
+up (one PPO rollout and update; SAC past ``learning_starts`` so that gradient steps run), then
+``--steps`` env steps of ``learn()`` are timed. One env: ``DummyVecEnv``; two: ``SubprocVecEnv``
+(forkserver), as :func:`cloth_eval.rl.make_train_env` trains. Torch uses one thread.
+Targets: 2-env scaling >= 1.8x; PPO >= 40 env steps/s with 2 envs at 128x128.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+SCALING_TARGET = 1.8
+PPO_TARGET = 40.0
+
+
+def measure(algo: str, env_id: str, n_envs: int, image_size: int, steps: int) -> dict[str, float]:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import torch
+
+    from cloth_eval import rl
+
+    torch.set_num_threads(1)
+    hp = rl.load_hyperparams(algo, env_id)
+    for k in ("n_envs", "n_timesteps"):
+        hp.pop(k)
+    policy = hp.pop("policy")
+    env_kwargs = {**hp.pop("env_kwargs"), "image_size": image_size}
+    hp.pop("frame_stack", None)
+    venv = rl.make_train_env(env_id, n_envs, 0, env_kwargs)
+    try:
+        model = rl.algo_class(algo)(policy, venv, seed=0, device="cpu", verbose=0, **hp)
+        from stable_baselines3.common.logger import Logger
+
+        model.set_logger(Logger(None, []))
+        warm = hp["n_steps"] * n_envs if algo == "ppo" else hp["learning_starts"] + 100
+        model.learn(warm)
+        start = time.perf_counter()
+        model.learn(steps, reset_num_timesteps=False)
+        elapsed = time.perf_counter() - start
+        done = model.num_timesteps - warm
+    finally:
+        venv.close()
+    return {"steps_per_s": done / elapsed, "steps": done, "seconds": elapsed}
+
+
+def _run(algo: str, env_id: str, n_envs: int, image_size: int, steps: int) -> dict[str, float]:
+    """``measure`` in a fresh interpreter (a pool worker is daemonic and may not start env workers)."""
+    cmd = [sys.executable, "-m", "benchmarks.perf_rl", "--measure", algo, env_id, str(n_envs), str(image_size),
+           str(steps)]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if out.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{out.stderr[-3000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv: list[str] | None = None) -> None:
+    from benchmarks import records
+
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="ClothFold-v0")
+    parser.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=["ppo", "sac"])
+    parser.add_argument("--image-size", type=int, default=128)
+    parser.add_argument("--steps", type=int, default=1024, help="env steps timed per configuration")
+    records.add_json_argument(parser)
+    parser.add_argument("--measure", nargs=5, metavar=("ALGO", "ENV", "N", "SIZE", "STEPS"), help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.measure:
+        algo, env_id, n, size, steps = args.measure
+        print(json.dumps(measure(algo, env_id, int(n), int(size), int(steps))))
+        return
+    if args.steps < 1 or args.image_size < 36:
+        raise SystemExit("--steps must be >= 1 and --image-size >= 36 (NatureCNN's smallest input)")
+    record = records.Record("rl", packages=("stable-baselines3", "torch"))
+    print(f"load average at start: {os.getloadavg()} on {os.cpu_count()} cores; {args.env}, "
+          f"{args.image_size}x{args.image_size}")
+    for algo in args.algos:
+        rates = {}
+        for n in (1, 2):
+            r = _run(algo, args.env, n, args.image_size, args.steps)
+            rates[n] = r["steps_per_s"]
+            target = PPO_TARGET if (algo == "ppo" and n == 2) else None
+            fig = record.add("env_steps_per_s", r["steps_per_s"], "steps/s", target, algo=algo, n_envs=n,
+                             env_id=args.env, image=f"{args.image_size}x{args.image_size}")
+            print(f"{algo} {n} env(s): {r['steps_per_s']:6.1f} env steps/s ({r['steps']} steps in "
+                  f"{r['seconds']:.1f} s){'' if target is None else f', ratio to target {fig.ratio:.2f}'}")
+        fig = record.add("scaling_2_envs", rates[2] / rates[1], "x one env", SCALING_TARGET, algo=algo,
+                         env_id=args.env, image=f"{args.image_size}x{args.image_size}")
+        print(f"{algo} 2-env scaling: x{fig.value:.2f} (ratio to target {fig.ratio:.2f})")
+    print(f"load average at end: {os.getloadavg()}")
+    record.finish(args.json)
+
+
+if __name__ == "__main__":
+    main()

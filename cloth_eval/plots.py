@@ -1,0 +1,54 @@
+"""PNG plots of results: RL learning curves from the runs' ``eval.csv``."""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+from typing import Sequence
+
+
+def read_curve(run: str | os.PathLike) -> dict[str, list[float]]:
+    """``eval.csv`` of a run folder as columns of floats."""
+    with open(Path(run) / "eval.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: [float(r[k]) for r in rows] for k in (rows[0] if rows else {})}
+
+
+def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequence[str], out: str | os.PathLike,
+                    seed: int = 0) -> Path:
+    """One panel per task: validation normalized performance (mean over the evaluation seeds)
+    against env steps for each algorithm's run ``<root>/<algo>/<task>/seed<seed>``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = min(3, len(tasks))
+    rows = (len(tasks) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False, sharey=True)
+    for ax, task in zip(axes.flat, tasks):
+        for algo in algos:
+            run = Path(root) / algo / task / f"seed{seed}"
+            if not (run / "eval.csv").is_file():
+                continue
+            c = read_curve(run)
+            if c:
+                ax.plot(c["timesteps"], c["mean_normalized_performance"], marker="o", ms=3, label=algo.upper())
+        ax.set_title(task, fontsize=10)
+        ax.set_xlabel("env steps")
+        ax.grid(alpha=0.3)
+        ax.axhline(0.0, color="k", lw=0.6)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("validation normalized perf.")
+    for ax in list(axes.flat)[len(tasks):]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="upper right")
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
