@@ -5,8 +5,9 @@
 Each configuration runs in a fresh interpreter: the model is built from the suite's YAML
 (``cloth_eval/hyperparams/<algo>.yml``; ``--image-size`` overrides its ``env_kwargs``), warmed
 up (one PPO rollout and update; SAC past ``learning_starts`` so that gradient steps run), then
-``--steps`` env steps of ``learn()`` are timed. One env: ``DummyVecEnv``; two: ``SubprocVecEnv``
-(forkserver), as :func:`cloth_eval.rl.make_train_env` trains. Torch uses one thread.
+``--steps`` (PPO) or ``--sac-steps`` env steps of ``learn()`` are timed. One env:
+``DummyVecEnv``; two: ``SubprocVecEnv`` (forkserver), as :func:`cloth_eval.rl.make_train_env`
+trains. Torch uses one thread.
 Targets: 2-env scaling >= 1.8x; PPO >= 40 env steps/s with 2 envs at 128x128.
 """
 
@@ -42,7 +43,7 @@ def measure(algo: str, env_id: str, n_envs: int, image_size: int, steps: int) ->
         from stable_baselines3.common.logger import Logger
 
         model.set_logger(Logger(None, []))
-        warm = hp["n_steps"] * n_envs if algo == "ppo" else hp["learning_starts"] + 100
+        warm = hp["n_steps"] * n_envs if algo == "ppo" else hp["learning_starts"] + 8 * n_envs
         model.learn(warm)
         start = time.perf_counter()
         model.learn(steps, reset_num_timesteps=False)
@@ -70,7 +71,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--env", default="ClothFold-v0")
     parser.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=["ppo", "sac"])
     parser.add_argument("--image-size", type=int, default=128)
-    parser.add_argument("--steps", type=int, default=1024, help="env steps timed per configuration")
+    parser.add_argument("--steps", type=int, default=1024, help="env steps timed per PPO configuration")
+    parser.add_argument("--sac-steps", type=int, default=256,
+                        help="env steps timed per SAC configuration (~2 steps/s at 128x128)")
     records.add_json_argument(parser)
     parser.add_argument("--measure", nargs=5, metavar=("ALGO", "ENV", "N", "SIZE", "STEPS"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -78,15 +81,15 @@ def main(argv: list[str] | None = None) -> None:
         algo, env_id, n, size, steps = args.measure
         print(json.dumps(measure(algo, env_id, int(n), int(size), int(steps))))
         return
-    if args.steps < 1 or args.image_size < 36:
-        raise SystemExit("--steps must be >= 1 and --image-size >= 36 (NatureCNN's smallest input)")
+    if min(args.steps, args.sac_steps) < 1 or args.image_size < 36:
+        raise SystemExit("--steps and --sac-steps must be >= 1 and --image-size >= 36 (NatureCNN's smallest input)")
     record = records.Record("rl", packages=("stable-baselines3", "torch"))
     print(f"load average at start: {os.getloadavg()} on {os.cpu_count()} cores; {args.env}, "
           f"{args.image_size}x{args.image_size}")
     for algo in args.algos:
         rates = {}
         for n in (1, 2):
-            r = _run(algo, args.env, n, args.image_size, args.steps)
+            r = _run(algo, args.env, n, args.image_size, args.steps if algo == "ppo" else args.sac_steps)
             rates[n] = r["steps_per_s"]
             target = PPO_TARGET if (algo == "ppo" and n == 2) else None
             fig = record.add("env_steps_per_s", r["steps_per_s"], "steps/s", target, algo=algo, n_envs=n,
