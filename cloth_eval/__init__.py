@@ -7,6 +7,7 @@
 * :mod:`cloth_eval.rl`: SB3 PPO / SAC training, zoo-format hyperparams, model loading.
 * :mod:`cloth_eval.seeds`: the disjoint seed splits.
 * :mod:`cloth_eval.reports`: result files.
+* :mod:`cloth_eval.sweep`: resumable sweeps of tasks x methods x seeds x conditions (``python -m benchmarks.sweep``).
 
 It depends on ``cloth_envs`` and ``how_policy``; neither depends on it.
 """

@@ -1,0 +1,257 @@
+"""The resumable sweep (cloth_eval.sweep, benchmarks.sweep): config validation, rows and summary of
+a tiny sweep, a SIGKILLed CLI sweep resumed without lost or duplicated rows, the Ray backend's rows
+equal to the local ones, changed configs kept apart, and the dictionary cache."""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import pytest  # noqa: E402
+import yaml  # noqa: E402
+
+from cloth_eval import sweep  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+TASKS = ["ClothFold-v0", "ClothPlace-v0"]
+TINY = {"name": "tiny", "tasks": TASKS, "seeds": "2000-2001", "max_steps": 3,
+        "methods": [{"method": "expert"}, {"method": "zero"}], "report": {"bootstrap_reps": 100}}
+
+
+def strip(rows):
+    """Rows without the fields that differ between two runs of the same episode."""
+    return sorted((({k: v for k, v in r.items() if k not in sweep.VOLATILE_FIELDS}) for r in rows),
+                  key=lambda r: json.dumps(sweep.row_key(r)))
+
+
+def lines_of(path: Path) -> list[dict]:
+    return [json.loads(x) for x in path.read_text().splitlines()]
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tiny")
+    res = sweep.run_sweep(sweep.parse_config(TINY), out, workers=0, progress=False, log=lambda m: None)
+    return out, res
+
+
+# ------------------------------------------------------------------------------------ config
+@pytest.mark.parametrize("change, message", [
+    ({"tasks": ["ClothFold-v0", "ClothFoo-v0"]}, r"tasks\[1\]: got 'ClothFoo-v0'; choose from \["),
+    ({"methods": [{"method": "magic"}]}, r"methods\[0\]\.method: got 'magic'; choose one of \["),
+    ({"conditions": [{"name": "wet", "wetness": 1}]}, r"conditions\[0\]: unknown key\(s\) \['wetness'\]; allowed"),
+    ({"conditions": [{"material": "rubber"}]}, r"conditions\[0\]\.material: got 'rubber'; choose one of"),
+    ({"conditions": [{"randomize_visuals": "yes"}]}, r"randomize_visuals: got 'yes'; expected true, false or null"),
+    ({"seeds": "10-11"}, r"seeds: seed 10 lies in 'demos', not in the test split 2000-2999"),
+    ({"seeds": [2000, 500], "seed_split": "test"}, r"seed 500 lies in 'validation'"),
+    ({"methods": [{"method": "how", "params": {"gian": 2}}]}, r"method 'how' takes no parameter\(s\) \['gian'\]"),
+    ({"methods": [{"method": "how", "params": {"gain": {"ClothFold-v0": 2.0}}}]},
+     r"no value for task\(s\) \['ClothPlace-v0'\]; add them or a 'default'"),
+    ({"methods": [{"method": "ppo"}]}, r"method 'ppo' needs \['model'\]"),
+    ({"methods": [{"method": "zero"}, {"method": "zero"}]}, r"method labels must be unique"),
+    ({"methods": [{"method": "expert", "goal_mode": "sequence"}], "tasks": ["ClothHumanStretch-v0"]},
+     r"ClothHumanStretch-v0 supports the goal modes \['single'\]"),
+    ({"dictionary": {"seeds": "2000-2001"}}, r"dictionary\.seeds: seed 2000 lies in 'test', not in the demos split"),
+    ({"max_steps": 0}, r"max_steps: got 0; expected an integer >= 1"),
+    ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
+])
+def test_config_errors_name_the_key_and_value(change, message):
+    with pytest.raises(ValueError, match=message):
+        sweep.parse_config({**TINY, **change})
+
+
+def test_profiles_are_valid(tmp_path):
+    quick = sweep.make_plan(sweep.load_config(REPO / "benchmarks/configs/quick.yml"), tmp_path)
+    assert quick.rows_expected == 80 and len({c.dictionary.key for c in quick.cells if c.dictionary}) == 2
+    full = sweep.make_plan(sweep.load_config(REPO / "benchmarks/configs/full.yml"), tmp_path)
+    assert set(full.config.tasks) == set(__import__("cloth_envs").task_ids())
+    # fast-human is skipped on the robot tasks, and nothing is built or written by planning
+    assert any("fast-human" in m and "ClothFold-v0" in m for m in full.skipped)
+    assert not any(tmp_path.iterdir())
+
+
+# ------------------------------------------------------------------------------------ a tiny sweep
+def test_tiny_sweep_rows_and_summary(tiny):
+    out, res = tiny
+    assert res.complete and res.ran == 8 and not res.failures
+    rows = lines_of(out / sweep.ROWS_FILE)
+    assert len(rows) == 8 and len({sweep.row_key(r) for r in rows}) == 8
+    assert {(r["task"], r["method"], r["seed"]) for r in rows} == \
+        {(t, m, s) for t in TASKS for m in ("expert", "zero") for s in (2000, 2001)}
+    for r in rows:
+        assert r["steps"] == 3 and r["condition"] == "default" and r["format"] == sweep.ROW_FORMAT
+        assert r["versions"]["mujoco"] == "4.0.1" and "git_revision" in r and r["latency_median_ms"] >= 0
+        assert r["row_sha256"] == sweep.digest({k: v for k, v in r.items() if k != "row_sha256"})
+        assert isinstance(r["is_success"], bool) and "normalized_performance" in r
+    # one hash per (task, method); the two tasks' cells differ
+    assert len({(r["task"], r["method"], r["config_hash"]) for r in rows}) == 4
+    assert len({r["config_hash"] for r in rows}) == 4
+    md = (out / "summary.md").read_text()
+    for t in TASKS:
+        assert f"## {t}" in md
+    for m in ("expert", "zero"):  # one line per task: episodes, then success with its interval
+        assert len(re.findall(rf"^\| {m} \| default \| 2 \| \d+% \[\d+, \d+\] \| [-+]", md, re.M)) == 2
+    assert "## All tasks" in md and "| expert | default | 2 | 4 |" in md
+    assert (out / "bars.png").stat().st_size > 1000 and (out / "performance_profile.png").stat().st_size > 1000
+    numbers = json.loads((out / "summary.json").read_text())
+    cell = numbers["per_cell"]["ClothFold-v0|zero|default"]
+    assert cell["n"] == 2 and cell["mean_ci"][0] <= cell["mean"] <= cell["mean_ci"][1]
+    # a second run finds every row and runs nothing
+    again = sweep.run_sweep(sweep.parse_config(TINY), out, workers=0, progress=False, log=lambda m: None)
+    assert again.ran == 0 and len(lines_of(out / sweep.ROWS_FILE)) == 8
+
+
+def _session_pids(sid: int) -> list[int]:
+    pids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[3]) == sid and fields[0] != "Z":
+                pids.append(int(d.name))
+    return pids
+
+
+def test_killed_cli_sweep_resumes_without_lost_or_repeated_rows(tmp_path):
+    cfg = {**TINY, "name": "kill", "max_steps": 30}
+    path = tmp_path / "kill.yml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "out"
+    rows_file = out / sweep.ROWS_FILE
+    cmd = [sys.executable, "-m", "benchmarks.sweep", str(path), "--out", str(out), "--workers", "1", "--no-progress"]
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    proc = subprocess.Popen(cmd, cwd=REPO, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        while not (rows_file.is_file() and b"\n" in rows_file.read_bytes()):
+            assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
+            assert time.monotonic() < deadline, "no row within 120 s"
+            time.sleep(0.02)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        # the spawned worker notices that the sweep is gone and exits by itself
+        deadline = time.monotonic() + 20
+        while _session_pids(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert _session_pids(proc.pid) == []
+    finally:
+        for pid in _session_pids(proc.pid):
+            os.kill(pid, signal.SIGKILL)
+        if proc.stderr:
+            proc.stderr.close()
+    before = lines_of(rows_file)
+    assert 1 <= len(before) < 8, "the sweep must be killed part way"
+    # as if the kill had come in the middle of a write: half a row, no newline
+    half = json.dumps({**before[0], "seed": 2999})[:60]
+    with open(rows_file, "a") as fh:
+        fh.write(half)
+    done = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "dropped a half-written last line (60 bytes)" in done.stderr
+    after = lines_of(rows_file)  # every line parses: the half row is gone
+    keys = [sweep.row_key(r) for r in after]
+    assert len(after) == 8 and len(set(keys)) == 8
+    assert {(r["task"], r["method"], r["seed"]) for r in after} == \
+        {(t, m, s) for t in TASKS for m in ("expert", "zero") for s in (2000, 2001)}
+    assert after[:len(before)] == before  # the rows finished before the kill were kept, not run again
+    assert all(r["steps"] == 30 for r in after)
+
+
+def test_ray_backend_gives_the_local_rows(tiny, tmp_path, tmp_path_factory):
+    pytest.importorskip("ray", reason="the Ray backend needs ray (pip install 'cloth-servo-suite[ray]')")
+    out, _ = tiny
+    ray_out = tmp_path / "ray"
+    res = sweep.run_sweep(sweep.parse_config(TINY), ray_out, backend="ray", workers=2, progress=False,
+                          ray_init={"_temp_dir": str(tmp_path_factory.mktemp("r")), "log_to_driver": False},
+                          log=lambda m: None)
+    assert res.complete and res.ran == 8
+    ray_rows = lines_of(ray_out / sweep.ROWS_FILE)
+    assert {r["backend"] for r in ray_rows} == {"ray"}
+    assert strip(ray_rows) == strip(lines_of(out / sweep.ROWS_FILE))
+
+
+def test_changed_config_does_not_mix_with_old_rows(tiny, tmp_path):
+    out, res = tiny
+    shutil.copytree(out, tmp_path / "out")
+    out = tmp_path / "out"
+    changed = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000], "max_steps": 4, "methods": [{"method": "zero"}]}
+    new = sweep.run_sweep(sweep.parse_config(changed), out, workers=0, progress=False, log=lambda m: None)
+    assert new.ran == 1 and len(new.rows) == 1 and new.rows[0]["steps"] == 4
+    old_hash = next(r["config_hash"] for r in res.rows if r["task"] == "ClothFold-v0" and r["method"] == "zero")
+    assert new.rows[0]["config_hash"] != old_hash
+    assert len(lines_of(out / sweep.ROWS_FILE)) == 9  # the old rows stay in the log
+    md = (out / "summary.md").read_text()
+    assert "1 of 1 episodes" in md and "8 row(s) of other configs or seeds" in md
+    assert "| zero | default | 1 |" in md
+    # back to the first config: its 8 rows are still current, nothing runs, the new row is ignored
+    back = sweep.run_sweep(sweep.parse_config(TINY), out, workers=0, progress=False, log=lambda m: None)
+    assert back.ran == 0 and len(back.rows) == 8 and all(r["steps"] == 3 for r in back.rows)
+    # adding a seed keeps the old rows and runs only the new seed
+    more = sweep.run_sweep(sweep.parse_config({**TINY, "seeds": "2000-2002"}), out, workers=0, progress=False,
+                           log=lambda m: None)
+    assert more.ran == 4 and len(more.rows) == 12
+
+
+def test_row_store_rejects_a_damaged_line(tmp_path):
+    store = sweep.RowStore(tmp_path / "rows.jsonl").open()
+    row = {"task": "ClothFold-v0", "method": "zero", "condition": "default", "seed": 2000, "config_hash": "ab"}
+    store.append(row)
+    store.append({**row, "seed": 2001})
+    text = (tmp_path / "rows.jsonl").read_text().replace('"seed": 2000', '"seed": 2002')
+    (tmp_path / "rows.jsonl").write_text(text)
+    with pytest.raises(ValueError, match=r"rows\.jsonl:1: row_sha256 does not match"):
+        sweep.RowStore(tmp_path / "rows.jsonl").open()
+
+
+# ------------------------------------------------------------------------------------ dictionaries
+def test_dictionary_key_is_a_content_hash():
+    s = sweep.DictionarySettings(seeds=(0, 1), n_pairs=40, n_words=8)
+    v = sweep.package_versions()
+    k = sweep.dictionary_key("ClothFold-v0", s, v)
+    assert k == sweep.dictionary_key("cloth_envs:ClothFold-v0", copy.deepcopy(s), dict(v))
+    changed = [sweep.dictionary_key("ClothPlace-v0", s, v),
+               sweep.dictionary_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 2), n_pairs=40, n_words=8), v),
+               sweep.dictionary_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=40, n_words=9), v),
+               sweep.dictionary_key("ClothFold-v0", s, {**v, "numpy": "0.0"})]
+    assert len({k, *changed}) == 5
+    # the demonstrations do not depend on the dictionary's own settings
+    assert sweep.dataset_key("ClothFold-v0", s, v) == \
+        sweep.dataset_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=99, n_words=3), v)
+
+
+def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
+    cfg = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000],
+           "methods": [{"method": "how", "params": {"gain": 2.0}}],
+           "dictionary": {"seeds": [0, 1], "max_steps": 6, "n_pairs": 40, "n_words": 8, "fit_frames": 6}}
+    res = sweep.run_sweep(sweep.parse_config(cfg), tmp_path, workers=0, progress=False, log=lambda m: None)
+    assert res.complete and res.rows[0]["registry_method"] == "how"
+    built = list((tmp_path / "cache" / "dictionaries").glob("*.npz"))
+    key = sweep.dictionary_key("ClothFold-v0", sweep.parse_config(cfg).dictionary)
+    assert [p.name for p in built] == [f"ClothFold-v0-how+hog-{key[:16]}.npz"]
+    # another gain: a new cell hash, the same dictionary key: nothing is collected or built again
+    import cloth_eval.datasets
+    import cloth_eval.dictionaries
+
+    def fail(*a, **k):
+        raise AssertionError("the cached dictionary should have been reused")
+
+    monkeypatch.setattr(cloth_eval.datasets, "collect", fail)
+    monkeypatch.setattr(cloth_eval.dictionaries, "build_from_trajectories", fail)
+    mtime = built[0].stat().st_mtime_ns
+    cfg2 = {**cfg, "methods": [{"method": "how", "params": {"gain": 1.0}}]}
+    res2 = sweep.run_sweep(sweep.parse_config(cfg2), tmp_path, workers=0, progress=False, log=lambda m: None)
+    assert res2.complete and res2.ran == 1 and res2.rows[0]["config_hash"] != res.rows[0]["config_hash"]
+    assert built[0].stat().st_mtime_ns == mtime
