@@ -22,7 +22,7 @@ Config (YAML; every key but ``tasks``, ``seeds`` and ``methods`` is optional)::
       - {name: physics, randomize_physics: true}
       - {name: fast-human, human_speed: 1.5}             # human tasks only; other tasks skip it
     methods:
-      - method: expert                  # a name of cloth_eval.policies.POLICIES
+      - method: expert                  # a name of cloth_eval.policies.POLICIES (a bare "expert" works too)
       - method: how
         name: how                       # the label in rows and tables (default: the method); unique
         goal_mode: null                 # the env's goal mode (null: the task's own); may be per task
@@ -52,8 +52,10 @@ Rows and resume. Every finished episode is appended to ``<out>/rows.jsonl`` as o
 (written with one ``write``, then flush and fsync) by the sweep's one writing process (an
 exclusive lock on ``<out>/.sweep.lock`` stops a second sweep on the same folder). A row is keyed
 by ``(task, method, condition, seed, config_hash)`` and carries return, success, normalized
-performance, steps, wall time, the controller's median ``predict`` latency, the task metrics,
-package versions, the git revision, a format version and its own SHA-256. A restarted sweep reads
+performance, steps, wall time, the controller's median ``predict`` latency (``latency_median_ms``,
+the first step, which also computes the goal features, apart), the task metrics, the parameters
+as hashed (a dictionary or model by its hash, not its path), the env kwargs, package versions,
+the git revision, a format version and its own SHA-256. A restarted sweep reads
 the file, skips every key it holds and runs the rest, so a killed sweep loses at most the episodes
 that were running. A half-written last line (the process died inside ``write``) is cut off and its
 episode runs again; a damaged line elsewhere, or a row whose checksum fails, stops the sweep with
@@ -679,7 +681,7 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                             "goal_mode": goal_mode, "env_kwargs": env_kwargs, "max_steps": config.max_steps,
                             "versions": versions})[:16]
                 job = {"task": task, "label": entry.label, "method": entry.method, "condition": cond.name,
-                       "params": params, "goal_mode": goal_mode, "env_kwargs": env_kwargs,
+                       "params": params, "hashed_params": hashed, "goal_mode": goal_mode, "env_kwargs": env_kwargs,
                        "max_steps": config.max_steps, "versions": versions, "config_hash": h}
                 cells.append(Cell(task, entry.label, entry.method, cond.name, h, job, job_dict))
     # a condition skipped on every task of a method is reported once per task, not per method
@@ -895,7 +897,7 @@ def run_row(payload: Mapping[str, Any]) -> dict[str, Any]:
         "config_hash": cell["config_hash"], "registry_method": cell["method"],
         "return": float(r["return"]), "normalized_performance": float(r["normalized_performance"]),
         "is_success": bool(r["is_success"]), "steps": int(r["steps"]), "sim_unstable": bool(r["sim_unstable"]),
-        "goal_mode": env.unwrapped.goal_mode,
+        "params": cell["hashed_params"], "env_kwargs": cell["env_kwargs"], "goal_mode": env.unwrapped.goal_mode,
         "metrics": {k: v for k, v in r.items() if k not in common},
         "wall_s": float(r["wall_s"]),
         "latency_median_ms": round(float(np.median(steady)) * 1e3, 4) if steady.size else None,
@@ -1373,7 +1375,7 @@ def _profile_plot(scores: Mapping[str, np.ndarray], conds: Sequence[str], path: 
     for ax, cond in zip(axes.flat, conds):
         d = {k.split("|")[0]: v for k, v in scores.items() if k.split("|")[1] == cond}
         with _seeded_global_numpy(report.seed):
-            prof, prof_ci = rly.create_performance_profile(d, tau, reps=max(10, report.bootstrap_reps // 4))
+            prof, prof_ci = rly.create_performance_profile(d, tau, reps=report.bootstrap_reps)
         plot_utils.plot_performance_profiles(prof, tau, performance_profile_cis=prof_ci, ax=ax,
                                              xlabel=r"normalized performance ($\tau$)",
                                              ylabel=r"fraction of episodes $> \tau$")

@@ -255,3 +255,24 @@ def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
     res2 = sweep.run_sweep(sweep.parse_config(cfg2), tmp_path, workers=0, progress=False, log=lambda m: None)
     assert res2.complete and res2.ran == 1 and res2.rows[0]["config_hash"] != res.rows[0]["config_hash"]
     assert built[0].stat().st_mtime_ns == mtime
+
+
+def test_rl_methods_need_a_run_folder_and_get_learning_curves(tmp_path):
+    run = tmp_path / "rl" / "ppo" / "ClothFold-v0" / "seed0"
+    run.mkdir(parents=True)
+    (run / "config.json").write_text(json.dumps({"format": "cloth_servo_suite.rl_run/1", "algo": "ppo",
+                                                 "env_id": "ClothFold-v0", "env_kwargs": {"obs_mode": "rgb",
+                                                                                          "image_size": 64}}))
+    (run / "best_model.zip").write_bytes(b"not really a model")
+    (run / "eval.csv").write_text("timesteps,mean_normalized_performance\n1000,0.1\n2000,0.3\n")
+    cfg = {**TINY, "methods": [{"method": "ppo", "params": {"model": str(tmp_path / "rl/ppo/{task}/seed0")}}]}
+    plan = sweep.make_plan(sweep.parse_config(cfg), tmp_path / "out")
+    assert [c.task for c in plan.cells] == ["ClothFold-v0"]
+    assert plan.cells[0].job["env_kwargs"]["image_size"] == 64  # the run's own env settings
+    assert len(plan.skipped) == 1 and plan.skipped[0].startswith("ppo on ClothPlace-v0: no config.json in")
+    (run / "best_model.zip").write_bytes(b"another model")  # a retrained model is a new cell
+    assert sweep.make_plan(sweep.parse_config(cfg), tmp_path / "out").cells[0].config_hash != plan.cells[0].config_hash
+    (tmp_path / "out").mkdir()
+    md = sweep.write_summary(plan, [], tmp_path / "out").read_text()
+    assert "| ppo | default | 0 | no rows yet |" in md and "![learning_curves](learning_curves.png)" in md
+    assert (tmp_path / "out" / "learning_curves.png").stat().st_size > 1000
