@@ -1253,7 +1253,8 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
              f"Config: `{cfg.source or '(in memory)'}`; git revision `{git_revision()}`; "
              f"written {datetime.now(timezone.utc).isoformat(timespec='seconds')}.", "",
              "Normalized performance (1 = the goal reached) and success over the seeds, with 95% stratified-bootstrap "
-             f"intervals (rliable, {cfg.report.bootstrap_reps} resamples); IQM: interquartile mean.", ""]
+             f"intervals (rliable, {cfg.report.bootstrap_reps} resamples); IQM: interquartile mean; episodes with a "
+             "simulation instability are counted as unstable (and kept in the statistics).", ""]
     if plan.skipped:
         lines += ["Skipped:", ""] + [f"* {m}" for m in plan.skipped] + [""]
     head = ("| method | condition | episodes | success | mean norm. perf. | IQM | mean return | latency (median ms) |\n"
@@ -1266,7 +1267,8 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
                 lines.append(f"| {c.label} | {c.condition} | 0 | no rows yet | | | | |")
                 continue
             lat = f"{s['latency_median_ms']:.2f}" if s["latency_median_ms"] is not None else "n/a"
-            lines.append(f"| {c.label} | {c.condition} | {s['n']} | {_fmt_ci(s['success'], s['success_ci'], True)} | "
+            n = f"{s['n']} ({s['unstable']} unstable)" if s["unstable"] else str(s["n"])
+            lines.append(f"| {c.label} | {c.condition} | {n} | {_fmt_ci(s['success'], s['success_ci'], True)} | "
                          f"{_fmt_ci(s['mean'], s['mean_ci'])} | {_fmt_ci(s['iqm'], s['iqm_ci'])} | "
                          f"{s['mean_return']:+.2f} | {lat} |")
         lines.append("")
