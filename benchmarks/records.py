@@ -27,12 +27,12 @@ import json
 import math
 import os
 import platform
-import subprocess
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
-from importlib import metadata
 from pathlib import Path
 from typing import Any, Iterable
+
+from cloth_eval.reports import git_revision, package_versions
 
 DEFAULT_DIR = Path("outputs") / "perf"
 BASE_PACKAGES = ("mujoco", "numpy")
@@ -91,28 +91,6 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
     """Add ``--json PATH`` (where the record goes; default under outputs/perf/)."""
     parser.add_argument("--json", type=Path, default=None, metavar="PATH",
                         help=f"where to write the JSON record (default {DEFAULT_DIR}/<suite>-<UTC timestamp>.json)")
-
-
-def package_versions(names: Iterable[str]) -> dict[str, str | None]:
-    """Installed distribution versions (None when not installed), plus Python's."""
-    versions: dict[str, str | None] = {"python": platform.python_version()}
-    for name in names:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
-    return versions
-
-
-def git_revision(cwd: Path | None = None) -> str | None:
-    """``git describe --always --dirty`` of the checkout, or None outside git."""
-    cwd = cwd or Path(__file__).resolve().parent
-    try:
-        out = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=40"], cwd=cwd,
-                             capture_output=True, text=True, timeout=10, check=True)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None
 
 
 def machine() -> dict[str, Any]:

@@ -1,10 +1,14 @@
-"""Result files and summaries: JSON/CSV writers, latency statistics, a stopwatch."""
+"""Result files and their provenance: JSON/CSV writers, file hashes, package versions, the git
+revision, latency statistics, a stopwatch."""
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import os
+import platform
+import subprocess
 import time
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -75,3 +79,36 @@ def latency_summary(times_s: Iterable[float]) -> dict[str, float]:
         return {"n": 0}
     return {"n": int(t.size), "mean_ms": float(t.mean()), "median_ms": float(np.median(t)),
             "p95_ms": float(np.percentile(t, 95)), "max_ms": float(t.max())}
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """SHA-256 (hex) of a file's bytes, read in 1 MiB blocks."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def package_versions(names: Iterable[str]) -> dict[str, str | None]:
+    """Installed distribution versions (None when not installed), plus Python's."""
+    from importlib import metadata
+
+    versions: dict[str, str | None] = {"python": platform.python_version()}
+    for name in names:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return versions
+
+
+def git_revision(cwd: str | os.PathLike | None = None) -> str | None:
+    """``git describe --always --dirty`` of the checkout (default: this package's), or None outside git."""
+    cwd = cwd or Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=40"], cwd=cwd,
+                             capture_output=True, text=True, timeout=10, check=True)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None

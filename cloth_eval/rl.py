@@ -26,7 +26,6 @@ and the weights go through ``torch.load(weights_only=True)``.
 from __future__ import annotations
 
 import copy
-import hashlib
 import json
 import os
 import time
@@ -38,7 +37,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from cloth_eval.episodes import gym_id, make_env, run_episode, summarize, task_name
-from cloth_eval.reports import write_json
+from cloth_eval.reports import file_sha256, write_json
 from cloth_eval.seeds import RL_EVAL_SEEDS, rl_train_seed
 
 RUN_FORMAT = "cloth_servo_suite.rl_run/1"
@@ -113,10 +112,6 @@ def _model_file(path: str | os.PathLike) -> Path:
     raise FileNotFoundError(f"no best_model.zip or final_model.zip in {p}")
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def _constant(value: float):
     from stable_baselines3.common.utils import ConstantSchedule
 
@@ -131,7 +126,7 @@ def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True):
 
     file = _model_file(path)
     cfg = run_config(file)
-    if check and file.name in cfg.get("sha256", {}) and _sha256(file) != cfg["sha256"][file.name]:
+    if check and file.name in cfg.get("sha256", {}) and file_sha256(file) != cfg["sha256"][file.name]:
         raise ValueError(f"{file}: SHA-256 differs from config.json: the model file changed after training")
     cls = algo_class(cfg["algo"])
     with zipfile.ZipFile(file) as zf:
@@ -373,6 +368,6 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
     finally:
         venv.close()
     settings["train_wall_s"] = round(wall_before + time.perf_counter() - t0, 1)
-    settings["sha256"] = {n: _sha256(out / n) for n in ("best_model.zip", "final_model.zip")}
+    settings["sha256"] = {n: file_sha256(out / n) for n in ("best_model.zip", "final_model.zip")}
     write_json(cfg_path, settings)
     return settings

@@ -105,8 +105,6 @@ import contextlib
 import hashlib
 import json
 import os
-import platform
-import subprocess
 import sys
 import threading
 import time
@@ -121,7 +119,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from cloth_eval.reports import json_default, write_json  # noqa: E402
+from cloth_eval.reports import file_sha256, git_revision, json_default, write_json  # noqa: E402
+from cloth_eval.reports import package_versions as _package_versions  # noqa: E402
 from cloth_eval.seeds import SPLITS, parse_seeds, split_of  # noqa: E402
 
 CONFIG_FORMAT = "cloth_servo_suite.sweep_config/1"
@@ -495,35 +494,8 @@ def digest(obj: Any) -> str:
 
 
 def package_versions(names: Iterable[str] = VERSION_PACKAGES) -> dict[str, str | None]:
-    """Installed distribution versions (None when not installed), plus Python's."""
-    from importlib import metadata
-
-    out: dict[str, str | None] = {"python": platform.python_version()}
-    for n in names:
-        try:
-            out[n] = metadata.version(n)
-        except metadata.PackageNotFoundError:
-            out[n] = None
-    return out
-
-
-def git_revision() -> str | None:
-    """``git describe --always --dirty`` of this checkout, or None outside git."""
-    try:
-        out = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=40"],
-                             cwd=Path(__file__).resolve().parent, capture_output=True, text=True, timeout=10,
-                             check=True)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None
-
-
-def file_sha256(path: str | os.PathLike) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+    """The versions that enter the config hash (:data:`VERSION_PACKAGES`, plus Python's)."""
+    return _package_versions(names)
 
 
 def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | None = None) -> str:
