@@ -14,7 +14,7 @@ from cloth_eval.datasets import attach_goal_images, collect, load_trajectories, 
 from cloth_eval.episodes import evaluate, make_env  # noqa: E402
 from cloth_eval.policies import SmoothNoise, make_policy  # noqa: E402
 from cloth_eval.seeds import parse_seeds  # noqa: E402
-from scripts import build_dictionary, offline_direction  # noqa: E402
+from scripts import build_dictionary  # noqa: E402
 
 ENV = "ClothFold-v0"
 STEPS = 8
@@ -129,18 +129,41 @@ def test_how_policy_actions(data):
         make_policy("how", make_env("ClothPlace-v0"), dictionary=str(data["dict"]))
 
 
-def test_offline_direction_accuracy(data):
-    rows = offline_direction.run([str(data["train"])], [str(data["test"])], ["hog", "how+hog"],
-                                 dictionaries=[str(data["dict"])], n_pairs=120, n_words=16, fit_frames=8,
-                                 progress=False)
-    assert [r["feature"] for r in rows] == ["hog", "how+hog", "how+hog"]
-    for r in rows:
-        assert 0.0 <= r["accuracy"] <= 1.0 and r["n_frames"] == STEPS + 1 and r["env_id"] == ENV
-    assert rows[1]["accuracy"] == rows[2]["accuracy"]  # same data, seed and feature -> same dictionary
-    assert "how+hog" in offline_direction.format_table(rows)
+def test_offline_direction_protocols_and_baselines(data):
+    from cloth_eval import offline
+
+    rows = offline.run([str(data["train"])], [str(data["test"])], ["hog", "how+hog"], n_pairs=120, n_words=16,
+                       fit_frames=8, progress=False)
+    by = {(r["protocol"], r["predictor"], r["feature"]): r for r in rows}
+    for protocol in offline.PROTOCOLS:
+        # the dictionary rows and both baselines are scored on the same queries
+        ns = {r["n_queries"] for r in rows if r["protocol"] == protocol}
+        assert len(ns) == 1 and ns.pop() > 0
+        assert {(p, f) for (q, p, f) in by if q == protocol} == {
+            ("dictionary", "hog"), ("dictionary", "how+hog"), ("nearest", "hog"), ("nearest", "how+hog"),
+            ("constant", "-")}
+    assert all(0.0 <= r["accuracy"] <= 1.0 and r["env_id"] == ENV for r in rows)
+    assert by[("final", "dictionary", "how+hog")]["n_queries"] == STEPS + 1  # every held-out frame
+    assert by[("next", "dictionary", "how+hog")]["n_queries"] <= STEPS
+    text = offline.format_tables(rows)
+    assert text.index("Protocol `pairs`") < text.index("Protocol `final`") and "paper" in text
     with pytest.raises(ValueError, match="overlap"):
-        offline_direction.run([str(data["train"])], [str(data["train"])], ["hog"], n_pairs=50, n_words=5,
-                              progress=False)
+        offline.run([str(data["train"])], [str(data["train"])], ["hog"], n_pairs=50, n_words=5, progress=False)
+
+
+def test_offline_baselines_on_synthetic_queries():
+    from cloth_eval.offline import Queries, constant_direction, hit_rate, nearest_directions
+
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(6, 20))  # a linear image model: s = r A
+    def queries(n):
+        r0, r1 = rng.normal(size=(n, 6)), rng.normal(size=(n, 6))
+        return Queries((r0 @ A).astype(np.float32), (r1 @ A).astype(np.float32), r1 - r0)
+    train, test = queries(2000), queries(300)
+    assert hit_rate(nearest_directions(train, test), test.d) > 0.8  # reads the features
+    c = constant_direction(train)
+    assert 0.3 < hit_rate(np.broadcast_to(c, test.d.shape), test.d) < 0.7  # random directions: a coin flip
+    assert hit_rate(test.d, test.d) == 1.0 and hit_rate(-test.d, test.d) == 0.0
 
 
 def test_dataset_metadata_reference_scores_and_checksum(data):

@@ -1,0 +1,225 @@
+"""The paper's offline metric, under three goal protocols and beside two baselines.
+
+A *query* is a current feature ``s``, a goal feature ``s*`` and the configuration change toward
+the goal ``d = r* - r``; a predictor gives a velocity ``v(s, s*)`` and scores a hit when
+``cos(v, d) > 0`` (the paper's direction accuracy). Queries come from held-out trajectories
+(seeds disjoint from the training seeds: checked) under one of three protocols:
+
+* ``final``: every frame, toward the episode's goal (the goal image the env renders for the seed
+  and its goal configuration r*), as in closed loop. The goal is nearly the same for every
+  episode of a task, so a constant direction already scores high here: this protocol barely
+  measures the features.
+* ``next``: every frame toward the next frame of the same trajectory (one control step ahead).
+* ``pairs``: random pairs (i, j), i != j, of frames of the same trajectory (as many as it has
+  frames, seeded): frame i toward frame j. The direction changes from query to query, so only a
+  predictor that reads the images scores well: the discriminative protocol.
+
+Predictors, all on the same queries: ``dictionary`` (the visual feedback dictionary servo's
+velocity, one dictionary per feature built from the same training data), ``nearest`` (the ``d``
+of the training query whose feature error ``s - s*`` is nearest, in the same feature space;
+training queries are built from the training trajectories by the same protocol) and
+``constant`` (the mean unit ``d`` of the training queries; it reads no image).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import defaultdict
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from cloth_eval.datasets import Trajectory, attach_goal_images, load_dataset, load_trajectories
+from cloth_eval.dictionaries import build_from_trajectories, load_training_data, trajectory_features
+from cloth_eval.episodes import task_name
+
+PROTOCOLS = ("pairs", "next", "final")
+PREDICTORS = ("dictionary", "nearest", "constant")
+PAPER = {  # percent, Jia et al. 2018, Table "Comparison between Deformable Features"
+    "hog": {"ClothFlatten-v0": 71.44, "ClothPlace-v0": 67.31, "ClothFold-v0": 82.62},
+    "color": {"ClothFlatten-v0": 62.87, "ClothPlace-v0": 53.67, "ClothFold-v0": 97.04},
+    "how": {"ClothFlatten-v0": 92.21, "ClothPlace-v0": 71.97, "ClothFold-v0": 85.57},
+    "how+hog": {"ClothFlatten-v0": 94.53, "ClothPlace-v0": 84.08, "ClothFold-v0": 95.08},
+}
+BENCHMARK = {"ClothFlatten-v0": 4, "ClothPlace-v0": 5, "ClothFold-v0": 6}
+DEFAULT_FEATURES = ("hog", "color", "how", "how+hog")
+MIN_DISTANCE = 1e-6
+"""Queries with ``|d|`` at or below this (metres) are skipped: no direction to point at."""
+
+
+@dataclass
+class Queries:
+    s: np.ndarray  # (Q, D) current features
+    g: np.ndarray  # (Q, D) goal features
+    d: np.ndarray  # (Q, 6) r* - r
+
+
+def make_queries(features: Sequence[np.ndarray], trajs: Sequence[Trajectory], protocol: str, *,
+                 goal_features: Sequence[np.ndarray] | None = None, seed: int = 0) -> Queries:
+    """The queries of ``trajs`` (with per-frame ``features``) under ``protocol``."""
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
+    if protocol == "final" and goal_features is None:
+        raise ValueError("protocol 'final' needs goal_features (the trajectories' goal images' features)")
+    rng = np.random.default_rng(seed)
+    s, g, d = [], [], []
+    for k, (f, t) in enumerate(zip(features, trajs)):
+        n = len(t)
+        if protocol == "final":
+            i = np.arange(n)
+            s.append(f[i])
+            g.append(np.broadcast_to(goal_features[k], f[i].shape))
+            d.append(t.goal_config[None] - t.configs[i])
+            continue
+        if protocol == "next":
+            i, j = np.arange(n - 1), np.arange(1, n)
+        else:
+            i = rng.integers(0, n, n)
+            j = (i + rng.integers(1, n, n)) % n  # j != i
+        s.append(f[i])
+        g.append(f[j])
+        d.append(t.configs[j] - t.configs[i])
+    q = Queries(np.concatenate(s).astype(np.float32), np.concatenate(g).astype(np.float32), np.concatenate(d))
+    keep = np.linalg.norm(q.d, axis=1) > MIN_DISTANCE
+    return Queries(q.s[keep], q.g[keep], q.d[keep])
+
+
+def hit_rate(v: np.ndarray, d: np.ndarray) -> float:
+    """Share of queries with ``cos(v, d) > 0``."""
+    return float(np.mean(np.einsum("bi,bi->b", np.asarray(v, np.float64), d) > 0))
+
+
+def nearest_directions(train: Queries, test: Queries, chunk: int = 512) -> np.ndarray:
+    """For each test query, ``d`` of the training query with the nearest feature error."""
+    a = (train.s - train.g).astype(np.float32)
+    a2 = np.einsum("ij,ij->i", a, a)
+    out = np.empty_like(test.d)
+    for lo in range(0, len(test.d), chunk):
+        b = (test.s[lo:lo + chunk] - test.g[lo:lo + chunk]).astype(np.float32)
+        dist = a2[None] - 2.0 * b @ a.T  # + |b|^2, the same for every candidate
+        out[lo:lo + chunk] = train.d[np.argmin(dist, axis=1)]
+    return out
+
+
+def constant_direction(train: Queries) -> np.ndarray:
+    """The mean unit ``d`` of the training queries."""
+    return (train.d / np.linalg.norm(train.d, axis=1, keepdims=True)).mean(axis=0)
+
+
+def dictionary_directions(dictionary: Any, test: Queries, rho: float = 0.1, max_atoms: int | None = 32,
+                          chunk: int = 256) -> np.ndarray | None:
+    """The dictionary servo's velocities (None when every word has ``Δs = 0``: a constant feature)."""
+    from how_policy.policy import DictionaryServoPolicy
+
+    if not np.any(np.linalg.norm(dictionary.delta_s, axis=1) > 0):
+        return None
+    controller = DictionaryServoPolicy(dictionary, None, rho=rho, max_atoms=max_atoms)
+    return np.concatenate([controller.velocity(test.s[lo:lo + chunk], test.g[lo:lo + chunk])
+                           for lo in range(0, len(test.d), chunk)])
+
+
+def _goal_features(feature: Any, trajs: Sequence[Trajectory]) -> list[np.ndarray]:
+    if any(t.goal_image is None for t in trajs):
+        raise ValueError("protocol 'final' needs the goal images (load_trajectories(..., with_goal_images=True))")
+    return [np.asarray(feature(t.goal_image), np.float32) for t in trajs]
+
+
+def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] = DEFAULT_FEATURES, *,
+        protocols: Sequence[str] = PROTOCOLS, root: str | None = None, n_pairs: int = 5000, n_words: int = 300,
+        seed: int = 0, fit_frames: int = 64, rho: float = 0.1, max_atoms: int | None = 32,
+        progress: bool = True) -> list[dict[str, Any]]:
+    """Rows ``{env_id, protocol, predictor, feature, accuracy, n_queries, paper, ...}`` for every task
+    with training and held-out datasets; baselines and dictionaries are scored on the same queries."""
+    for p in protocols:
+        if p not in PROTOCOLS:
+            raise ValueError(f"protocols: {p!r} is not one of {PROTOCOLS}")
+
+    def by_env(specs: Sequence[str]) -> dict[str, list[str]]:
+        out: dict[str, list[str]] = defaultdict(list)
+        for s in specs:
+            out[task_name(load_dataset(s, root)[1]["env_id"])].append(s)
+        return out
+
+    train_by, test_by = by_env(train), by_env(held_out)
+    rows: list[dict[str, Any]] = []
+    for env in sorted(set(train_by) & set(test_by), key=lambda e: BENCHMARK.get(e, 99)):
+        trajs, meta = load_training_data(train_by[env], root)
+        test: list[Trajectory] = []
+        for s in test_by[env]:
+            t, _ = load_trajectories(s, root)
+            test += t
+        overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
+        if overlap:
+            raise ValueError(f"{env}: held-out seeds overlap the training seeds: {overlap[:10]}")
+        if "final" in protocols:
+            attach_goal_images(trajs, {**meta, "path": meta["datasets"][0], "env_kwargs": {"obs_mode": "rgb"}})
+            attach_goal_images(test, {**meta, "path": str(test_by[env]), "env_kwargs": {"obs_mode": "rgb"}})
+        seeds = f"{min(t.seed for t in test)}-{max(t.seed for t in test)}"
+        constant_done: set[str] = set()
+        for name in features:
+            t0 = time.perf_counter()
+            vfd, feat, train_f = build_from_trajectories(trajs, meta, name, n_pairs=n_pairs, n_words=n_words,
+                                                         seed=seed, fit_frames=fit_frames, progress=progress)
+            test_f = trajectory_features(feat, test, progress=progress, desc=f"held-out {name}")
+            for protocol in protocols:
+                kw: dict[str, Any] = {"seed": seed}
+                tr_kw: dict[str, Any] = {"seed": seed + 1}  # other pairs than the held-out draw
+                if protocol == "final":
+                    kw["goal_features"] = _goal_features(feat, test)
+                    tr_kw["goal_features"] = _goal_features(feat, trajs)
+                q_test = make_queries(test_f, test, protocol, **kw)
+                q_train = make_queries(train_f, trajs, protocol, **tr_kw)
+                base = {"env_id": env, "benchmark": BENCHMARK.get(env), "protocol": protocol,
+                        "n_queries": int(len(q_test.d)), "n_trajectories": len(test), "test_seeds": seeds,
+                        "train_seeds": f"{meta['train_seeds'][0]}-{meta['train_seeds'][-1]}"}
+                v = dictionary_directions(vfd, q_test, rho, max_atoms)
+                rows.append({**base, "predictor": "dictionary", "feature": name,
+                             "accuracy": 0.0 if v is None else hit_rate(v, q_test.d),
+                             "note": "constant feature: every word has zero feature change" if v is None else "",
+                             "paper": PAPER.get(name, {}).get(env), "n_words": vfd.n_words})
+                rows.append({**base, "predictor": "nearest", "feature": name,
+                             "accuracy": hit_rate(nearest_directions(q_train, q_test), q_test.d)})
+                if protocol not in constant_done:  # reads no image: once per protocol (same queries)
+                    constant_done.add(protocol)
+                    c = constant_direction(q_train)
+                    rows.append({**base, "predictor": "constant", "feature": "-",
+                                 "accuracy": hit_rate(np.broadcast_to(c, q_test.d.shape), q_test.d)})
+            if progress:
+                acc = ", ".join(f"{r['protocol']} {100 * r['accuracy']:.1f}%" for r in rows
+                                if r["env_id"] == env and r["feature"] == name and r["predictor"] == "dictionary")
+                print(f"  {env} {name}: {acc} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+    if not rows:
+        raise ValueError("no task has both training and held-out datasets")
+    return rows
+
+
+def format_tables(rows: Sequence[dict[str, Any]]) -> str:
+    """One Markdown table per protocol (``pairs`` first): predictor x feature rows, task columns,
+    the paper's figure beside each dictionary row."""
+    envs = sorted({r["env_id"] for r in rows}, key=lambda e: BENCHMARK.get(e, 99))
+    out = []
+    for protocol in [p for p in PROTOCOLS if any(r["protocol"] == p for r in rows)]:
+        sub = [r for r in rows if r["protocol"] == protocol]
+        keys = list(dict.fromkeys((r["predictor"], r["feature"]) for r in sub))
+        keys.sort(key=lambda k: (PREDICTORS.index(k[0]), k[1]))
+        cell = {(r["env_id"], r["predictor"], r["feature"]): r for r in sub}
+        head = "| predictor | feature | " + " | ".join(
+            f"{task_name(e)}" + (f" (bench. {BENCHMARK[e]})" if e in BENCHMARK else "") for e in envs) + " |"
+        lines = [f"Protocol `{protocol}`:", "", head, "|---|---|" + "---|" * len(envs)]
+        for pred, feat in keys:
+            cells = []
+            for e in envs:
+                r = cell.get((e, pred, feat))
+                if r is None:
+                    cells.append("-")
+                    continue
+                paper = f" / paper {r['paper']:.1f}%" if pred == "dictionary" and r.get("paper") is not None else ""
+                cells.append(f"{100 * r['accuracy']:.1f}%{paper}")
+            lines.append(f"| {pred} | {feat} | " + " | ".join(cells) + " |")
+        n = {e: next(r for r in sub if r["env_id"] == e) for e in envs if any(r["env_id"] == e for r in sub)}
+        lines.append("| queries | | " + " | ".join(
+            f"{n[e]['n_queries']} ({n[e]['n_trajectories']} traj.)" if e in n else "-" for e in envs) + " |")
+        out.append("\n".join(lines))
+    return "\n\n".join(out)
