@@ -1,11 +1,13 @@
-"""PNG plots of results: RL learning curves from the runs' ``eval.csv``."""
+"""PNG plots of results: RL learning curves from the runs' ``eval.csv``, episode strips."""
 
 from __future__ import annotations
 
 import csv
 import os
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
+
+import numpy as np
 
 
 def read_curve(run: str | os.PathLike) -> dict[str, list[float]]:
@@ -52,3 +54,17 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def episode_strip(goals: Sequence[np.ndarray], frames: Sequence[Any], n: int = 8) -> np.ndarray:
+    """The goal images, a black bar, then ``n`` evenly spaced frames of an episode, side by side
+    with white gaps (frames may be dict observations: their ``"image"`` is used)."""
+    frames = [f["image"] if isinstance(f, dict) else f for f in frames]
+    if not frames:
+        raise ValueError("episode_strip: no frames (run the episode with keep_frames=True)")
+    picks = [frames[i] for i in np.linspace(0, len(frames) - 1, n).round().astype(int)]
+    height = frames[0].shape[0]
+    gap, bar = np.full((height, 4, 3), 255, np.uint8), np.zeros((height, 8, 3), np.uint8)
+    parts = [x for image in goals for x in (image, gap)][:-1] + [bar]
+    parts += [x for image in picks for x in (image, gap)][:-1]
+    return np.concatenate(parts, axis=1)

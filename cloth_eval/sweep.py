@@ -858,8 +858,16 @@ def run_row(payload: Mapping[str, Any]) -> dict[str, Any]:
 
     cell, seed = payload["cell"], int(payload["seed"])
     env, policy = _worker_policy(cell)
+    strip = payload.get("strip")
     with single_thread():
-        ep = run_episode(env, policy, seed)
+        ep = run_episode(env, policy, seed, keep_frames=strip is not None)
+    if strip is not None:  # the goal images, then frames of this episode
+        import imageio.v3 as iio
+
+        from cloth_eval.plots import episode_strip
+
+        Path(strip).parent.mkdir(parents=True, exist_ok=True)
+        iio.imwrite(strip, episode_strip(ep.goal_images, ep.frames))
     times = np.asarray(ep.predict_times, np.float64)
     steady = times[1:] if times.size > 1 else times
     r = ep.row
@@ -1088,6 +1096,10 @@ def run_sweep(config: SweepConfig, out: str | os.PathLike, *, backend: str = "lo
                                 disable=not progress, leave=True) for i, t in enumerate(tasks)}
                 try:
                     payloads = [{"cell": dict(c.job), "seed": s} for c, s in todo]
+                    first_condition = plan.cells[0].condition if plan.cells else None
+                    for (c, s), pl in zip(todo, payloads):  # a strip of the first seed, first condition
+                        if c.condition == first_condition and s == plan.seeds[0]:
+                            pl["strip"] = str(strip_path(out, c.task, c.label))
                     for i, row, exc in be.imap(run_row, payloads):
                         c, s = todo[i]
                         bars[c.task].update(1)
@@ -1261,6 +1273,11 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
     plots += curves
     if plots:
         lines += ["## Plots", ""] + [f"![{p.stem}]({p.name})" for p in plots] + [""]
+    strips = [(c.task, c.label) for c in plan.cells if strip_path(out, c.task, c.label).is_file()]
+    if strips:
+        lines += ["## Episodes", "", f"Goal images, then frames of seed {plan.seeds[0]} "
+                  f"({plan.cells[0].condition} condition).", ""]
+        lines += [f"{t} / {m}:\n\n![{t}-{m}](strips/{t}-{m}.png)\n" for t, m in dict.fromkeys(strips)]
     write_json(out / "summary.json", {"format": CONFIG_FORMAT, "config": cfg.name, "rows": len(cur),
                                       "rows_expected": plan.rows_expected, "ignored_rows": ignored,
                                       "per_cell": nums["per_cell"], "all_tasks": nums["all_tasks"],
@@ -1270,6 +1287,12 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
     tmp.write_text("\n".join(lines) + "\n")
     os.replace(tmp, path)
     return path
+
+
+def strip_path(out: str | os.PathLike, task: str, label: str) -> Path:
+    """Where the sweep writes the strip of ``(task, method label)``: goal images, then frames of
+    the first seed's episode under the first condition."""
+    return Path(out) / "strips" / f"{task}-{label}.png"
 
 
 def _seed_text(seeds: Sequence[int]) -> str:

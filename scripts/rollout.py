@@ -23,21 +23,9 @@ from tqdm import tqdm  # noqa: E402
 
 import cloth_envs  # noqa: E402
 from cloth_eval.episodes import run_episode  # noqa: E402
+from cloth_eval.plots import episode_strip  # noqa: E402
 from cloth_eval.policies import make_policy  # noqa: E402
 from cloth_eval.seeds import parse_seeds  # noqa: E402
-
-STRIP_FRAMES = 8
-
-
-def strip(goals: list[np.ndarray], frames: list[np.ndarray], n: int = STRIP_FRAMES) -> np.ndarray:
-    """The goal images, a black bar, then ``n`` evenly spaced frames, side by side with white gaps."""
-    picks = [frames[i] for i in np.linspace(0, len(frames) - 1, n).round().astype(int)]
-    height = frames[0].shape[0]
-    gap, bar = np.full((height, 4, 3), 255, np.uint8), np.zeros((height, 8, 3), np.uint8)
-    parts = [x for image in goals for x in (image, gap)][:-1] + [bar]
-    parts += [x for image in picks for x in (image, gap)][:-1]
-    return np.concatenate(parts, axis=1)
-
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -59,7 +47,7 @@ def main(argv: list[str] | None = None) -> None:
             ep = run_episode(env, policy, seed, keep_frames=i == 0)
             results.append(ep.row)
             if i == 0:
-                iio.imwrite(folder / "strip.png", strip(ep.goal_images, ep.frames))
+                iio.imwrite(folder / "strip.png", episode_strip(ep.goal_images, ep.frames))
                 if args.gif:
                     iio.imwrite(folder / "episode.gif", np.stack(ep.frames), duration=100, loop=0)
         env.close()

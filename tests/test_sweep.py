@@ -103,6 +103,10 @@ def test_tiny_sweep_rows_and_summary(tiny):
         assert len(re.findall(rf"^\| {m} \| default \| 2 \| \d+% \[\d+, \d+\] \| [-+]", md, re.M)) == 2
     assert "## All tasks" in md and "| expert | default | 2 | 4 |" in md
     assert (out / "bars.png").stat().st_size > 1000 and (out / "performance_profile.png").stat().st_size > 1000
+    # one strip per (task, method): the goal images, then frames of the first seed's episode
+    strips = sorted(p.name for p in (out / "strips").iterdir())
+    assert strips == sorted(f"{t}-{m}.png" for t in TASKS for m in ("expert", "zero"))
+    assert "![ClothFold-v0-zero](strips/ClothFold-v0-zero.png)" in md
     numbers = json.loads((out / "summary.json").read_text())
     cell = numbers["per_cell"]["ClothFold-v0|zero|default"]
     assert cell["n"] == 2 and cell["mean_ci"][0] <= cell["mean"] <= cell["mean_ci"][1]
