@@ -223,3 +223,78 @@ def format_tables(rows: Sequence[dict[str, Any]]) -> str:
             f"{n[e]['n_queries']} ({n[e]['n_trajectories']} traj.)" if e in n else "-" for e in envs) + " |")
         out.append("\n".join(lines))
     return "\n\n".join(out)
+
+
+# --------------------------------------------------------------------------------------------
+# the parameter study: velocity error against dictionary size and sparsity
+# --------------------------------------------------------------------------------------------
+STUDY_SIZES = (25, 50, 100, 200, 400)
+STUDY_RHOS = (0.01, 0.05, 0.1, 0.3)
+
+
+def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature: str = "how+hog", *,
+                         sizes: Sequence[int] = STUDY_SIZES, rhos: Sequence[float] = STUDY_RHOS,
+                         root: str | None = None, n_pairs: int = 5000, seed: int = 0, fit_frames: int = 64,
+                         max_atoms: int | None = 32, progress: bool = True) -> list[dict[str, Any]]:
+    """The paper's parameter study: the velocity error ``|v - v*|`` on held-out one-step pairs
+    (``v* = (r_{t+1} - r_t) C_fr``, ``v`` the dictionary's decoding of ``(s_{t+1} - s_t) C_fr``,
+    the same rates the words hold) for dictionaries of each size in ``sizes`` (K-means over the
+    same ``n_pairs`` sampled pairs) and each relative penalty ``rho`` (``α_t = rho |Dᵀe|_∞``; the
+    paper's α). Also the error of the zero velocity (the scale) per row."""
+    from how_policy.sparse import SparseCoder
+
+    trajs, meta = load_training_data(list(train), root)
+    test: list[Trajectory] = []
+    for s in held_out:
+        test += load_trajectories(s, root)[0]
+    overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
+    if overlap:
+        raise ValueError(f"held-out seeds overlap the training seeds: {overlap[:10]}")
+    rate = float(meta["control_rate"])
+    rows = []
+    train_f = test_f = None
+    for n in sizes:
+        vfd, feat, train_f = build_from_trajectories(trajs, meta, feature, n_pairs=n_pairs, n_words=int(n),
+                                                     seed=seed, fit_frames=fit_frames, progress=progress,
+                                                     features=train_f)
+        if test_f is None:
+            test_f = trajectory_features(feat, test, progress=progress, desc="held-out")
+            q = make_queries(test_f, test, "next")
+            s_dot, v_star = (q.g - q.s) * rate, q.d * rate
+        for rho in rhos:
+            coder = SparseCoder(vfd.delta_s, vfd.delta_r, rho=float(rho), max_atoms=max_atoms)
+            v = np.concatenate([coder.decode(s_dot[lo:lo + 256]) for lo in range(0, len(s_dot), 256)])
+            err = np.linalg.norm(v - v_star, axis=1)
+            rows.append({"env_id": meta["env_id"], "feature": feature, "n_words": int(vfd.n_words),
+                         "rho": float(rho), "velocity_error": float(err.mean()),
+                         "velocity_error_median": float(np.median(err)),
+                         "zero_velocity_error": float(np.linalg.norm(v_star, axis=1).mean()),
+                         "n_queries": int(len(err)), "n_pairs": int(n_pairs)})
+        if progress:
+            best = min(r["velocity_error"] for r in rows if r["n_words"] == vfd.n_words)
+            print(f"  {vfd.n_words} words: best velocity error {best:.4f} m/s", file=sys.stderr)
+    return rows
+
+
+def plot_velocity_error(rows: Sequence[dict[str, Any]], out: str) -> str:
+    """Velocity error against dictionary size, one line per ``rho`` (the paper's figure)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for rho in sorted({r["rho"] for r in rows}):
+        pts = sorted((r["n_words"], r["velocity_error"]) for r in rows if r["rho"] == rho)
+        ax.plot(*zip(*pts), marker="o", label=f"α = {rho:g} |Dᵀe|∞")
+    ax.axhline(rows[0]["zero_velocity_error"], color="k", ls="--", lw=0.8, label="zero velocity")
+    ax.set_xscale("log")
+    ax.set_xlabel("dictionary size N (words)")
+    ax.set_ylabel("mean |v - v*| (m/s)")
+    ax.set_title(f"{task_name(rows[0]['env_id'])}, {rows[0]['feature']}, held-out one-step pairs", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out

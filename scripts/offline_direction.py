@@ -4,6 +4,8 @@ nearest-neighbour and a constant-direction baseline; see :mod:`cloth_eval.offlin
     python -m scripts.offline_direction --train-dataset cloth/fold-expert-s0-19-v0 \
         --dataset cloth/fold-expert-s2000-2009-v0 [--train-dataset ... --dataset ... (other tasks)] \
         [--features hog,color,how,how+hog] [--protocols pairs,next,final] [--out stem]
+    python -m scripts.offline_direction --study --train-dataset cloth/flatten-expert-s0-19-v0 \
+        --dataset cloth/flatten-expert-s2000-2009-v0     # velocity error vs dictionary size and α
 
 For each task (datasets are grouped by their env id) and each feature, one dictionary is built from
 the training datasets (same frames, same pair-sampling seed, same size); the held-out datasets'
@@ -22,7 +24,16 @@ from typing import Sequence
 
 from cloth_eval.datasets import DEFAULT_OUTPUTS
 from cloth_eval.episodes import single_thread
-from cloth_eval.offline import DEFAULT_FEATURES, PROTOCOLS, format_tables, run
+from cloth_eval.offline import (
+    DEFAULT_FEATURES,
+    PROTOCOLS,
+    STUDY_RHOS,
+    STUDY_SIZES,
+    format_tables,
+    plot_velocity_error,
+    run,
+    velocity_error_study,
+)
 from cloth_eval.reports import write_csv, write_json
 
 
@@ -41,8 +52,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--rho", type=float, default=0.1)
     p.add_argument("--max-atoms", type=int, default=32)
     p.add_argument("--out", default=str(DEFAULT_OUTPUTS / "offline_direction"), help="output stem")
+    p.add_argument("--study", action="store_true",
+                   help="the parameter study instead: velocity error against --sizes and --rhos (one feature)")
+    p.add_argument("--sizes", default=",".join(map(str, STUDY_SIZES)))
+    p.add_argument("--rhos", default=",".join(map(str, STUDY_RHOS)))
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    if a.study:
+        return _study(a)
     feats = [f.strip() for f in a.features.split(",") if f.strip()]
     protocols = [x.strip() for x in a.protocols.split(",") if x.strip()]
     t0 = time.perf_counter()
@@ -58,6 +75,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"Direction accuracy on held-out queries ({a.n_words} words from {a.n_pairs} pairs)\n")
     print(format_tables(rows))
     print(f"\nwrote {stem.with_suffix('.json')} and {stem.with_suffix('.csv')} ({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+def _study(a: argparse.Namespace) -> int:
+    feats = [f.strip() for f in a.features.split(",") if f.strip()]
+    if len(feats) != 1:
+        raise SystemExit(f"--study takes one feature (--features how+hog), got {feats}")
+    t0 = time.perf_counter()
+    with single_thread():
+        rows = velocity_error_study(a.train_dataset, a.dataset, feats[0],
+                                    sizes=[int(x) for x in a.sizes.split(",")],
+                                    rhos=[float(x) for x in a.rhos.split(",")], root=a.datasets_root,
+                                    n_pairs=a.n_pairs, seed=a.seed, fit_frames=a.fit_frames, max_atoms=a.max_atoms,
+                                    progress=not a.quiet)
+    stem = Path(a.out)
+    write_json(stem.with_suffix(".json"), {"settings": vars(a), "rows": rows, "wall_s": round(time.perf_counter() - t0, 1)})
+    write_csv(stem.with_suffix(".csv"), rows)
+    plot_velocity_error(rows, str(stem.with_suffix(".png")))
+    print("| words | " + " | ".join(f"α = {r:g}" for r in sorted({r['rho'] for r in rows})) + " |")
+    for n in sorted({r["n_words"] for r in rows}):
+        print(f"| {n} | " + " | ".join(f"{r['velocity_error']:.4f}" for r in sorted(rows, key=lambda r: r["rho"])
+                                       if r["n_words"] == n) + " |")
+    print(f"zero velocity: {rows[0]['zero_velocity_error']:.4f} m/s; wrote {stem.with_suffix('.png')}")
     return 0
 
 

@@ -214,3 +214,14 @@ def test_evaluate_cli_lists_methods_and_refuses_flags_a_method_does_not_take(cap
     with pytest.raises(SystemExit):
         evaluate_servo.main(["--method", "random", "--dictionary", "d.npz"])
     assert "takes no --dictionary" in capsys.readouterr().err
+
+
+def test_velocity_error_study(data, tmp_path):
+    from cloth_eval.offline import plot_velocity_error, velocity_error_study
+
+    rows = velocity_error_study([str(data["train"])], [str(data["test"])], "hog", sizes=(4, 16), rhos=(0.05, 0.3),
+                                n_pairs=60, fit_frames=8, progress=False)
+    assert [(r["n_words"], r["rho"]) for r in rows] == [(4, 0.05), (4, 0.3), (16, 0.05), (16, 0.3)]
+    assert all(np.isfinite(r["velocity_error"]) and r["velocity_error"] >= 0 for r in rows)
+    assert len({r["zero_velocity_error"] for r in rows}) == 1 and rows[0]["zero_velocity_error"] > 0
+    assert plot_velocity_error(rows, str(tmp_path / "study.png")) and (tmp_path / "study.png").stat().st_size > 1000
