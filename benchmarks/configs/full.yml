@@ -1,28 +1,23 @@
 # The full profile: python -m benchmarks.sweep benchmarks/configs/full.yml
-# 6 tasks x 9 methods x 5 conditions x 20 seeds, plus the fast-human condition on the 3 human tasks:
-# 5,940 episodes (fewer where no PPO / SAC run exists: those cells are skipped), and six dictionaries
-# of 20 expert demonstrations each (5000 pairs, 300 words, as in the README). Hours of CPU time.
+# 6 tasks x 8 methods x 2 conditions (default, randomized visuals) x 20 seeds, plus the fast-human
+# condition on the 3 human tasks: 2,400 episodes (fewer where no PPO / SAC run exists: those cells
+# are skipped), and six dictionaries of 20 expert demonstrations each (5000 pairs, 300 words, as in
+# the README). Materials (stretchable / towel) and randomized physics are in the quick profile and
+# in benchmarks/configs/conditions.yml.
 name: full
 tasks: all
 seeds: 2000-2019
 conditions:
   - name: default
-  - name: stretchable
-    material: stretchable
-  - name: towel
-    material: towel
   - name: visuals
     randomize_visuals: true
-  - name: physics
-    randomize_physics: true
   - name: fast-human          # human tasks only; the robot tasks skip it
     human_speed: 1.5
 methods:
   - method: expert
   - method: random
-  - method: smooth-random
   - method: zero
-  # servo gains chosen on validation seeds 500-509 (scripts/compare_methods.py GAINS)
+  # servo gains chosen on validation seeds 500-509 (by mean normalized performance among 0.5, 1, 2, 4)
   - method: how
     params: &gains
       gain: {ClothFlatten-v0: 4.0, ClothPlace-v0: 0.5, ClothFold-v0: 2.0, ClothHumanFold-v0: 1.0,

@@ -1,0 +1,31 @@
+# Robustness of the dictionary servo beside the expert: materials and randomized physics.
+#   python -m benchmarks.sweep benchmarks/configs/conditions.yml
+# 6 tasks x 2 methods x 4 conditions x 20 seeds = 960 episodes, plus the six dictionaries of the
+# full profile (the same cache key when the sweeps share an output folder's cache).
+name: conditions
+tasks: all
+seeds: 2000-2019
+conditions:
+  - name: default
+  - name: stretchable
+    material: stretchable
+  - name: towel
+    material: towel
+  - name: physics
+    randomize_physics: true
+methods:
+  - method: expert
+  - method: how
+    params:
+      gain: {ClothFlatten-v0: 4.0, ClothPlace-v0: 0.5, ClothFold-v0: 2.0, ClothHumanFold-v0: 1.0,
+             ClothHumanShirt-v0: 1.0, ClothHumanStretch-v0: 1.0}
+dictionary:
+  seeds: 0-19
+  feature: how+hog
+  n_pairs: 5000
+  n_words: 300
+  fit_frames: 64
+  seed: 0
+report:
+  bootstrap_reps: 2000
+  seed: 0

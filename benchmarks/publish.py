@@ -1,0 +1,138 @@
+"""Copy the small results of a sweep, the offline metric and the RL runs into ``benchmarks/results``
+and regenerate the README's result tables from them (the tables are never typed by hand).
+
+    python -m benchmarks.publish [--sweep outputs/sweeps/full] [--offline outputs/offline_direction] \
+        [--study outputs/velocity_study] [--rl outputs/rl] [--readme README.md]
+
+README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` are replaced:
+``closed-loop`` (every method on every task, default condition), ``visuals`` (the same with
+randomized visuals), ``human-speed`` (the human tasks with a faster person), ``offline`` (the
+three-protocol feature table) and ``rl`` (the RL runs' budgets and training times). A block whose
+source is missing is left as it is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import sys
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+RESULTS = Path("benchmarks/results")
+STRIP_METHODS = ("how", "expert", "ppo")
+"""Methods whose episode strips are copied (the others stay in the sweep's folder)."""
+
+
+def _ci(v: float, ci: Sequence[float], pct: bool = False) -> str:
+    if pct:
+        return f"{100 * v:.0f}% [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]"
+    return f"{v:+.2f} [{ci[0]:+.2f}, {ci[1]:+.2f}]"
+
+
+def closed_loop_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Sequence[str], condition: str,
+                      labels: Mapping[str, str]) -> str:
+    """Methods x tasks: success with its 95% interval, then the mean normalized performance."""
+    cells = summary["per_cell"]
+    tasks = [t for t in tasks if any(k.startswith(f"{t}|") and k.endswith(f"|{condition}") for k in cells)]
+    lines = ["| method | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
+    for m in methods:
+        row = []
+        for t in tasks:
+            s = cells.get(f"{t}|{m}|{condition}")
+            row.append("n/a" if s is None else f"{_ci(s['success'], s['success_ci'], True)} / {s['mean']:+.2f}")
+        if any(c != "n/a" for c in row):
+            lines.append(f"| {labels.get(m, m)} | " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+def offline_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    from cloth_eval.offline import format_tables
+
+    return format_tables(rows)
+
+
+def replace_block(text: str, name: str, body: str) -> str:
+    pattern = re.compile(rf"(<!-- results:{re.escape(name)} -->\n)(.*?)(<!-- /results:{re.escape(name)} -->)", re.S)
+    if not pattern.search(text):
+        raise ValueError(f"README has no block <!-- results:{name} --> ... <!-- /results:{name} -->")
+    return pattern.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(3), text)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--sweep", type=Path, default=Path("outputs/sweeps/full"))
+    p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
+    p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
+    p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
+    p.add_argument("--results", type=Path, default=RESULTS)
+    p.add_argument("--readme", type=Path, default=Path("README.md"))
+    a = p.parse_args(argv)
+    import cloth_envs
+
+    labels = {"how": "HOW+HOG dictionary servo", "interaction": "interaction-matrix servo (L+)",
+              "broyden": "Broyden servo", "ppo": "PPO (SB3, pixels)", "sac": "SAC (SB3, pixels)",
+              "random": "random (uniform)", "zero": "do nothing", "expert": "scripted expert (privileged)"}
+    order = ("how", "interaction", "broyden", "ppo", "sac", "random", "zero", "expert")
+    tasks = cloth_envs.task_ids()
+    readme = a.readme.read_text()
+    blocks: dict[str, str] = {}
+    summary_path = a.sweep / "summary.json"
+    if summary_path.is_file():
+        dest = a.results / a.sweep.name
+        (dest / "strips").mkdir(parents=True, exist_ok=True)
+        for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png",
+                     "learning_curves.png"):
+            if (a.sweep / name).is_file():
+                shutil.copy2(a.sweep / name, dest / name)
+        for strip in sorted((a.sweep / "strips").glob("*.png")):
+            if strip.stem.rsplit("-", 1)[-1] in STRIP_METHODS:
+                shutil.copy2(strip, dest / "strips" / strip.name)
+        summary = json.loads(summary_path.read_text())
+        blocks["closed-loop"] = closed_loop_table(summary, tasks, order, "default", labels)
+        blocks["visuals"] = closed_loop_table(summary, tasks, order, "visuals", labels)
+        blocks["human-speed"] = closed_loop_table(summary, cloth_envs.task_ids("human"), order, "fast-human", labels)
+    for stem, name in ((a.offline, "offline"), (a.study, "study")):
+        if stem.with_suffix(".json").is_file():
+            for ext in (".json", ".csv", ".png"):
+                if stem.with_suffix(ext).is_file():
+                    a.results.mkdir(parents=True, exist_ok=True)
+                    shutil.copy2(stem.with_suffix(ext), a.results / (stem.name + ext))
+            if name == "offline":
+                blocks["offline"] = offline_table(json.loads(stem.with_suffix(".json").read_text())["rows"])
+    runs = sorted(a.rl.glob("*/*/seed*/config.json"))
+    if runs:
+        lines = ["| algo | task | env steps | train wall (s) | best validation norm. perf. |", "|---|---|---|---|---|"]
+        for cfg_path in runs:
+            run = cfg_path.parent
+            cfg = json.loads(cfg_path.read_text())
+            dest = a.results / "rl" / cfg["algo"] / cfg["env_id"]
+            dest.mkdir(parents=True, exist_ok=True)
+            for name in ("config.json", "eval.csv"):
+                if (run / name).is_file():
+                    shutil.copy2(run / name, dest / name)
+            best = "n/a"
+            if (run / "eval.csv").is_file():
+                vals = [float(line.split(",")[2]) for line in (run / "eval.csv").read_text().splitlines()[1:]]
+                best = f"{max(vals):+.2f}" if vals else "n/a"
+            lines.append(f"| {cfg['algo'].upper()} | {cfg['env_id']} | {cfg['total_timesteps']} | "
+                         f"{cfg.get('train_wall_s', 'n/a')} | {best} |")
+        blocks["rl"] = "\n".join(lines)
+        from cloth_eval.plots import learning_curves
+
+        learning_curves(a.rl, tasks, ("ppo", "sac"), a.results / "rl" / "learning_curves.png")
+    for name, body in blocks.items():
+        try:
+            readme = replace_block(readme, name, body)
+        except ValueError as exc:
+            print(f"skipped: {exc}", file=sys.stderr)
+    a.readme.write_text(readme)
+    print(f"updated {a.readme} blocks {sorted(blocks)}; results in {a.results}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
