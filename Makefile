@@ -11,21 +11,13 @@ DEMO := outputs/demo
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
-# Main job (about 2 minutes): every task rolled out by its scripted expert (strips + metrics), then
-# the HOW servo pipeline on ClothFold-v0: expert demonstrations of seeds 0-9 -> a how+hog
-# dictionary -> closed loop on held-out seeds 2000-2004 against the random policy.
+# Main job: the quick profile of the resumable sweep (benchmarks/configs/quick.yml): ClothFold-v0
+# and ClothPlace-v0 x {scripted expert, random, do nothing, HOW+HOG dictionary servo} x {default
+# cloth, stretchable cloth} x held-out seeds 2000-2004, the servo's dictionaries built from expert
+# demonstrations first -> outputs/demo/ (summary.md with intervals, plots, episode strips, rows.jsonl).
 demo: $(BIN)/python
-	$(BIN)/pip install -e ".[rl,data]"
-	$(BIN)/python -m scripts.rollout --policy expert --seeds 0-2 --out $(DEMO)/experts
-	$(BIN)/python -m scripts.collect_demos --env ClothFold-v0 --source expert --seeds 0-9 \
-		--out $(DEMO)/datasets --overwrite
-	$(BIN)/python -m scripts.build_dictionary --dataset cloth/fold-expert-s0-9-v0 \
-		--datasets-root $(DEMO)/datasets --feature how+hog --n-pairs 3000 --n-words 200 \
-		--out $(DEMO)/fold-how+hog.npz
-	$(BIN)/python -m scripts.evaluate_servo --env ClothFold-v0 --method how --dictionary $(DEMO)/fold-how+hog.npz \
-		--gain 2 --seeds 2000-2004 --out $(DEMO)/eval/fold-how
-	$(BIN)/python -m scripts.evaluate_servo --env ClothFold-v0 --method random --seeds 2000-2004 \
-		--out $(DEMO)/eval/fold-random
+	$(BIN)/pip install -e ".[sweep]"
+	$(BIN)/python -m benchmarks.sweep --quick --out $(DEMO)
 
 test: $(BIN)/python
 	$(BIN)/pip install -e ".[test]"
