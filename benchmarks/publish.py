@@ -7,7 +7,8 @@ and regenerate the README's result tables from them (the tables are never typed 
 README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` are replaced:
 ``closed-loop`` (every method on every task, default condition), ``visuals`` (the same with
 randomized visuals), ``human-speed`` (the human tasks with a faster person), ``offline`` (the
-three-protocol feature table) and ``rl`` (the RL runs' budgets and training times). A block whose
+three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
+and training times). A block whose
 source is missing is left as it is.
 """
 
@@ -52,6 +53,18 @@ def offline_table(rows: Sequence[Mapping[str, Any]]) -> str:
     from cloth_eval.offline import format_tables
 
     return format_tables(rows)
+
+
+def study_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Mean velocity error (m/s) per dictionary size (rows) and penalty (columns)."""
+    rhos = sorted({r["rho"] for r in rows})
+    lines = ["| words | " + " | ".join(f"alpha = {x:g} |D^T e|_inf" for x in rhos) + " |",
+             "|---|" + "---|" * len(rhos)]
+    for n in sorted({r["n_words"] for r in rows}):
+        cells = {r["rho"]: r["velocity_error"] for r in rows if r["n_words"] == n}
+        lines.append(f"| {n} | " + " | ".join(f"{cells[x]:.3f}" for x in rhos) + " |")
+    lines.append(f"\nZero velocity: {rows[0]['zero_velocity_error']:.3f} m/s ({rows[0]['n_queries']} held-out pairs).")
+    return "\n".join(lines)
 
 
 def replace_block(text: str, name: str, body: str) -> str:
@@ -101,8 +114,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if stem.with_suffix(ext).is_file():
                     a.results.mkdir(parents=True, exist_ok=True)
                     shutil.copy2(stem.with_suffix(ext), a.results / (stem.name + ext))
-            if name == "offline":
-                blocks["offline"] = offline_table(json.loads(stem.with_suffix(".json").read_text())["rows"])
+            rows = json.loads(stem.with_suffix(".json").read_text())["rows"]
+            blocks[name] = offline_table(rows) if name == "offline" else study_table(rows)
     runs = sorted(a.rl.glob("*/*/seed*/config.json"))
     if runs:
         lines = ["| algo | task | env steps | train wall (s) | best validation norm. perf. |", "|---|---|---|---|---|"]
