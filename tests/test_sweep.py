@@ -280,3 +280,24 @@ def test_rl_methods_need_a_run_folder_and_get_learning_curves(tmp_path):
     md = sweep.write_summary(plan, [], tmp_path / "out").read_text()
     assert "| ppo | default | 0 | no rows yet |" in md and "![learning_curves](learning_curves.png)" in md
     assert (tmp_path / "out" / "learning_curves.png").stat().st_size > 1000
+
+
+def test_publish_generates_the_readme_tables(tiny, tmp_path):
+    from benchmarks import publish
+
+    out, _ = tiny
+    readme = tmp_path / "README.md"
+    readme.write_text("intro\n<!-- results:closed-loop -->\nold, typed\n<!-- /results:closed-loop -->\nend\n")
+    rc = publish.main(["--sweep", str(out), "--results", str(tmp_path / "results"), "--readme", str(readme),
+                       "--offline", str(tmp_path / "none"), "--study", str(tmp_path / "none"),
+                       "--rl", str(tmp_path / "no-rl")])
+    text = readme.read_text()
+    assert rc == 0 and "old, typed" not in text and text.startswith("intro\n") and text.endswith("end\n")
+    summary = json.loads((out / "summary.json").read_text())
+    zero = summary["per_cell"]["ClothFold-v0|zero|default"]
+    assert f"| do nothing | {100 * zero['success']:.0f}% [" in text and f"/ {zero['mean']:+.2f} |" in text
+    assert (tmp_path / "results" / out.name / "summary.md").is_file()
+    assert sorted(p.name for p in (tmp_path / "results" / out.name / "strips").iterdir()) == \
+        sorted(f"{t}-expert.png" for t in TASKS)  # only the listed methods' strips are copied
+    with pytest.raises(ValueError, match="no block"):
+        publish.replace_block("no markers", "closed-loop", "x")
