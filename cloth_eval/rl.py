@@ -143,10 +143,11 @@ def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True):
         "learning_rate": float(hp.get("learning_rate", 3e-4)),
         "clip_range": _constant(hp.get("clip_range", 0.2)),
         "clip_range_vf": None if hp.get("clip_range_vf") is None else _constant(hp["clip_range_vf"]),
+        "train_freq": int(hp.get("train_freq", 1)),  # SAC: SB3 turns an int into TrainFreq(n, "step")
         "ep_info_buffer": deque(maxlen=100),
         "ep_success_buffer": deque(maxlen=100),
     }
-    custom = {}
+    custom = {}  # every other pickled entry (last observations, buffer classes) is left to SB3's default
     for key, item in stored.items():
         if isinstance(item, dict) and ":serialized:" in item:
             custom[key] = known.get(key)

@@ -89,6 +89,17 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     assert action.shape == (6,) and np.abs(action).max() <= 1
     venv.close()
 
+    # SAC runs load the same way (its pickled train_freq is rebuilt from the YAML)
+    monkeypatch.undo()
+    sac = rl.train("sac", ENV, tmp_path / "sac", total_timesteps=4, n_envs=1, eval_seeds=[1500], eval_freq=10**6,
+                   overrides={"learning_starts": 2, "buffer_size": 16, "batch_size": 2,
+                              "env_kwargs": SMOKE["env_kwargs"]}, progress=False)
+    assert sac["algo"] == "sac"
+    monkeypatch.setattr(cloudpickle, "loads", refuse)
+    monkeypatch.setattr(pickle, "loads", refuse)
+    res = evaluate(ENV, "sac", [TEST_SEEDS[0]], params={"model": str(tmp_path / "sac")}, max_steps=3, progress=False)
+    assert res["per_seed"][0]["steps"] == 3
+
     # a changed model file is refused
     monkeypatch.undo()
     data = bytearray((out / "best_model.zip").read_bytes())
