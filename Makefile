@@ -21,4 +21,4 @@ demo: $(BIN)/python
 
 test: $(BIN)/python
 	$(BIN)/pip install -e ".[test]"
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile

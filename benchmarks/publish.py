@@ -58,12 +58,13 @@ def offline_table(rows: Sequence[Mapping[str, Any]]) -> str:
 def study_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """Mean velocity error (m/s) per dictionary size (rows) and penalty (columns)."""
     rhos = sorted({r["rho"] for r in rows})
-    lines = ["| words | " + " | ".join(f"alpha = {x:g} |D^T e|_inf" for x in rhos) + " |",
+    lines = ["| words | " + " | ".join(f"alpha = {x:g}" for x in rhos) + " |",
              "|---|" + "---|" * len(rhos)]
     for n in sorted({r["n_words"] for r in rows}):
         cells = {r["rho"]: r["velocity_error"] for r in rows if r["n_words"] == n}
         lines.append(f"| {n} | " + " | ".join(f"{cells[x]:.3f}" for x in rhos) + " |")
-    lines.append(f"\nZero velocity: {rows[0]['zero_velocity_error']:.3f} m/s ({rows[0]['n_queries']} held-out pairs).")
+    lines.append(f"\nMean velocity error in m/s; the penalty is alpha times max |D^T e| of each query. Zero "
+                 f"velocity: {rows[0]['zero_velocity_error']:.3f} m/s ({rows[0]['n_queries']} held-out pairs).")
     return "\n".join(lines)
 
 

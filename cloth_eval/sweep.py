@@ -1320,8 +1320,9 @@ def _bar_plot(plan: Plan, nums: Mapping[str, Any], path: Path) -> Path:
     conds = list(dict.fromkeys(c.condition for c in plan.cells))
     cols = min(3, len(tasks))
     nrows = (len(tasks) + cols - 1) // cols
-    fig, axes = plt.subplots(nrows, cols, figsize=(max(4.2, 0.55 * len(labels) * len(conds) + 1.5) * cols,
-                                                   3.4 * nrows), squeeze=False, sharey=True)
+    # each panel its own y range: one task's scale (e.g. -8) would flatten the others' bars
+    fig, axes = plt.subplots(nrows, cols, figsize=(max(4.2, 0.2 * len(labels) * len(conds) + 1.5) * cols,
+                                                   3.4 * nrows), squeeze=False)
     width = 0.8 / len(conds)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, task in zip(axes.flat, tasks):
