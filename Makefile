@@ -13,7 +13,7 @@ $(BIN)/python:
 
 # Main job: the quick profile of the resumable sweep (benchmarks/configs/quick.yml): ClothFold-v0
 # and ClothPlace-v0 x {scripted expert, random, do nothing, HOW+HOG dictionary servo} x {default
-# cloth, stretchable cloth} x held-out seeds 2000-2004, the servo's dictionaries built from expert
+# cloth, towel} x held-out seeds 2000-2004, the servo's dictionaries built from expert
 # demonstrations first -> outputs/demo/ (summary.md with intervals, plots, episode strips, rows.jsonl).
 demo: $(BIN)/python
 	$(BIN)/pip install -e ".[sweep]"

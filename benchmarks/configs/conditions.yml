@@ -1,14 +1,18 @@
 # Robustness of the dictionary servo beside the expert: materials and randomized physics.
 #   python -m benchmarks.sweep benchmarks/configs/conditions.yml
-# 6 tasks x 2 methods x 4 conditions x 20 seeds = 960 episodes, plus the six dictionaries of the
+# 6 tasks x 2 methods x 5 conditions x 20 seeds = 1,200 episodes, plus the six dictionaries of the
 # full profile (the same cache key when the sweeps share an output folder's cache).
 name: conditions
 tasks: all
 seeds: 2000-2019
 conditions:
   - name: default
+  # each task's default material is one of these three (flatten, place, fold, shirt: stretchable;
+  # human fold: towel; stretch: unstretchable), so one of them repeats the default there
   - name: stretchable
     material: stretchable
+  - name: unstretchable
+    material: unstretchable
   - name: towel
     material: towel
   - name: physics

@@ -2,7 +2,7 @@
 # 6 tasks x 8 methods x 2 conditions (default, randomized visuals) x 20 seeds, plus the fast-human
 # condition on the 3 human tasks: 2,400 episodes (fewer where no PPO / SAC run exists: those cells
 # are skipped), and six dictionaries of 20 expert demonstrations each (5000 pairs, 300 words, as in
-# the README). Materials (stretchable / towel) and randomized physics are in the quick profile and
+# the README). Materials (towel, unstretchable) and randomized physics are in the quick profile and
 # in benchmarks/configs/conditions.yml.
 name: full
 tasks: all

@@ -6,8 +6,8 @@ tasks: [ClothFold-v0, ClothPlace-v0]
 seeds: 2000-2004
 conditions:
   - name: default
-  - name: stretchable
-    material: stretchable
+  - name: towel             # heavier, stiffer, more friction than the tasks' default stretchable cloth
+    material: towel
 methods:
   - method: expert
   - method: random
