@@ -6,7 +6,8 @@ and regenerate the README's result tables from them (the tables are never typed 
 
 README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` are replaced:
 ``closed-loop`` (every method on every task, default condition), ``visuals`` (the same with
-randomized visuals), ``human-speed`` (the human tasks with a faster person), ``offline`` (the
+randomized visuals), ``human-speed`` (the human tasks with a faster person), ``conditions``
+(materials and randomized physics, from the conditions profile's folder), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times). A block whose
 source is missing is left as it is.
@@ -49,6 +50,24 @@ def closed_loop_table(summary: Mapping[str, Any], tasks: Sequence[str], methods:
     return "\n".join(lines)
 
 
+def conditions_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Sequence[str],
+                     labels: Mapping[str, str]) -> str:
+    """(method, condition) rows x tasks: success with its 95% interval / mean normalized performance."""
+    cells = summary["per_cell"]
+    conds = list(dict.fromkeys(k.split("|")[2] for k in cells))
+    tasks = [t for t in tasks if any(k.startswith(f"{t}|") for k in cells)]
+    lines = ["| method | condition | " + " | ".join(tasks) + " |", "|---|---|" + "---|" * len(tasks)]
+    for m in methods:
+        for c in conds:
+            row = []
+            for t in tasks:
+                s = cells.get(f"{t}|{m}|{c}")
+                row.append("n/a" if s is None else f"{_ci(s['success'], s['success_ci'], True)} / {s['mean']:+.2f}")
+            if any(x != "n/a" for x in row):
+                lines.append(f"| {labels.get(m, m)} | {c} | " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
 def offline_table(rows: Sequence[Mapping[str, Any]]) -> str:
     from cloth_eval.offline import format_tables
 
@@ -79,6 +98,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     p.add_argument("--sweep", type=Path, default=Path("outputs/sweeps/full"))
+    p.add_argument("--conditions", type=Path, default=Path("outputs/sweeps/conditions"),
+                   help="the conditions profile's sweep folder (materials, randomized physics)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
@@ -109,6 +130,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         blocks["closed-loop"] = closed_loop_table(summary, tasks, order, "default", labels)
         blocks["visuals"] = closed_loop_table(summary, tasks, order, "visuals", labels)
         blocks["human-speed"] = closed_loop_table(summary, cloth_envs.task_ids("human"), order, "fast-human", labels)
+    if (a.conditions / "summary.json").is_file():
+        dest = a.results / a.conditions.name
+        dest.mkdir(parents=True, exist_ok=True)
+        for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"):
+            if (a.conditions / name).is_file():
+                shutil.copy2(a.conditions / name, dest / name)
+        blocks["conditions"] = conditions_table(json.loads((a.conditions / "summary.json").read_text()), tasks,
+                                                order, labels)
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             for ext in (".json", ".csv", ".png"):

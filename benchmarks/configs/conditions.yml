@@ -1,7 +1,8 @@
 # Robustness of the dictionary servo beside the expert: materials and randomized physics.
 #   python -m benchmarks.sweep benchmarks/configs/conditions.yml
 # 6 tasks x 2 methods x 5 conditions x 20 seeds = 1,200 episodes, plus the six dictionaries of the
-# full profile (the same cache key when the sweeps share an output folder's cache).
+# full profile (the same cache keys). Give it its own --out: a folder's summary.md and plan.json
+# belong to the last config run there (rows of other configs in rows.jsonl are kept and ignored).
 name: conditions
 tasks: all
 seeds: 2000-2019
