@@ -80,7 +80,10 @@ class ClothSB3VecEnv(VecEnv):
             setattr(env.unwrapped, attr_name, value)
 
     def env_method(self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any) -> list[Any]:
-        return [env.get_wrapper_attr(method_name)(*method_args, **method_kwargs) for env in self._envs(indices)]
+        """Each env's method, run in the env's thread (its renderer's EGL context lives there)."""
+        idx = range(self.num_envs) if indices is None else ([indices] if isinstance(indices, int) else list(indices))
+        return [self.venv._in_lane(i, self.venv.envs[i].get_wrapper_attr(method_name), *method_args, **method_kwargs)
+                for i in idx]
 
     def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
         return [is_wrapped(env, wrapper_class) for env in self._envs(indices)]

@@ -12,13 +12,16 @@ seed + i); its observations, rewards, flags and infos are bit for bit those of N
 does not need SB3).
 
 How: each env's step is split in three (:meth:`ClothEnv._step_targets`, ``_physics_step``,
-``_finish_step``). Targets are computed in order in the calling thread, the physics of all envs
-runs in a thread pool, then goals, infos and images follow in order in the calling thread. The
-physics can run in threads because MuJoCo's Python ``mj_step`` releases the GIL (measured: 100
-substeps of two ClothFold envs, 2.13x faster in 2 threads than one after the other) and each env
-has its own MjModel and MjData, so every env runs exactly the code and data of a single env (hence
-identical results). Rendering stays in the calling thread: an EGL context belongs to the thread
-that made it current, and at 128x128 a render costs ~1 ms against ~25-30 ms of physics.
+``_finish_step``). Targets are computed in order in the calling thread (every action is checked
+before any physics runs); then each env's physics, goal update, info and image run in its own
+*lane*, a single-thread executor: env i lives in lane ``i % num_threads`` and is built, reset,
+stepped, rendered and closed there only. An EGL context belongs to the thread that made it
+current (MuJoCo's renderer makes it current on every render and never releases it), so pinning
+each env to one thread lets the renders run in parallel too: ``mj_step`` releases the GIL
+(measured: 100 substeps of two ClothFold envs, 2.13x faster in 2 threads than one after the
+other), and so does the render (two 128x128 renders in two threads: 1.86x). Each env has its own
+MjModel and MjData and runs exactly the code of a single env (hence identical results). What
+remains serial is the Python of each step (targets, goals, infos, batching), which holds the GIL.
 
 ``mujoco.rollout`` was the other route, not taken: it returns states of ``mjSTATE_FULLPHYSICS``
 (no grasp switches) and no final warmstart, it cannot stop at the first unstable substep as
@@ -30,7 +33,7 @@ the cause was not pursued, since the threads above are exact by construction).
 from __future__ import annotations
 
 import os
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import ThreadPoolExecutor
 from copy import deepcopy
 from functools import partial
 from typing import Any
@@ -45,6 +48,10 @@ from cloth_envs.registry import TASKS
 from cloth_envs.validation import check_choice, check_int
 
 __all__ = ["ClothVectorEnv", "ClothSB3VecEnv", "available_cores"]
+
+
+def _physics_and_finish(env: ClothEnv, targets: Any) -> tuple[Any, float, bool, bool, dict]:
+    return env._finish_step(env._physics_step(targets))
 
 
 def available_cores() -> int:
@@ -82,9 +89,15 @@ class ClothVectorEnv(VectorEnv):
         self.num_envs = num_envs
         self.num_threads = num_threads
         self.envs: list[gym.Env] = []
-        self._pool: ThreadPoolExecutor | None = None
+        # One single-thread executor ("lane") per thread; env i lives in lane i % num_threads: it is
+        # built, reset, stepped, rendered and closed there only, so its EGL context (made current
+        # on every render and never released) is only ever current in that one thread.
+        self._lanes: list[ThreadPoolExecutor] = []
+        if num_threads > 1:
+            self._lanes = [ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"cloth-lane{j}")
+                           for j in range(num_threads)]
         try:
-            self.envs = [gym.make(env_id, **env_kwargs) for _ in range(num_envs)]
+            self.envs = [self._in_lane(i, gym.make, env_id, **env_kwargs) for i in range(num_envs)]
         except BaseException:
             self.close()
             raise
@@ -102,13 +115,17 @@ class ClothVectorEnv(VectorEnv):
         self._elapsed = np.zeros(num_envs, dtype=np.int64)
         self._autoreset = np.zeros(num_envs, dtype=np.bool_)
         self._needs_reset = True
-        if num_threads > 1:
-            self._pool = ThreadPoolExecutor(max_workers=num_threads, thread_name_prefix="cloth-physics")
+
+    def _in_lane(self, index: int, fn: Any, *args: Any, **kwargs: Any) -> Any:
+        """``fn(*args, **kwargs)`` in env ``index``'s lane (here, with one thread)."""
+        if not self._lanes:
+            return fn(*args, **kwargs)
+        return self._lanes[index % len(self._lanes)].submit(fn, *args, **kwargs).result()
 
     # ----------------------------------------------------------------- per-env parts (also for SB3)
     def reset_env(self, index: int, seed: int | None = None, options: dict[str, Any] | None = None):
         """Reset env ``index`` only: (observation, info), as its ``gym.make`` env would give."""
-        obs, info = self._cloth[index].reset(seed=seed, options=options)
+        obs, info = self._in_lane(index, self._cloth[index].reset, seed=seed, options=options)
         self._elapsed[index] = 0
         self._env_obs[index] = obs
         return obs, info
@@ -118,21 +135,16 @@ class ClothVectorEnv(VectorEnv):
         one's (observation, reward, terminated, truncated, info), as its ``gym.make`` env gives."""
         cloth = [self._cloth[i] for i in indices]
         targets = [env._step_targets(a) for env, a in zip(cloth, actions)]  # all checks before any physics
-        results: list[Any] = [None] * len(cloth)
-        if self._pool is None or len(cloth) < 2:
-            for k, (env, t) in enumerate(zip(cloth, targets)):
-                results[k] = self._finish(indices[k], env._physics_step(t))
-            return results
-        # Each env is finished (info, image) in this thread as soon as its physics is done, while the
-        # pool runs the others: for N > threads this keeps both cores busy during the renders.
-        futures = {self._pool.submit(env._physics_step, t): k for k, (env, t) in enumerate(zip(cloth, targets))}
-        for future in as_completed(futures):
-            k = futures[future]
-            results[k] = self._finish(indices[k], future.result())
-        return results
+        if not self._lanes or len(cloth) < 2:
+            return [self._finish(i, env._finish_step(env._physics_step(t))) for i, env, t in zip(indices, cloth, targets)]
+        # Each env's physics, goal update, info and image run in its lane: mj_step and the render
+        # release the GIL (two renders in two threads: 1.86x one after the other, measured).
+        futures = [self._lanes[i % len(self._lanes)].submit(_physics_and_finish, env, t)
+                   for i, env, t in zip(indices, cloth, targets)]
+        return [self._finish(i, f.result()) for i, f in zip(indices, futures)]
 
-    def _finish(self, index: int, stable: bool) -> tuple[Any, float, bool, bool, dict]:
-        obs, reward, terminated, truncated, info = self._cloth[index]._finish_step(stable)
+    def _finish(self, index: int, result: tuple[Any, float, bool, bool, dict]) -> tuple[Any, float, bool, bool, dict]:
+        obs, reward, terminated, truncated, info = result
         self._elapsed[index] += 1
         if self.max_episode_steps is not None and self._elapsed[index] >= self.max_episode_steps:
             truncated = True  # gymnasium.wrappers.TimeLimit's rule
@@ -185,14 +197,14 @@ class ClothVectorEnv(VectorEnv):
         return self.batched_observations(), rewards, terminated, truncated, infos
 
     def render(self) -> tuple[Any, ...]:
-        return tuple(env.render() for env in self._cloth)
+        return tuple(self._in_lane(i, env.render) for i, env in enumerate(self._cloth))
 
     def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
-        """Call (or read) ``name`` on every env, like ``SyncVectorEnv.call``."""
+        """Call (or read) ``name`` on every env, like ``SyncVectorEnv.call`` (in the env's lane)."""
         results = []
-        for env in self.envs:
+        for i, env in enumerate(self.envs):
             attr = env.get_wrapper_attr(name)
-            results.append(attr(*args, **kwargs) if callable(attr) else attr)
+            results.append(self._in_lane(i, attr, *args, **kwargs) if callable(attr) else attr)
         return tuple(results)
 
     def get_attr(self, name: str) -> tuple[Any, ...]:
@@ -207,11 +219,11 @@ class ClothVectorEnv(VectorEnv):
             env.set_wrapper_attr(name, value)
 
     def close_extras(self, **kwargs: Any) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True)
-            self._pool = None
-        for env in self.envs:
-            env.close()
+        for i, env in enumerate(self.envs):
+            self._in_lane(i, env.close)  # the EGL context is freed in the thread that used it
+        for lane in self._lanes:
+            lane.shutdown(wait=True)
+        self._lanes = []
 
 
 def __getattr__(name: str) -> Any:
