@@ -34,29 +34,17 @@ def _ci(v: float, ci: Sequence[float], pct: bool = False) -> str:
     return f"{v:+.2f} [{ci[0]:+.2f}, {ci[1]:+.2f}]"
 
 
-def closed_loop_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Sequence[str], condition: str,
-                      labels: Mapping[str, str]) -> str:
-    """Methods x tasks: success with its 95% interval, then the mean normalized performance."""
+def results_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Sequence[str],
+                  labels: Mapping[str, str], conditions: Sequence[str] | None = None) -> str:
+    """Method rows (one per method and condition when ``conditions`` has several) x task columns:
+    success with its 95% interval, then the mean normalized performance; ``conditions`` default to
+    every condition in the summary. Rows and columns without any result are left out."""
     cells = summary["per_cell"]
-    tasks = [t for t in tasks if any(k.startswith(f"{t}|") and k.endswith(f"|{condition}") for k in cells)]
-    lines = ["| method | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
-    for m in methods:
-        row = []
-        for t in tasks:
-            s = cells.get(f"{t}|{m}|{condition}")
-            row.append("n/a" if s is None else f"{_ci(s['success'], s['success_ci'], True)} / {s['mean']:+.2f}")
-        if any(c != "n/a" for c in row):
-            lines.append(f"| {labels.get(m, m)} | " + " | ".join(row) + " |")
-    return "\n".join(lines)
-
-
-def conditions_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Sequence[str],
-                     labels: Mapping[str, str]) -> str:
-    """(method, condition) rows x tasks: success with its 95% interval / mean normalized performance."""
-    cells = summary["per_cell"]
-    conds = list(dict.fromkeys(k.split("|")[2] for k in cells))
-    tasks = [t for t in tasks if any(k.startswith(f"{t}|") for k in cells)]
-    lines = ["| method | condition | " + " | ".join(tasks) + " |", "|---|---|" + "---|" * len(tasks)]
+    conds = list(conditions or dict.fromkeys(k.split("|")[2] for k in cells))
+    tasks = [t for t in tasks if any(k.startswith(f"{t}|") and k.split("|")[2] in conds for k in cells)]
+    by_cond = len(conds) > 1
+    lines = ["| method | " + ("condition | " if by_cond else "") + " | ".join(tasks) + " |",
+             "|---|" + ("---|" if by_cond else "") + "---|" * len(tasks)]
     for m in methods:
         for c in conds:
             row = []
@@ -64,7 +52,7 @@ def conditions_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: 
                 s = cells.get(f"{t}|{m}|{c}")
                 row.append("n/a" if s is None else f"{_ci(s['success'], s['success_ci'], True)} / {s['mean']:+.2f}")
             if any(x != "n/a" for x in row):
-                lines.append(f"| {labels.get(m, m)} | {c} | " + " | ".join(row) + " |")
+                lines.append(f"| {labels.get(m, m)} | " + (f"{c} | " if by_cond else "") + " | ".join(row) + " |")
     return "\n".join(lines)
 
 
@@ -127,17 +115,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             if strip.stem.rsplit("-", 1)[-1] in STRIP_METHODS:
                 shutil.copy2(strip, dest / "strips" / strip.name)
         summary = json.loads(summary_path.read_text())
-        blocks["closed-loop"] = closed_loop_table(summary, tasks, order, "default", labels)
-        blocks["visuals"] = closed_loop_table(summary, tasks, order, "visuals", labels)
-        blocks["human-speed"] = closed_loop_table(summary, cloth_envs.task_ids("human"), order, "fast-human", labels)
+        blocks["closed-loop"] = results_table(summary, tasks, order, labels, ["default"])
+        blocks["visuals"] = results_table(summary, tasks, order, labels, ["visuals"])
+        blocks["human-speed"] = results_table(summary, cloth_envs.task_ids("human"), order, labels, ["fast-human"])
     if (a.conditions / "summary.json").is_file():
         dest = a.results / a.conditions.name
         dest.mkdir(parents=True, exist_ok=True)
         for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"):
             if (a.conditions / name).is_file():
                 shutil.copy2(a.conditions / name, dest / name)
-        blocks["conditions"] = conditions_table(json.loads((a.conditions / "summary.json").read_text()), tasks,
-                                                order, labels)
+        blocks["conditions"] = results_table(json.loads((a.conditions / "summary.json").read_text()), tasks,
+                                             order, labels)
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             for ext in (".json", ".csv", ".png"):
