@@ -31,15 +31,10 @@ def measure(algo: str, env_id: str, n_envs: int, image_size: int, steps: int) ->
     from cloth_eval import rl
 
     torch.set_num_threads(1)
-    hp = rl.load_hyperparams(algo, env_id)
-    for k in ("n_envs", "n_timesteps"):
-        hp.pop(k)
-    policy = hp.pop("policy")
-    env_kwargs = {**hp.pop("env_kwargs"), "image_size": image_size}
-    hp.pop("frame_stack", None)
-    venv = rl.make_train_env(env_id, n_envs, 0, env_kwargs)
+    run, hp = rl.split_hyperparams(rl.load_hyperparams(algo, env_id))
+    venv = rl.make_train_env(env_id, n_envs, 0, {**run["env_kwargs"], "image_size": image_size})
     try:
-        model = rl.algo_class(algo)(policy, venv, seed=0, device="cpu", verbose=0, **hp)
+        model = rl.algo_class(algo)(run["policy"], venv, seed=0, device="cpu", verbose=0, **hp)
         from stable_baselines3.common.logger import Logger
 
         model.set_logger(Logger(None, []))

@@ -136,7 +136,7 @@ class ClothVectorEnv(VectorEnv):
         cloth = [self._cloth[i] for i in indices]
         targets = [env._step_targets(a) for env, a in zip(cloth, actions)]  # all checks before any physics
         if not self._lanes or len(cloth) < 2:
-            return [self._finish(i, env._finish_step(env._physics_step(t))) for i, env, t in zip(indices, cloth, targets)]
+            return [self._finish(i, _physics_and_finish(env, t)) for i, env, t in zip(indices, cloth, targets)]
         # Each env's physics, goal update, info and image run in its lane: mj_step and the render
         # release the GIL (two renders in two threads: 1.86x one after the other, measured).
         futures = [self._lanes[i % len(self._lanes)].submit(_physics_and_finish, env, t)

@@ -36,7 +36,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from cloth_eval.episodes import gym_id, make_env, run_episode, summarize, task_name
+from cloth_eval.episodes import evaluate, gym_id, task_name
 from cloth_eval.reports import file_sha256, write_json
 from cloth_eval.seeds import RL_EVAL_SEEDS, rl_train_seed
 
@@ -79,6 +79,17 @@ def load_hyperparams(algo: str, env_id: str, path: str | os.PathLike | None = No
     if isinstance(hp.get("policy_kwargs"), str):
         raise ValueError(f"{path}: {key}: write policy_kwargs as a YAML mapping, not a Python string")
     return hp
+
+
+def split_hyperparams(hp: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """A zoo entry split into the run's settings (``n_envs``, ``n_timesteps``, ``policy``,
+    ``env_kwargs``, ``frame_stack``) and the algorithm's constructor arguments (the rest)."""
+    algo_kwargs = dict(hp)
+    run = {"n_envs": int(algo_kwargs.pop("n_envs", 1)), "n_timesteps": algo_kwargs.pop("n_timesteps", None),
+           "policy": algo_kwargs.pop("policy"), "env_kwargs": dict(algo_kwargs.pop("env_kwargs", {}) or {}),
+           "frame_stack": int(algo_kwargs.pop("frame_stack", 1) or 1)}
+    algo_kwargs.pop("normalize", None)  # load_hyperparams refuses a true one
+    return run, algo_kwargs
 
 
 # --------------------------------------------------------------------------------------------
@@ -202,14 +213,11 @@ class ModelPolicy:
 # --------------------------------------------------------------------------------------------
 def evaluate_model(model: Any, env_id: str, seeds: Sequence[int], env_kwargs: Mapping[str, Any],
                    frame_stack: int = 1) -> dict[str, Any]:
-    """Score ``model`` on ``seeds`` with :func:`cloth_eval.episodes.run_episode` (one env, in process)."""
-    env = make_env(env_id, **dict(env_kwargs))
-    try:
-        policy = ModelPolicy(model, frame_stack)
-        rows = [run_episode(env, policy, s).row for s in seeds]
-    finally:
-        env.close()
-    return summarize(rows)
+    """Score ``model`` on ``seeds`` with :func:`cloth_eval.episodes.evaluate` (one env, in process)."""
+    # the training envs' observation: the env default ("rgb") unless env_kwargs say otherwise
+    return evaluate(env_id, seeds=seeds, policy=ModelPolicy(model, frame_stack),
+                    env_kwargs={"obs_mode": "rgb", **env_kwargs},
+                    progress=False)
 
 
 def _callbacks(out: Path, env_id: str, env_kwargs: Mapping[str, Any], frame_stack: int, eval_seeds: Sequence[int],
@@ -308,16 +316,10 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
     import cloth_envs  # noqa: F401
 
     torch.set_num_threads(int(torch_threads))
-    hp = load_hyperparams(algo, env_id, hyperparams)
-    hp.update(dict(overrides or {}))
-    n_envs = int(n_envs or hp.pop("n_envs", 1))
-    hp.pop("n_envs", None)
-    total = int(total_timesteps or hp.pop("n_timesteps"))
-    hp.pop("n_timesteps", None)
-    policy = hp.pop("policy")
-    env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
-    frame_stack = int(hp.pop("frame_stack", 1) or 1)
-    hp.pop("normalize", None)
+    run, hp = split_hyperparams({**load_hyperparams(algo, env_id, hyperparams), **dict(overrides or {})})
+    n_envs = int(n_envs or run["n_envs"])
+    total = int(total_timesteps or run["n_timesteps"])
+    policy, env_kwargs, frame_stack = run["policy"], run["env_kwargs"], run["frame_stack"]
     eval_freq = int(eval_freq or max(total // 10, 1))
     checkpoint_freq = int(checkpoint_freq or eval_freq)
     out = Path(out)
