@@ -9,8 +9,6 @@ Per task it writes ``<task>/strip.png`` (the goal images, then frames of the fir
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import os
 from pathlib import Path
 
@@ -24,6 +22,7 @@ from tqdm import tqdm  # noqa: E402
 import cloth_envs  # noqa: E402
 from cloth_eval.episodes import run_episode  # noqa: E402
 from cloth_eval.plots import episode_strip  # noqa: E402
+from cloth_eval.reports import write_csv, write_json  # noqa: E402
 from cloth_eval.policies import make_policy  # noqa: E402
 from cloth_eval.seeds import parse_seeds  # noqa: E402
 
@@ -52,19 +51,14 @@ def main(argv: list[str] | None = None) -> None:
                     iio.imwrite(folder / "episode.gif", np.stack(ep.frames), duration=100, loop=0)
         env.close()
         mean = {k: float(np.mean([r[k] for r in results])) for k in results[0] if k != "seed"}
-        (folder / "metrics.json").write_text(json.dumps(
-            {"format_version": 1, "env_id": env_id, "policy": args.policy, "episodes": results, "mean": mean},
-            indent=2))
+        write_json(folder / "metrics.json",
+                   {"format_version": 1, "env_id": env_id, "policy": args.policy, "episodes": results, "mean": mean})
         summary.append({"env_id": env_id, "policy": args.policy, "episodes": len(results),
                         "success_rate": mean["is_success"],
                         "normalized_performance": mean["normalized_performance"]})
         print(f"{env_id}: success {mean['is_success']:.2f}, normalized performance "
               f"{mean['normalized_performance']:.3f} -> {folder}")
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "summary.csv", "w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(summary[0]))
-        writer.writeheader()
-        writer.writerows(summary)
+    write_csv(args.out / "summary.csv", summary)
 
 
 if __name__ == "__main__":
