@@ -424,11 +424,17 @@ class ClothSimulator:
 
         Returns False (and stops early) if the simulation became unstable.
         """
+        model, data = self.model, self.data
         start = self.gripper_positions()
         target = self.workspace.clip(np.asarray(gripper_targets, dtype=np.float64))
-        for k in range(1, n_substeps + 1):
-            self.data.mocap_pos[self.mocap_ids] = start + (target - start) * (k / n_substeps)
-            mujoco.mj_step(self.model, self.data)
+        # The whole path at once (the same floats as start + (target - start) * (k / n) per substep)
+        # and the arrays looked up once: the Python between two mj_step calls holds the GIL, and
+        # cloth_envs.vector steps several envs in parallel threads.
+        path = start + (target - start) * (np.arange(1, n_substeps + 1) / n_substeps)[:, None, None]
+        mocap, ids = data.mocap_pos, self.mocap_ids
+        for k in range(n_substeps):
+            mocap[ids] = path[k]
+            mujoco.mj_step(model, data)
             if not self.is_stable():
                 return False
         return True
@@ -445,11 +451,11 @@ class ClothSimulator:
     def is_stable(self) -> bool:
         """False if the state is non-finite, a vertex flies off, or MuJoCo flagged a divergence."""
         d = self.data
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        qvel = d.qvel
+        if d.warning.number[_DIVERGENCE_WARNINGS].any() or not np.isfinite(d.qpos).all():
             return False
-        if d.warning.number[_DIVERGENCE_WARNINGS].any():
-            return False
-        return float(np.abs(d.qvel).max(initial=0.0)) < UNSTABLE_SPEED
+        # Both bounds without |qvel|'s temporary; a NaN fails either comparison.
+        return bool(qvel.max(initial=0.0) < UNSTABLE_SPEED and qvel.min(initial=0.0) > -UNSTABLE_SPEED)
 
     def get_state(self) -> np.ndarray:
         """Full physics state, mocap poses and grasp switches (``mj_getState``)."""
