@@ -273,7 +273,7 @@ class ClothSimulator:
             "cam_pos": self.model.cam_pos.copy(),
         }
         self.material = self.base_material
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._renderers: dict[tuple[int, int, bool], mujoco.Renderer] = {}
         mujoco.mj_forward(self.model, self.data)
 
     # ----------------------------------------------------------------- model building
@@ -528,8 +528,23 @@ class ClothSimulator:
 
     def render(self, height: int = 128, width: int = 128) -> np.ndarray:
         """RGB uint8 image (height, width, 3) from the fixed camera."""
+        return self._renderer(height, width, segmentation=False).render()
+
+    def render_segmentation(self, height: int = 128, width: int = 128) -> np.ndarray:
+        """MuJoCo's segmentation render from the fixed camera: int32 (height, width, 2), per pixel
+        the object id and the ``mjtObj`` type (-1, -1 where nothing is hit)."""
+        return self._renderer(height, width, segmentation=True).render()
+
+    def cloth_mask(self, height: int = 128, width: int = 128) -> np.ndarray:
+        """Boolean (height, width) mask of the pixels showing the cloth (the flex), from
+        :meth:`render_segmentation`: the ground truth for foreground segmentation."""
+        return self.render_segmentation(height, width)[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)
+
+    def _renderer(self, height: int, width: int, segmentation: bool) -> mujoco.Renderer:
+        """The kept renderer of this size and kind, with the scene of the current state."""
         check_image_size(height, width)
-        renderer = self._renderers.get((height, width))
+        key = (height, width, segmentation)
+        renderer = self._renderers.get(key)
         if renderer is None:  # created lazily: EGL contexts do not survive pickling into subprocesses
             if _LLVMPIPE_THREADS_AT_FORK:
                 raise RuntimeError(FORK_AFTER_RENDER_MESSAGE)
@@ -540,9 +555,11 @@ class ClothSimulator:
                     "MuJoCo could not create an OpenGL context. Without a display, set MUJOCO_GL=egl "
                     "(or osmesa) before mujoco is first imported, e.g. import cloth_envs first."
                 ) from err
-            self._renderers[(height, width)] = renderer
+            if segmentation:
+                renderer.enable_segmentation_rendering()
+            self._renderers[key] = renderer
         renderer.update_scene(self.data, camera=self.camera_id)
-        return renderer.render()
+        return renderer
 
     def render_configuration(self, particles: np.ndarray, grippers: np.ndarray,
                              height: int = 128, width: int = 128) -> np.ndarray:

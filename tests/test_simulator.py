@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import gymnasium as gym
+
 import cloth_envs  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
 from cloth_envs.materials import MATERIALS, Material, Randomization, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
@@ -112,3 +114,18 @@ def test_self_collision_keeps_layers_apart() -> None:
     inner = np.abs(sim.mesh.vertices[moving, 1]) < 0.15  # away from the crease
     gap = positions[moving[inner], 2] - positions[fixed[inner], 2]
     assert np.median(gap) > 1.5 * sim.config.vertex_radius
+
+
+def test_cloth_mask_is_the_flex_in_the_segmentation_render() -> None:
+    env = gym.make("ClothFold-v0")
+    env.reset(seed=0)
+    sim = env.unwrapped.sim
+    seg = sim.render_segmentation(64, 64)
+    assert seg.shape == (64, 64, 2) and seg.dtype == np.int32
+    mask = sim.cloth_mask(64, 64)
+    assert mask.shape == (64, 64) and mask.dtype == bool
+    assert 0.02 < mask.mean() < 0.9  # the flat cloth is in view, the table around it
+    # the RGB image of the same state differs between cloth and non-cloth pixels
+    rgb = sim.render(64, 64).astype(float)
+    assert np.abs(rgb[mask].mean(axis=0) - rgb[~mask].mean(axis=0)).max() > 10
+    env.close()
