@@ -1,7 +1,7 @@
 """Does the task camera see the work? Border margins of the cloth and grippers in every frame of
 every task's scripted expert (see :mod:`cloth_envs.camera`).
 
-    python -m benchmarks.camera_coverage [--seeds 2000-2049] [--size 128] [--jitter 0.01]
+    python -m benchmarks.camera_coverage [--seeds 2000-2049] [--sizes 128,64] [--jitter 0.01]
                                          [--human-speed 1.0] [--tasks ClothFold-v0,...] [--json PATH]
 
 Per task: the smallest pixel margin of the cloth (segmentation render) and of the robot grippers
@@ -18,7 +18,7 @@ import argparse
 import time
 
 import cloth_envs
-from cloth_envs.camera import expert_coverage
+from cloth_envs.camera import expert_coverages
 from cloth_envs.registry import TASKS, task_ids
 from cloth_envs.simulator import VisualRandomization
 from cloth_eval.reports import write_json
@@ -28,13 +28,14 @@ from cloth_eval.seeds import parse_seeds
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.camera_coverage", description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", default="2000-2049", help="seed list, e.g. 500-549 (default: held-out 2000-2049)")
-    parser.add_argument("--size", type=int, default=128, help="square image size in pixels")
+    parser.add_argument("--sizes", default="128", help="square image sizes in pixels, e.g. 128,64 (same episodes)")
     parser.add_argument("--jitter", type=float, default=VisualRandomization().camera_jitter,
                         help="camera position jitter half-range, metres (its 8 corners are tested)")
     parser.add_argument("--human-speed", type=float, default=1.0, help="human_speed of the human tasks")
     parser.add_argument("--tasks", default=",".join(task_ids()), help="comma-separated task ids")
     parser.add_argument("--json", default=None, help="write the summaries to this JSON file")
     args = parser.parse_args(argv)
+    args.sizes = [int(s) for s in args.sizes.split(",") if s]
     args.tasks = [t for t in args.tasks.split(",") if t]
     unknown = [t for t in args.tasks if t not in TASKS]
     if unknown:
@@ -52,18 +53,18 @@ def main(argv: list[str] | None = None) -> list[dict]:
     args = parse_args(argv)
     seeds = parse_seeds(args.seeds)
     rows = []
-    print(f"seeds {args.seeds}, {args.size}x{args.size}, camera jitter ±{args.jitter} m (8 corners), "
+    print(f"seeds {args.seeds}, sizes {args.sizes}, camera jitter ±{args.jitter} m (8 corners), "
           f"human_speed {args.human_speed}")
-    print(f"{'task':22s} {'frames':>6s} {'cloth':>5s} {'robot':>5s} {'r_pix':>5s} {'hands':>5s} "
+    print(f"{'task':22s} {'size':>4s} {'frames':>6s} {'cloth':>5s} {'robot':>5s} {'r_pix':>5s} {'hands':>5s} "
           f"{'border':>6s} {'frac mean':>9s} {'frac min':>8s}  worst seed")
     for env_id in args.tasks:
         t0 = time.perf_counter()
         kwargs = {"human_speed": args.human_speed} if TASKS[env_id].human else {}
-        s = expert_coverage(env_id, seeds, args.size, args.jitter, env_kwargs=kwargs)
-        print(f"{env_id:22s} {s.frames:6d} {fmt(s.cloth_margin)} {fmt(s.robot_margin)} {fmt(s.robot_pixel_margin)} "
-              f"{fmt(s.hand_pixel_margin)} {s.border_frames:6d} {s.cloth_fraction_mean:9.3f} "
-              f"{s.cloth_fraction_min:8.3f}  {s.worst_seed}  ({time.perf_counter() - t0:.0f} s)", flush=True)
-        rows.append({**s.as_dict(), "jitter": args.jitter, "human_speed": args.human_speed})
+        for s in expert_coverages(env_id, seeds, args.sizes, args.jitter, env_kwargs=kwargs):
+            print(f"{env_id:22s} {s.size[0]:4d} {s.frames:6d} {fmt(s.cloth_margin)} {fmt(s.robot_margin)} "
+                  f"{fmt(s.robot_pixel_margin)} {fmt(s.hand_pixel_margin)} {s.border_frames:6d} "
+                  f"{s.cloth_fraction_mean:9.3f} {s.cloth_fraction_min:8.3f}  {s.worst_seed}  ({time.perf_counter() - t0:.0f} s)", flush=True)
+            rows.append({**s.as_dict(), "jitter": args.jitter, "human_speed": args.human_speed})
     if args.json:
         write_json(args.json, rows)
     return rows

@@ -172,18 +172,25 @@ def expert_coverage(env_id: str, seeds: Iterable[int], size: int | tuple[int, in
     """Run ``env_id``'s scripted expert on each seed and measure every frame (reset and each
     step) with :func:`view_over_offsets`: the nominal camera and, for ``jitter`` > 0 (metres, e.g.
     :class:`~cloth_envs.simulator.VisualRandomization`'s ``camera_jitter``), its 8 jitter corners."""
+    return expert_coverages(env_id, seeds, (size,), jitter, env_kwargs, max_steps)[0]
+
+
+def expert_coverages(env_id: str, seeds: Iterable[int], sizes: Sequence[int | tuple[int, int]] = (128,),
+                     jitter: float = 0.0, env_kwargs: dict[str, Any] | None = None,
+                     max_steps: int | None = None) -> list[CoverageSummary]:
+    """:func:`expert_coverage` at several image sizes from the same episodes (one summary per size)."""
     from cloth_eval.episodes import make_env, run_episode
     from cloth_eval.policies import make_policy
 
-    height, width = (size, size) if isinstance(size, int) else tuple(size)
+    shapes = [(s, s) if isinstance(s, int) else (int(s[0]), int(s[1])) for s in sizes]
     seeds = tuple(int(s) for s in seeds)
-    if not seeds:
-        raise ValueError("expert_coverage: give at least one seed")
+    if not seeds or not shapes:
+        raise ValueError(f"expert_coverages: give at least one seed and one size, got seeds={seeds}, sizes={sizes}")
     if jitter < 0:
         raise ValueError(f"jitter must be >= 0 metres, got {jitter!r}")
     offsets = jitter_offsets(jitter) if jitter > 0 else np.zeros((1, 3))
     env = make_env(env_id, max_steps=max_steps, obs_mode="state", **(env_kwargs or {}))
-    views: list[dict[str, float]] = []
+    views: list[list[dict[str, float]]] = [[] for _ in shapes]
     frame_seeds: list[int] = []
     try:
         sim = env.unwrapped.sim
@@ -191,7 +198,8 @@ def expert_coverage(env_id: str, seeds: Iterable[int], size: int | tuple[int, in
         geom_ids = gripper_geom_ids(sim)
 
         def record(*_: Any) -> None:
-            views.append(view_over_offsets(sim, height, width, robot, offsets, geom_ids))
+            for shape, out in zip(shapes, views):
+                out.append(view_over_offsets(sim, *shape, robot, offsets, geom_ids))
             frame_seeds.append(seed)
 
         policy = make_policy("expert", env)
@@ -199,10 +207,15 @@ def expert_coverage(env_id: str, seeds: Iterable[int], size: int | tuple[int, in
             run_episode(env, policy, seed, on_reset=record, on_step=record)
     finally:
         env.close()
+    return [_summary(env_id, shape, seeds, frames, frame_seeds) for shape, frames in zip(shapes, views)]
+
+
+def _summary(env_id: str, shape: tuple[int, int], seeds: tuple[int, ...], views: list[dict[str, float]],
+             frame_seeds: list[int]) -> CoverageSummary:
     col = {k: np.array([v[k] for v in views]) for k in (*MARGIN_KEYS, "cloth_fraction")}
     border = (col["cloth_margin"] < 1) | (col["robot_margin"] < 1) | (col["robot_pixel_margin"] < 1)
     return CoverageSummary(
-        env_id=env_id, size=(height, width), seeds=seeds, frames=len(views),
+        env_id=env_id, size=shape, seeds=seeds, frames=len(views),
         cloth_margin=float(col["cloth_margin"].min()), robot_margin=float(col["robot_margin"].min()),
         robot_pixel_margin=float(col["robot_pixel_margin"].min()),
         hand_pixel_margin=float(col["hand_pixel_margin"].min()),
