@@ -317,3 +317,19 @@ def test_expert_beats_random(env_id: str) -> None:
     assert expert["success_rate"] >= 2 / 3
     assert random["success_rate"] <= 1 / 3
     assert expert["mean_normalized_performance"] > random["mean_normalized_performance"]
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_camera_sees_the_whole_work(env_id: str) -> None:
+    # Every frame of the expert (reset and each step), at the nominal camera and at the 8 corners
+    # of randomize_visuals' camera jitter: the cloth's pixels in the segmentation render stay off
+    # the image border and the robot grippers project inside it (the old camera lost the lifted
+    # cloth off the top in flatten, place and human fold; benchmarks/camera_coverage.py).
+    from cloth_envs.camera import expert_coverage
+    from cloth_envs.simulator import VisualRandomization
+
+    s = expert_coverage(env_id, [2], size=64, jitter=VisualRandomization().camera_jitter)
+    assert s.frames > 10
+    assert s.cloth_margin >= 1, s
+    assert s.robot_margin >= 1 and s.robot_pixel_margin >= 1, s
+    assert s.border_frames == 0, s

@@ -16,6 +16,15 @@
     <!-- A low, slanted key light makes folds and wrinkles visible as diffuse shading. -->
     <light name="key" directional="true" pos="0 0 1" dir="0.35 0.45 -0.82" diffuse="0.75 0.75 0.75" specular="0 0 0" castshadow="false"/>
     <geom name="table" type="plane" size="1.5 1.5 0.05" material="table_mat" friction="1 0.005 0.0001"/>
-    <camera name="main" mode="fixed" pos="0 -0.7 0.9" xyaxes="1 0 0 0 0.8 0.6" fovy="45"/>
+    <!-- The camera sees the whole work (python -m benchmarks.camera_coverage): the experts carry the
+         cloth and robot grippers over nearly the whole workspace box (|x|, |y| to 0.45 m, up to
+         0.46 m high), so the pose was fitted to every expert frame of every task (seeds 500-519)
+         at the 8 corners of the 1 cm camera jitter: 60 degrees down from the front, 2 m from the
+         table (farther was at most 3% larger), fovy for a 4 px margin at 128x128. The old camera
+         (0 -0.7 0.9, 53 degrees, fovy 45) lost the lifted cloth and the grippers off the image in
+         flatten and place (cloth on the border in 26-41% of their frames). The flat cloth now
+         fills about 8-10% of the image, against 11-19% before; the human forearms may leave the
+         top of the image (keeping them in view too would cost a quarter of the cloth's area). -->
+    <camera name="main" mode="fixed" pos="0 -1.0 2.01" xyaxes="1 0 0 0 0.866 0.5" fovy="29"/>
   </worldbody>
 </mujoco>
