@@ -20,11 +20,12 @@
          cloth and robot grippers over nearly the whole workspace box (|x|, |y| to 0.45 m, up to
          0.46 m high), so the pose was fitted to every expert frame of every task (seeds 500-519)
          at the 8 corners of the 1 cm camera jitter: 60 degrees down from the front, 2 m from the
-         table (farther was at most 3% larger), fovy for a 4 px margin at 128x128. The old camera
+         table (the farthest searched; 1.5 m gave 9% less cloth area), fovy for a 4 px margin at 128x128. The old camera
          (0 -0.7 0.9, 53 degrees, fovy 45) lost the lifted cloth and the grippers off the image in
-         flatten and place (cloth on the border in 26-41% of their frames). The flat cloth now
-         fills about 8-10% of the image, against 11-19% before; the human forearms may leave the
-         top of the image (keeping them in view too would cost a quarter of the cloth's area). -->
+         flatten and place (cloth on the border in 26-41% of their frames). The cloth now fills
+         5-12% of the pixels (mean over a task's frames; 10-19% before), the flat 0.4 m cloth at
+         the centre 11%; the human forearms may leave the top of
+         the image (keeping them in view too would cost a quarter of the cloth's area). -->
     <camera name="main" mode="fixed" pos="0 -1.0 2.01" xyaxes="1 0 0 0 0.866 0.5" fovy="29"/>
   </worldbody>
 </mujoco>
