@@ -188,7 +188,8 @@ class PolicySpec:
         return out
 
 
-_SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "max_step", "control_rate", "saturation")
+_SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window", "stall_progress", "max_step",
+                 "control_rate", "saturation")
 
 
 def _rl_build(algo: str) -> Callable[..., Any]:

@@ -120,6 +120,8 @@ class _JacobianServo(ServoPolicyBase):
         goal_costs: Sequence[float] | np.ndarray | None,
         reach_tol: float,
         saturation: str,
+        stall_window: int,
+        stall_progress: float,
     ) -> None:
         if words is None and jacobian is None:
             raise ValueError("give words (a dictionary or (delta_s, delta_r)) or a jacobian")
@@ -161,6 +163,8 @@ class _JacobianServo(ServoPolicyBase):
             goal_costs=goal_costs,
             reach_tol=reach_tol,
             saturation=saturation,
+            stall_window=stall_window,
+            stall_progress=stall_progress,
         )
 
     @property
@@ -199,11 +203,14 @@ class InteractionMatrixServo(_JacobianServo):
         ridge: float = 0.0,
         damping: float = 0.0,
         saturation: str = "scale",
+        stall_window: int = 5,
+        stall_progress: float = 0.05,
     ) -> None:
         super().__init__(
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
+            stall_window=stall_window, stall_progress=stall_progress,
         )
         self.interaction_matrix = self.jacobian0
         self._pinv = _damped_pinv(self.jacobian0, self.damping)  # (n_dof, k)
@@ -241,6 +248,8 @@ class BroydenServo(_JacobianServo):
         damping: float = 1e-3,
         min_step: float = 1e-9,
         saturation: str = "scale",
+        stall_window: int = 5,
+        stall_progress: float = 0.05,
     ) -> None:
         if not (np.isfinite(gamma) and 0 < gamma <= 1):
             raise ValueError(f"gamma must be in (0, 1], got {gamma}")
@@ -248,6 +257,7 @@ class BroydenServo(_JacobianServo):
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
+            stall_window=stall_window, stall_progress=stall_progress,
         )
         self.gamma = float(gamma)
         self.min_step = float(min_step)

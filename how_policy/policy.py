@@ -36,7 +36,8 @@ class DictionaryServoPolicy(ServoPolicyBase):
         exactly zero velocity once ``|Dᵀe|_∞ <= α`` (a dead zone near the goal).
     max_step: metres (env units) per step for action 1.0; scalar or per-DOF array.
     control_rate: control steps per second.
-    goal_mode, goal_images, goal_costs, reach_tol: see :class:`ServoPolicyBase`.
+    goal_mode, goal_images, goal_costs, reach_tol, stall_window, stall_progress: see
+        :class:`ServoPolicyBase`.
     max_atoms: at most this many words per solve (the penalty is raised to the path knot where one
         more would enter); bounds the per-step latency. None: the exact Lasso at ``α_t``.
     warm_start: reuse each env's previous Lasso solution as the start of the next solve (only
@@ -62,6 +63,8 @@ class DictionaryServoPolicy(ServoPolicyBase):
         max_atoms: int | None = 32,
         warm_start: bool = True,
         saturation: str = "scale",
+        stall_window: int = 5,
+        stall_progress: float = 0.05,
     ) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
             raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
@@ -85,6 +88,8 @@ class DictionaryServoPolicy(ServoPolicyBase):
             goal_costs=goal_costs,
             reach_tol=reach_tol,
             saturation=saturation,
+            stall_window=stall_window,
+            stall_progress=stall_progress,
         )
 
     @property

@@ -63,6 +63,7 @@ class _EnvState:
 
     remaining: np.ndarray | None = None  # bool (M,), goals not yet reached (sequence mode)
     initial_error: np.ndarray | None = None  # (M,), |s - s*_i| at the first step
+    history: list[float] = field(default_factory=list)  # relative errors of the active goal since it became active
     active: int | None = None  # goal index used at the last step
     reached: list[int] = field(default_factory=list)  # goals removed, in order
     goal_key: bytes | None = None  # cache for a per-observation goal image
@@ -89,6 +90,15 @@ class ServoPolicyBase:
       are visited strictly in the given order (``c_i = i * ∞``). When the chosen goal's relative
       error falls below ``reach_tol`` it is removed and the choice is redone in the same step;
       when every goal is removed the last one stays the target (the controller holds there).
+      A goal also counts as reached when the servo has converged on it without getting below
+      ``reach_tol`` (the feature error stops falling): after at least ``stall_window`` steps on
+      it, the smallest relative error of the last ``stall_window`` steps is not below
+      ``(1 - stall_progress)`` times the smallest one before them. The last goal is never left
+      this way. ``stall_window=0`` switches on ``reach_tol`` only. The defaults (5 steps, 5%) were
+      chosen on validation seeds 500-509 of ClothFold-v0's sequence: normalized performance +0.69
+      against +0.06 on ``reach_tol`` alone, where the servo stalled on the first goal for good
+      (a rendered goal image is never matched exactly: the feature error of the expert's own final
+      frame to the goal image is 0.28 of the start error).
 
     A dict observation with a ``"goal_image"`` entry gives each batch element its own single goal
     and overrides the goals set with :meth:`set_goals`.
@@ -107,6 +117,8 @@ class ServoPolicyBase:
         goal_costs: Sequence[float] | np.ndarray | None = None,
         reach_tol: float = 0.1,
         saturation: str = "scale",
+        stall_window: int = 5,
+        stall_progress: float = 0.05,
     ) -> None:
         if goal_mode not in GOAL_MODES:
             raise ValueError(f"goal_mode must be one of {GOAL_MODES}, got {goal_mode!r}")
@@ -118,6 +130,12 @@ class ServoPolicyBase:
                 raise ValueError(f"{nm} must be a positive finite number, got {val}")
         if not np.isfinite(reach_tol) or reach_tol < 0:
             raise ValueError(f"reach_tol must be >= 0, got {reach_tol}")
+        if isinstance(stall_window, (bool, np.bool_)) or not isinstance(stall_window, (int, np.integer)) \
+                or stall_window < 0:
+            raise ValueError(f"stall_window must be an integer >= 0 (steps; 0: off), got {stall_window!r}")
+        if isinstance(stall_progress, (bool, np.bool_)) or not isinstance(stall_progress, (int, float, np.integer, np.floating)) \
+                or not 0 <= stall_progress < 1:
+            raise ValueError(f"stall_progress must be a number in [0, 1), got {stall_progress!r}")
         if saturation not in ("scale", "clip"):
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
         ms = as_float_array(max_step, "max_step", ndim=(0, 1))
@@ -132,6 +150,8 @@ class ServoPolicyBase:
         self.control_rate = float(control_rate)
         self.goal_mode = goal_mode
         self.reach_tol = float(reach_tol)
+        self.stall_window = int(stall_window)
+        self.stall_progress = float(stall_progress)
         self.saturation = saturation
         self.goal_features: np.ndarray | None = None
         self.goal_costs: np.ndarray | None = None
@@ -305,7 +325,11 @@ class ServoPolicyBase:
                         i_star = int(live[0])
                     else:
                         i_star = int(live[np.argmin(self.goal_costs[live] + rel[live])])
-                    if rel[i_star] < self.reach_tol and live.size > 1:
+                    if st.active != i_star:
+                        st.history = []
+                    st.active = i_star
+                    st.history.append(float(rel[i_star]))
+                    if live.size > 1 and (rel[i_star] < self.reach_tol or self._stalled(st.history)):
                         st.remaining[i_star] = False
                         st.reached.append(i_star)
                         continue
@@ -316,6 +340,13 @@ class ServoPolicyBase:
                 idx[b] = i_star
             st.active = int(idx[b])
         return G[idx]
+
+    def _stalled(self, history: list[float]) -> bool:
+        """Whether the relative errors ``history`` of one goal have stopped falling (see the class doc)."""
+        w = self.stall_window
+        if w == 0 or len(history) <= w:
+            return False
+        return min(history[-w:]) >= (1.0 - self.stall_progress) * min(history[:-w])
 
     def _obs_goal_features(self, goal_images: np.ndarray) -> np.ndarray:
         """Features of per-observation goal images, cached per env by the image bytes."""

@@ -35,7 +35,8 @@ from cloth_eval.seeds import TEST_SEEDS
 
 # CLI flag -> the registry's parameter name
 FLAGS = {"dictionary": "dictionary", "model": "model", "gain": "gain", "rho": "rho", "max_atoms": "max_atoms",
-         "n_components": "n_components", "damping": "damping", "gamma": "gamma", "reach_tol": "reach_tol"}
+         "n_components": "n_components", "damping": "damping", "gamma": "gamma", "reach_tol": "reach_tol",
+         "stall_window": "stall_window", "stall_progress": "stall_progress"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -55,6 +56,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--gamma", type=float, default=None, help="Broyden rate")
     p.add_argument("--reach-tol", type=float, default=None,
                    help="relative feature error at which a sequence goal counts as reached (servos)")
+    p.add_argument("--stall-window", type=int, default=None,
+                   help="steps without feature-error progress after which a sequence goal counts as reached (servos)")
+    p.add_argument("--stall-progress", type=float, default=None,
+                   help="relative error decrease over the window that counts as progress (servos)")
     p.add_argument("--max-steps", type=int, default=None)
     p.add_argument("--goal-mode", choices=("single", "set", "sequence"), default=None,
                    help="the env's goal list (default: the task's own goal mode)")

@@ -312,3 +312,36 @@ def test_direction_accuracy_metric(feat, vfd):
     assert direction_accuracy(Backwards(), feats, confs) < 0.1
     with pytest.raises(ValueError, match="both"):
         direction_accuracy(pol, feats, confs, goal_features=[f[0] for f in feats])
+
+
+def test_sequence_leaves_a_goal_it_has_converged_on_without_reaching_it():
+    # Goal 0's feature has a part outside the span of the words (a goal image no configuration
+    # reproduces exactly, like a rendered goal against the real cloth): its relative error stops
+    # falling above reach_tol. Without the stall rule the servo stays on it for good; with it the
+    # servo moves on to goal 1 and gets there.
+    rng, A, vfd = linear_problem(6)
+    s = lambda x: (A @ x).astype(np.float32)  # noqa: E731
+    goals_r = np.array([[0.1] * NDOF, [-0.1] * NDOF])
+    off = rng.standard_normal(A.shape[0])
+    off -= A @ np.linalg.lstsq(A, off, rcond=None)[0]  # orthogonal to every A r
+    g0 = s(goals_r[0]) + (0.5 * np.linalg.norm(s(goals_r[0])) / np.linalg.norm(off) * off).astype(np.float32)
+    goals = np.stack([g0, s(goals_r[1])])
+
+    def run(**kw):
+        pol = DictionaryServoPolicy(vfd, None, gain=3.0, goal_mode="sequence", reach_tol=0.1, **kw)
+        pol.set_goal_features(goals)
+        x = np.zeros(NDOF)
+        for t in range(100):
+            x = x + MAX_STEP * pol.predict_features(s(x)[None], episode_start=[t == 0])[0]
+        return pol, x
+
+    stuck, x_stuck = run(stall_window=0)
+    assert stuck.reached_goals(0) == [] and stuck.active_goal(0) == 0
+    assert np.linalg.norm(x_stuck - goals_r[0]) < 0.05  # it did converge on goal 0's reachable part
+    moved, x_moved = run(stall_window=5, stall_progress=0.05)
+    assert moved.reached_goals(0)[0] == 0 and moved.active_goal(0) == 1
+    assert np.linalg.norm(x_moved - goals_r[1]) < 0.02
+    with pytest.raises(ValueError, match="stall_window"):
+        DictionaryServoPolicy(vfd, None, stall_window=-1)
+    with pytest.raises(ValueError, match="stall_progress"):
+        DictionaryServoPolicy(vfd, None, stall_progress=1.5)
