@@ -59,7 +59,12 @@ class ClothEnv(gym.Env, EzPickle):
     current goal), ``goals_remaining`` and ``goal_distance`` (mean particle distance to the current
     goal, m). The reset info adds ``goal_image`` and ``goal_gripper_positions`` (of the current
     goal), ``goals`` (every :class:`~cloth_envs.goals.Goal`, images included), ``goal_images``
-    (M, H, W, 3), ``goal_costs`` and ``goal_mode``; the same list is ``env.unwrapped.goals``.
+    (M, H, W, 3), ``goal_costs`` and ``goal_mode``; the same list is ``env.unwrapped.goals``. It
+    also has ``background_image`` (H, W, 3) uint8, the size of the observation image: the
+    episode's scene from the camera without the cloth and without the grippers (robot spheres,
+    human hands), rendered after the episode's visual randomization (same light and camera
+    jitter), like a photograph of the empty table taken before the cloth is laid down; the
+    background-subtraction foreground of ``how_policy`` learns the table from it.
 
     Goals (:mod:`cloth_envs.goals`): ``goal_mode="single"`` is the task's final configuration;
     ``"sequence"`` prepends intermediate goals built from the task's geometry and advances when the
@@ -344,6 +349,7 @@ class ClothEnv(gym.Env, EzPickle):
             goal_images=np.stack([g.image for g in self.goals]),
             goal_costs=np.array([g.cost for g in self.goals]),
             goal_mode=self.goal_mode,
+            background_image=sim.render_background(*self.image_shape),
         )
         self.render()  # a no-op unless render_mode="human"
         return self._observation(), info

@@ -126,6 +126,8 @@ class GripperSpec:
 
 
 GRIPPER_KINDS = ("robot", "hand")
+GRIPPER_GEOM_GROUP = 1
+"""MuJoCo geom group of every gripper geom (robot spheres, human hands); the table is in group 0."""
 SKIN_RGBA = (0.87, 0.66, 0.53, 1.0)
 
 
@@ -147,7 +149,7 @@ def _gripper_spec(grip: GripperSpec, height: float) -> mujoco.MjSpec:
     """
     spec = mujoco.MjSpec()
     body = spec.worldbody.add_body(name="grip", mocap=True, pos=[0.0, 0.0, height])
-    visual = dict(contype=0, conaffinity=0, group=1)
+    visual = dict(contype=0, conaffinity=0, group=GRIPPER_GEOM_GROUP)
     if grip.kind == "robot":
         body.add_geom(name="geom", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[grip.radius, 0, 0],
                       rgba=list(grip.rgba), **visual)
@@ -535,13 +537,30 @@ class ClothSimulator:
         the object id and the ``mjtObj`` type (-1, -1 where nothing is hit)."""
         return self._renderer(height, width, segmentation=True).render()
 
+    def render_background(self, height: int = 128, width: int = 128) -> np.ndarray:
+        """RGB uint8 image (height, width, 3) of the scene without the cloth and the grippers (robot
+        spheres and human hands): the empty table a camera sees before the cloth is laid down, with
+        the current visuals (light, camera jitter). Hidden through MuJoCo's scene options only (flex
+        group 0 and geom group :data:`GRIPPER_GEOM_GROUP` off for this one update), so :meth:`render`
+        is unchanged."""
+        return self._renderer(height, width, segmentation=False, scene_option=self._background_option()).render()
+
+    def _background_option(self) -> mujoco.MjvOption:
+        option = mujoco.MjvOption()
+        option.flexgroup[:] = 1
+        option.flexgroup[0] = 0  # the cloth flex (flexcomp's default group)
+        option.geomgroup[GRIPPER_GEOM_GROUP] = 0
+        return option
+
     def cloth_mask(self, height: int = 128, width: int = 128) -> np.ndarray:
         """Boolean (height, width) mask of the pixels showing the cloth (the flex), from
         :meth:`render_segmentation`: the ground truth for foreground segmentation."""
         return self.render_segmentation(height, width)[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)
 
-    def _renderer(self, height: int, width: int, segmentation: bool) -> mujoco.Renderer:
-        """The kept renderer of this size and kind, with the scene of the current state."""
+    def _renderer(self, height: int, width: int, segmentation: bool,
+                  scene_option: mujoco.MjvOption | None = None) -> mujoco.Renderer:
+        """The kept renderer of this size and kind, with the scene of the current state (drawn with
+        ``scene_option`` for this update only; ``None``: the default options)."""
         check_image_size(height, width)
         key = (height, width, segmentation)
         renderer = self._renderers.get(key)
@@ -558,7 +577,7 @@ class ClothSimulator:
             if segmentation:
                 renderer.enable_segmentation_rendering()
             self._renderers[key] = renderer
-        renderer.update_scene(self.data, camera=self.camera_id)
+        renderer.update_scene(self.data, camera=self.camera_id, scene_option=scene_option)
         return renderer
 
     def render_configuration(self, particles: np.ndarray, grippers: np.ndarray,
