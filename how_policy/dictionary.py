@@ -75,6 +75,17 @@ def _config_differences(a: Any, b: Any, prefix: str = "") -> list[str]:
     return [] if a == b else [prefix or "<root>"]
 
 
+def _upgraded(cfg: Any) -> Any:
+    """A how_policy feature config in today's form (:func:`how_policy.features.upgrade_config`: a
+    config written before ``segmentation`` existed is the colour mixture's); other configs unchanged."""
+    from .features import upgrade_config
+
+    try:
+        return upgrade_config(cfg)
+    except (ValueError, TypeError, KeyError):
+        return cfg
+
+
 def _check_header_fields(header: dict, path: str) -> None:
     for key, (typ, allowed) in _HEADER_TYPES.items():
         if key not in header:
@@ -137,8 +148,8 @@ class VisualFeedbackDictionary:
         if not self.feature_config:
             return
         other = feature_config_of(feature_or_config)
-        a = json.loads(canonical_json(self.feature_config))
-        b = json.loads(canonical_json(other))
+        a = json.loads(canonical_json(_upgraded(self.feature_config)))
+        b = json.loads(canonical_json(_upgraded(other)))
         diff = _config_differences(a, b)
         if diff:
             shown = ", ".join(diff[:6]) + (f" and {len(diff) - 6} more" if len(diff) > 6 else "")

@@ -7,8 +7,18 @@ import json
 import numpy as np
 import pytest
 
-from how_policy.features import Feature, available_features, feature_from_config, make_feature
+from how_policy.features import Feature, available_features, feature_from_config
+from how_policy.features import make_feature as _make_feature
 from how_policy.features.synthetic import cloth_image
+
+
+def make_feature(name: str, **params):
+    """These tests cover the blocks on synthetic images that come without a background scene: they use
+    the colour-mixture segmentation (background subtraction is tested in tests/test_foreground.py)."""
+    if "how" in name or "color" in name:
+        params.setdefault("segmentation", "gmm")
+    return _make_feature(name, **params)
+
 
 NAMES = ["how", "hog", "color", "how+hog", "how+hog+color"]
 DIMS_128 = {"how": 1020, "hog": 1764, "color": 128, "how+hog": 2784, "how+hog+color": 2912}

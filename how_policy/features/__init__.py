@@ -2,8 +2,8 @@
 
 Blocks (each L2-normalised, concatenated in the order named):
 
-* ``"how"``: histogram of oriented wrinkles (Jia et al. 2018, Algorithm 1): colour-GMM foreground mask,
-  Gabor bank energies (3 wavelengths x 4 orientations), grids 1, 2, 4, 8 -> 1020 values.
+* ``"how"``: histogram of oriented wrinkles (Jia et al. 2018, Algorithm 1): foreground mask (background
+  subtraction, or the colour GMM), Gabor bank energies (3 wavelengths x 4 orientations), grids 1, 2, 4, 8 -> 1020 values.
 * ``"hog"``: ``cv2.HOGDescriptor`` on a 128x128 grayscale resize -> 1764 values.
 * ``"color"``: hue-saturation histogram (16 x 8) of the foreground pixels -> 128 values.
 
@@ -13,7 +13,8 @@ Dimensions do not depend on the image size.
 Example::
 
     feat = make_feature("how+hog", method="fast")
-    feat.fit(calibration_images)       # optional: fits the foreground colour mixture
+    feat.set_background(empty_table)   # the scene without the cloth (segmentation="mog2", the default)
+    feat.fit(calibration_images)       # optional: fits the colour mixture of segmentation="gmm"
     s = feat(image)                    # (H, W, 3) uint8 RGB -> float32 vector of length feat.dim(image.shape)
     same = feature_from_config(json.loads(json.dumps(feat.config())))
 
@@ -24,8 +25,14 @@ Parameters (keyword arguments of :func:`make_feature`; each applies to the block
   ``grids=(1, 2, 4, 8)``, ``method="fast"`` or ``"reference"``.
 * HOG: ``hog_size=128``, ``hog_cell=16``, ``hog_block_cells=2``, ``hog_stride_cells=1``, ``hog_bins=9``.
 * colour: ``color_bins=(16, 8)``.
-* foreground (HOW and colour): ``fg_components=3``, ``fg_size=128``, ``fg_bits=5``, ``fg_max_pixels=5000``,
-  ``fg_border=0.05``, ``fg_reg_covar=16.0``, ``seed=0`` (see :mod:`how_policy.features.foreground`).
+* foreground (HOW and colour): ``segmentation="mog2"`` (background subtraction, see
+  :mod:`how_policy.features.background`; the feature then needs ``feature.set_background(image)`` with the
+  scene without the cloth before it is applied) or ``"gmm"`` (the colour mixture fitted by ``fit``, see
+  :mod:`how_policy.features.foreground`); ``fg_size=128`` (segmentation resolution, both); colour mixture:
+  ``fg_components=3``, ``fg_bits=5``, ``fg_max_pixels=5000``, ``fg_border=0.05``, ``fg_reg_covar=16.0``;
+  background subtraction: ``bg_history=20``, ``bg_var_threshold=16.0``, ``bg_frames=20``, ``bg_noise=2.0``,
+  ``bg_open=0``; ``seed=0``. A config without ``segmentation`` (written before it existed) loads as
+  ``"gmm"`` (:func:`upgrade_config`).
 """
 
 from __future__ import annotations
@@ -34,8 +41,11 @@ import math
 import numbers
 from typing import Any
 
+from how_policy.features.background import ForegroundMOG2
 from how_policy.features.base import (
     FOREGROUND_PARAMS,
+    LEGACY_SEGMENTATION,
+    SEGMENTATIONS,
     MIN_SIZE,
     CompositeFeature,
     Feature,
@@ -53,6 +63,9 @@ __all__ = [
     "CompositeFeature",
     "FeatureBlock",
     "ForegroundGMM",
+    "ForegroundMOG2",
+    "SEGMENTATIONS",
+    "upgrade_config",
     "GaborBank",
     "HOWBlock",
     "HOGBlock",
@@ -130,16 +143,38 @@ def make_feature(name: str, **params: Any) -> CompositeFeature:
         raise ValueError(f"unknown parameter(s) {unknown} for feature {name!r}; accepted: {sorted(accepted)}")
     for key, value in params.items():
         _check_param(key, value, accepted[key])
+    if "segmentation" in params and params["segmentation"] not in SEGMENTATIONS:
+        raise ValueError(f"feature parameter segmentation must be one of {SEGMENTATIONS}, "
+                         f"got {params['segmentation']!r}")
     full = {**accepted, **params}
     blocks = [cls(**{k: full[k] for k in cls.PARAMS}) for cls in classes]
     return CompositeFeature("+".join(parts), blocks, full)
 
 
-def feature_from_config(cfg: dict[str, Any]) -> CompositeFeature:
-    """Rebuild a feature from :meth:`Feature.config` (also after a JSON round trip); outputs are identical."""
+def _legacy_params(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The config's params, with ``segmentation="gmm"`` where a foreground feature's config lacks it."""
+    params = dict(cfg.get("params", {}))
+    if "segmentation" not in params and any(_BLOCKS[p].uses_foreground for p in _parse_name(cfg["name"])):
+        params["segmentation"] = LEGACY_SEGMENTATION
+    return params
+
+
+def upgrade_config(cfg: dict[str, Any]) -> dict[str, Any]:
+    """A config in today's form: every parameter present (defaults filled in), and ``segmentation="gmm"``
+    where a config of a foreground feature (``how``/``color``) lacks it, as configs written before
+    background subtraction existed do; their behaviour is unchanged."""
     if not isinstance(cfg, dict) or "name" not in cfg:
         raise ValueError("config must be a dict with a 'name' (as produced by Feature.config())")
-    feat = make_feature(cfg["name"], **cfg.get("params", {}))
+    params = make_feature(cfg["name"], **_legacy_params(cfg)).config()["params"]
+    return {**cfg, "params": params}
+
+
+def feature_from_config(cfg: dict[str, Any]) -> CompositeFeature:
+    """Rebuild a feature from :meth:`Feature.config` (also after a JSON round trip); outputs are identical.
+    A config without ``segmentation`` (from before background subtraction) gives the colour mixture."""
+    if not isinstance(cfg, dict) or "name" not in cfg:
+        raise ValueError("config must be a dict with a 'name' (as produced by Feature.config())")
+    feat = make_feature(cfg["name"], **_legacy_params(cfg))
     state = (cfg.get("state") or {}).get("foreground")
     if feat.foreground is not None:
         feat.foreground.load_state(state)

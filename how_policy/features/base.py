@@ -9,6 +9,7 @@ from typing import Any, ClassVar, Sequence
 import cv2
 import numpy as np
 
+from how_policy.features.background import ForegroundMOG2
 from how_policy.features.foreground import ForegroundGMM
 
 __all__ = ["Feature", "FeatureBlock", "CompositeFeature", "Frame", "validate_image", "MIN_SIZE"]
@@ -16,14 +17,26 @@ __all__ = ["Feature", "FeatureBlock", "CompositeFeature", "Frame", "validate_ima
 MIN_SIZE = 32
 """Smallest accepted image height and width, in pixels."""
 
-#: Parameters of the shared foreground segmenter (``fg_*`` and ``seed``) with their defaults.
+SEGMENTATIONS = ("mog2", "gmm")
+"""Foreground segmentations: background subtraction (the default) or the colour mixture."""
+LEGACY_SEGMENTATION = "gmm"
+"""The segmentation of configs written before ``segmentation`` existed (they all used the colour mixture)."""
+
+#: Parameters of the shared foreground segmenter with their defaults: ``segmentation``, the resolution
+#: ``fg_size``, the colour mixture's ``fg_*``, background subtraction's ``bg_*`` and ``seed``.
 FOREGROUND_PARAMS: dict[str, Any] = {
+    "segmentation": "mog2",
     "fg_components": 3,
     "fg_size": 128,
     "fg_bits": 5,
     "fg_max_pixels": 5000,
     "fg_border": 0.05,
     "fg_reg_covar": 16.0,
+    "bg_history": 20,
+    "bg_var_threshold": 16.0,
+    "bg_frames": 20,
+    "bg_noise": 2.0,
+    "bg_open": 0,
     "seed": 0,
 }
 
@@ -70,7 +83,7 @@ class Frame:
     :param foreground: the shared segmenter (fitted), or ``None`` for features that do not need it.
     """
 
-    def __init__(self, image: np.ndarray, foreground: ForegroundGMM | None) -> None:
+    def __init__(self, image: np.ndarray, foreground: ForegroundGMM | ForegroundMOG2 | None) -> None:
         self.image = image
         self.foreground = foreground
         self._cache: dict[str, np.ndarray] = {}
@@ -133,10 +146,19 @@ class FeatureBlock(ABC):
 class Feature(ABC):
     """Image feature: RGB uint8 image (H, W, 3) -> 1-D float32 vector.
 
-    Public interface used by the controller: ``name``, ``__call__``, ``dim``, ``fit``, ``config``.
+    Public interface used by the controller: ``name``, ``__call__``, ``dim``, ``fit``, ``config``, and
+    ``set_background`` / ``needs_background`` for features that subtract a background scene.
     """
 
     name: str
+
+    @property
+    def needs_background(self) -> bool:
+        """Whether the feature must be given the scene without the cloth (:meth:`set_background`)."""
+        return False
+
+    def set_background(self, images: Sequence[np.ndarray] | np.ndarray) -> None:
+        """Give the scene without the cloth (one RGB uint8 image or several); a no-op by default."""
 
     @abstractmethod
     def __call__(self, image: np.ndarray) -> np.ndarray:
@@ -178,8 +200,22 @@ class CompositeFeature(Feature):
         self.name = name
         self.blocks = blocks
         self.params = params
-        if any(b.uses_foreground for b in blocks):
-            self.foreground: ForegroundGMM | None = ForegroundGMM(
+        self.foreground: ForegroundGMM | ForegroundMOG2 | None
+        segmentation = params.get("segmentation")
+        if not any(b.uses_foreground for b in blocks):
+            self.foreground = None
+        elif segmentation == "mog2":
+            self.foreground = ForegroundMOG2(
+                size=params["fg_size"],
+                history=params["bg_history"],
+                var_threshold=params["bg_var_threshold"],
+                frames=params["bg_frames"],
+                noise=params["bg_noise"],
+                open_px=params["bg_open"],
+                seed=params["seed"],
+            )
+        elif segmentation == "gmm":
+            self.foreground = ForegroundGMM(
                 components=params["fg_components"],
                 size=params["fg_size"],
                 bits=params["fg_bits"],
@@ -189,13 +225,30 @@ class CompositeFeature(Feature):
                 seed=params["seed"],
             )
         else:
-            self.foreground = None
+            raise ValueError(f"feature parameter segmentation must be one of {SEGMENTATIONS}, got {segmentation!r}")
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r})"
 
+    @property
+    def needs_background(self) -> bool:
+        return isinstance(self.foreground, ForegroundMOG2)
+
+    def set_background(self, images: Sequence[np.ndarray] | np.ndarray) -> None:
+        """Learn the background of background subtraction from the scene without the cloth: one RGB
+        uint8 image (H, W, 3) or several. A no-op for features without it (``segmentation="gmm"``, or
+        no ``how``/``color`` block), so callers can always give it."""
+        if isinstance(images, np.ndarray) and images.ndim == 3:
+            images = [images]
+        imgs = [validate_image(im, f"background images[{i}]") for i, im in enumerate(images)]
+        if not imgs:
+            raise ValueError("set_background needs at least one background image")
+        if isinstance(self.foreground, ForegroundMOG2):
+            self.foreground.set_background(imgs)
+
     def fit(self, images: Sequence[np.ndarray] | np.ndarray) -> "CompositeFeature":
-        """Fit the foreground colour mixture on RGB uint8 images (no-op for features without one).
+        """Fit the foreground colour mixture on RGB uint8 images (no-op for features without one, and for
+        background subtraction, which learns from :meth:`set_background` instead).
 
         If ``fit`` is never called, the mixture is fitted on the first image the feature is applied to.
         """
