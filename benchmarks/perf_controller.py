@@ -119,7 +119,7 @@ def _bench_synthetic(args, record: records.Record) -> list[dict]:
 def _bench_images(args, record: records.Record) -> None:
     try:
         from how_policy.features import make_feature
-        from how_policy.features.synthetic import cloth_image
+        from how_policy.features.synthetic import cloth_image, table_image
     except Exception as exc:  # the feature package is optional here
         print(f"image part skipped: how_policy.features not importable ({exc})")
         return
@@ -132,6 +132,7 @@ def _bench_images(args, record: records.Record) -> None:
                            radius=0.3 + r[2], center=(r[0], r[1]), cloth=cloth, noise=1.0)
 
     feat = make_feature("how+hog")
+    feat.set_background(table_image(np.random.default_rng(7), 128, 128, noise=1.0))
     feat.fit([render(np.zeros(NDOF))])
     feats, confs = [], []
     for _ in range(6):

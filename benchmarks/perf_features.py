@@ -18,7 +18,7 @@ from threadpoolctl import threadpool_limits
 
 from benchmarks import records
 from how_policy.features import make_feature
-from how_policy.features.synthetic import cloth_image
+from how_policy.features.synthetic import cloth_image, table_image
 
 FEATURES = ["how", "hog", "color", "how+hog", "how+hog+color"]
 SIZES = [(128, 128), (480, 640)]
@@ -35,7 +35,9 @@ def _images(h: int, w: int, n: int, seed: int) -> list[np.ndarray]:
 
 def _time_feature(name: str, images: list[np.ndarray], frames: int, repeats: int) -> float:
     """Best (over ``repeats``) mean seconds per frame of ``frames`` calls, after a warm-up."""
-    feat = make_feature(name).fit(images[:2])
+    feat = make_feature(name)
+    feat.set_background(table_image(np.random.default_rng(0), *images[0].shape[:2]))  # the default: mog2
+    feat.fit(images[:2])
     for img in images:  # warm-up: plans, caches
         feat(img)
     best = float("inf")
@@ -50,8 +52,10 @@ def _time_feature(name: str, images: list[np.ndarray], frames: int, repeats: int
 def _agreement(h: int, w: int, seed: int) -> tuple[float, float]:
     """(cosine, relative L2 error) between the fast and reference HOW vectors."""
     img = _images(h, w, 1, seed)[0]
-    a = make_feature("how", method="fast").fit([img])(img)
-    b = make_feature("how", method="reference").fit([img])(img)
+    a, b = make_feature("how", method="fast"), make_feature("how", method="reference")
+    for f in (a, b):
+        f.set_background(table_image(np.random.default_rng(0), h, w))
+    a, b = a(img), b(img)
     cos = float(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)))
     return cos, float(np.linalg.norm(a - b) / np.linalg.norm(b))
 

@@ -64,7 +64,8 @@ class ClothEnv(gym.Env, EzPickle):
     episode's scene from the camera without the cloth and without the grippers (robot spheres,
     human hands), rendered after the episode's visual randomization (same light and camera
     jitter), like a photograph of the empty table taken before the cloth is laid down; the
-    background-subtraction foreground of ``how_policy`` learns the table from it.
+    background-subtraction foreground of ``how_policy`` learns the table from it. The same image is
+    ``env.unwrapped.background_image`` until the next reset.
 
     Goals (:mod:`cloth_envs.goals`): ``goal_mode="single"`` is the task's final configuration;
     ``"sequence"`` prepends intermediate goals built from the task's geometry and advances when the
@@ -105,7 +106,7 @@ class ClothEnv(gym.Env, EzPickle):
     #: back; a task adds its own (``_episode_state_attrs = ClothEnv._episode_state_attrs + (...)``).
     _episode_state_attrs: ClassVar[tuple[str, ...]] = (
         "_p0", "goals", "goal_index", "_reached", "goal_mode", "_last_good_state", "elapsed_steps",
-        "_np_random_seed",
+        "_np_random_seed", "background_image",
     )
 
     def __init__(
@@ -174,6 +175,8 @@ class ClothEnv(gym.Env, EzPickle):
         self.elapsed_steps = 0
         self._last_good_state: np.ndarray | None = None
         self._p0 = 0.0
+        #: The episode's scene without the cloth and grippers (as the reset info's ``background_image``).
+        self.background_image: np.ndarray | None = None
 
     def _check_goal_mode(self, goal_mode: str | None) -> str:
         mode = self.default_goal_mode if goal_mode is None else goal_mode
@@ -341,6 +344,7 @@ class ClothEnv(gym.Env, EzPickle):
         self._start_goals(self.goal_mode)
         self._last_good_state = sim.get_state()
         self._p0 = self._performance_start()
+        self.background_image = sim.render_background(*self.image_shape)
         info = self._info(unstable=False)
         info.update(
             goal_image=self.goal_image.copy(),
@@ -349,7 +353,7 @@ class ClothEnv(gym.Env, EzPickle):
             goal_images=np.stack([g.image for g in self.goals]),
             goal_costs=np.array([g.cost for g in self.goals]),
             goal_mode=self.goal_mode,
-            background_image=sim.render_background(*self.image_shape),
+            background_image=self.background_image.copy(),
         )
         self.render()  # a no-op unless render_mode="human"
         return self._observation(), info

@@ -137,6 +137,7 @@ class Trajectory:
     goal_digest: np.ndarray  # (32,) uint8
     metrics: dict[str, np.ndarray] = field(default_factory=dict)  # task metric terms, (T+1,)
     goal_image: np.ndarray | None = None
+    background_image: np.ndarray | None = None  # the reset's scene without the cloth (attach_goal_images)
 
     def __len__(self) -> int:
         return int(self.images.shape[0])
@@ -183,8 +184,8 @@ def load_dataset(spec: str | os.PathLike, root: str | os.PathLike | None = None,
 
 def load_trajectories(spec: str | os.PathLike, root: str | os.PathLike | None = None, *,
                       with_goal_images: bool = False) -> tuple[list[Trajectory], dict]:
-    """All episodes of a dataset as :class:`Trajectory` (goal images regenerated and checked if
-    ``with_goal_images``) and the dataset's record."""
+    """All episodes of a dataset as :class:`Trajectory` (goal and background images regenerated, the
+    goal image checked, if ``with_goal_images``) and the dataset's record."""
     ds, meta = load_dataset(spec, root)
     names = {v: k for k, v in SOURCES.items()}
     trajs = []
@@ -215,22 +216,32 @@ def load_trajectories(spec: str | os.PathLike, root: str | os.PathLike | None = 
 
 
 def attach_goal_images(trajs: Sequence[Trajectory], meta: dict) -> None:
-    """Regenerate each trajectory's goal image by resetting the recorded env with its seed, and
-    check it against the recorded SHA-256."""
-    cache: dict[int, np.ndarray] = {}
+    """Regenerate each trajectory's goal image and background image (``info["background_image"]``, the
+    scene without the cloth that background-subtraction features learn from) by resetting the recorded
+    env with its seed, and check the goal image against the recorded SHA-256.
+
+    The background has no recorded checksum (datasets predate it); the goal image's checks that the
+    reset regenerated the recorded episode (same env code, visuals and renderer), and the background
+    comes from that same reset. Trajectories that already hold both are skipped.
+    """
+    todo = [t for t in trajs if t.goal_image is None or t.background_image is None]
+    if not todo:
+        return
+    cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     env = make_env(meta["env_id"], **meta.get("env_kwargs", {}))
     try:
-        for t in trajs:
+        for t in todo:
             if t.seed not in cache:
                 _, info = env.reset(seed=t.seed)
-                cache[t.seed] = info["goal_image"]
-            img = cache[t.seed]
+                cache[t.seed] = info["goal_image"], info["background_image"]
+            img, background = cache[t.seed]
             if not np.array_equal(image_digest(img), t.goal_digest):
                 raise ValueError(
-                    f"{meta['path']}: the regenerated goal image of seed {t.seed} differs from the recorded one "
-                    "(different env code or renderer than at collection time?)"
+                    f"{meta.get('path', meta['env_id'])}: the regenerated goal image of seed {t.seed} differs from "
+                    "the recorded one (different env code or renderer than at collection time?)"
                 )
             t.goal_image = img
+            t.background_image = background
     finally:
         env.close()
 

@@ -1,7 +1,9 @@
 """Dictionary building from recorded demonstrations (the paper's Algorithm 2 on a dataset).
 
 :func:`load_training_data` combines datasets of one env; :func:`build_from_trajectories` fits the
-feature's foreground model on training frames, computes every frame's feature and calls
+feature's foreground model on training frames (the colour mixture; background subtraction instead
+learns each trajectory's ``background_image``, regenerated from the env's reset), computes every
+frame's feature and calls
 ``how_policy.dictionary.build_dictionary`` with the env's control rate as the frame rate
 ``C_fr``. The fitted feature config, env id, dataset paths and training seeds go into the
 dictionary's ``meta``.
@@ -15,7 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from cloth_eval.datasets import Trajectory, load_trajectories
+from cloth_eval.datasets import Trajectory, attach_goal_images, load_trajectories
 
 
 def fit_feature(name: str, trajs: Sequence[Trajectory], n_frames: int = 64, seed: int = 0, **params: Any):
@@ -31,15 +33,46 @@ def fit_feature(name: str, trajs: Sequence[Trajectory], n_frames: int = 64, seed
     return feat
 
 
+def needs_background(feature: Any) -> bool:
+    """Whether ``feature`` (a how_policy feature, or a name with default parameters) subtracts a
+    background scene, so that each trajectory's ``background_image`` must be set before its frames."""
+    if isinstance(feature, str):
+        from how_policy.features import make_feature
+
+        feature = make_feature(feature)
+    return bool(getattr(feature, "needs_background", False))
+
+
+def set_trajectory_background(feature: Any, traj: Trajectory) -> None:
+    """Give ``feature`` the trajectory's background scene (no-op for features that need none)."""
+    if not needs_background(feature):
+        return
+    if traj.background_image is None:
+        raise ValueError(f"trajectory of seed {traj.seed} has no background_image, which feature "
+                         f"{getattr(feature, 'name', feature)!r} (segmentation='mog2') needs: regenerate it with "
+                         "cloth_eval.datasets.attach_goal_images(trajs, meta) or load_trajectories(..., "
+                         "with_goal_images=True)")
+    feature.set_background(traj.background_image)
+
+
+def attach_backgrounds(feature: Any, trajs: Sequence[Trajectory], meta: dict) -> None:
+    """Regenerate the goal and background images of trajectories that lack them, if ``feature`` needs a
+    background (``meta``: ``env_id`` and the dataset's ``env_kwargs``)."""
+    if needs_background(feature) and any(t.background_image is None for t in trajs):
+        attach_goal_images(trajs, meta)
+
+
 def trajectory_features(feature, trajs: Sequence[Trajectory], progress: bool = True,
                         desc: str = "features") -> list[np.ndarray]:
-    """``feature(image)`` for every frame: one (T+1, D) float32 array per trajectory."""
+    """``feature(image)`` for every frame: one (T+1, D) float32 array per trajectory (a
+    background-subtraction feature first gets each trajectory's ``background_image``)."""
     from tqdm import tqdm
 
     total = sum(len(t) for t in trajs)
     out = []
     with tqdm(total=total, desc=desc, unit="frame", disable=not progress, leave=False) as bar:
         for t in trajs:
+            set_trajectory_background(feature, t)
             out.append(np.stack([np.asarray(feature(im), np.float32) for im in t.images]))
             bar.update(len(t))
     return out
@@ -53,14 +86,15 @@ def load_training_data(datasets: Sequence[str], root: str | None = None) -> tupl
         t, m = load_trajectories(spec, root)
         trajs += t
         metas.append(m)
-    for key in ("env_id", "control_rate", "max_step"):
-        values = {str(m[key]) for m in metas}
+    for key in ("env_id", "control_rate", "max_step", "env_kwargs"):
+        values = {str(m.get(key, {})) for m in metas}
         if len(values) != 1:
             raise ValueError(f"datasets disagree on {key}: {sorted(values)}")
     meta = {
         "env_id": metas[0]["env_id"],
         "control_rate": float(metas[0]["control_rate"]),
         "max_step": float(metas[0]["max_step"]),
+        "env_kwargs": dict(metas[0].get("env_kwargs", {})),
         "datasets": [m["path"] for m in metas],
         "sources": sorted({m["source"] for m in metas}),
         "train_seeds": sorted({t.seed for t in trajs}),
@@ -72,7 +106,9 @@ def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, feature: st
                             n_pairs: int = 5000, n_words: int = 300, seed: int = 0, fit_frames: int = 64,
                             feature_params: dict[str, Any] | None = None, progress: bool = True,
                             features: Sequence[np.ndarray] | None = None):
-    """Fit the feature, compute frame features (unless given) and build the dictionary.
+    """Fit the feature, compute frame features (unless given) and build the dictionary. A
+    background-subtraction feature (``segmentation="mog2"``, the default) gets each trajectory's
+    background scene, regenerated by ``env.reset(seed)`` (:func:`attach_backgrounds`) where missing.
 
     Returns ``(dictionary, fitted feature, per-trajectory features)``.
     """
@@ -81,6 +117,7 @@ def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, feature: st
     t0 = time.perf_counter()
     feat = fit_feature(feature, trajs, n_frames=fit_frames, seed=seed, **(feature_params or {}))
     if features is None:
+        attach_backgrounds(feat, trajs, {"path": ", ".join(meta.get("datasets", [])), **meta})
         features = trajectory_features(feat, trajs, progress=progress, desc=f"features {feature}")
     t_feat = time.perf_counter() - t0
     configs = [t.configs for t in trajs]

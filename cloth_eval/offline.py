@@ -32,7 +32,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from cloth_eval.datasets import Trajectory, attach_goal_images, load_dataset, load_trajectories
-from cloth_eval.dictionaries import build_from_trajectories, load_training_data, trajectory_features
+from cloth_eval.dictionaries import (build_from_trajectories, load_training_data, needs_background,
+                                     set_trajectory_background, trajectory_features)
 from cloth_eval.episodes import task_name
 
 PROTOCOLS = ("pairs", "next", "final")
@@ -123,7 +124,11 @@ def dictionary_directions(dictionary: Any, test: Queries, rho: float = 0.1, max_
 def _goal_features(feature: Any, trajs: Sequence[Trajectory]) -> list[np.ndarray]:
     if any(t.goal_image is None for t in trajs):
         raise ValueError("protocol 'final' needs the goal images (load_trajectories(..., with_goal_images=True))")
-    return [np.asarray(feature(t.goal_image), np.float32) for t in trajs]
+    out = []
+    for t in trajs:
+        set_trajectory_background(feature, t)  # the goal is seen in its own episode's scene
+        out.append(np.asarray(feature(t.goal_image), np.float32))
+    return out
 
 
 def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] = DEFAULT_FEATURES, *,
@@ -153,7 +158,7 @@ def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] =
         overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
         if overlap:
             raise ValueError(f"{env}: held-out seeds overlap the training seeds: {overlap[:10]}")
-        if "final" in protocols:
+        if "final" in protocols or any(needs_background(name) for name in features):
             attach_goal_images(trajs, {**meta, "path": meta["datasets"][0], "env_kwargs": {"obs_mode": "rgb"}})
             attach_goal_images(test, {**meta, "path": str(test_by[env]), "env_kwargs": {"obs_mode": "rgb"}})
         seeds = f"{min(t.seed for t in test)}-{max(t.seed for t in test)}"
@@ -250,6 +255,9 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
     overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
     if overlap:
         raise ValueError(f"held-out seeds overlap the training seeds: {overlap[:10]}")
+    if needs_background(feature):
+        attach_goal_images(trajs, {**meta, "path": meta["datasets"][0], "env_kwargs": {"obs_mode": "rgb"}})
+        attach_goal_images(test, {**meta, "path": str(list(held_out)), "env_kwargs": {"obs_mode": "rgb"}})
     rate = float(meta["control_rate"])
     rows = []
     train_f = test_f = None

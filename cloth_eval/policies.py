@@ -104,19 +104,42 @@ class GoalListServo:
     itself; the observation's ``goal_image`` (the env's current goal, which would reveal the
     hidden choice) is then dropped. In ``single`` mode, or without ``start_episode`` (SB3's
     ``evaluate_policy`` on a VecEnv), the observation's goal image is the goal.
+
+    A background-subtraction feature (``segmentation="mog2"``) first gets the reset info's
+    ``background_image`` (the episode's scene without the cloth), before any goal image is seen.
+    Without ``start_episode`` (SB3's ``evaluate_policy``), at every ``episode_start`` the feature
+    takes ``env.unwrapped.background_image`` of the env the servo was built for, which is right when
+    that env is the one stepped (a one-env ``DummyVecEnv``) or the visuals are not randomized (the
+    background then is the same in every episode).
     """
 
-    def __init__(self, servo: Any) -> None:
+    def __init__(self, servo: Any, env: Any = None) -> None:
         self.servo = servo
         self.own_goals = False
+        self.env = env
+        self._background_from_env = True
 
     def start_episode(self, env: Any, seed: int, info: Mapping[str, Any]) -> None:
         mode = info.get("goal_mode", "single")
         self.own_goals = mode != "single"
+        feature = getattr(self.servo, "feature", None)
+        self._background_from_env = False
+        if getattr(feature, "needs_background", False):
+            if "background_image" not in info:
+                raise ValueError("the servo's feature subtracts a background (segmentation='mog2') but the reset "
+                                 "info has no 'background_image'; use a cloth_envs env or a 'gmm' dictionary")
+            feature.set_background(info["background_image"])
+            self.servo.reset()  # goal features cached under the previous background are stale
         if self.own_goals:
             self.servo.set_goals(list(info["goal_images"]), info["goal_costs"] if mode == "sequence" else None)
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        feature = getattr(self.servo, "feature", None)
+        if (self._background_from_env and getattr(feature, "needs_background", False) and self.env is not None
+                and episode_start is not None and np.any(episode_start)):
+            background = getattr(self.env.unwrapped, "background_image", None)
+            if background is not None:
+                feature.set_background(background)
         if self.own_goals and isinstance(observation, Mapping):
             observation = {"image": observation["image"]}
         return self.servo.predict(observation, state, episode_start, deterministic)
@@ -148,7 +171,7 @@ def _servo(kind: str) -> Callable[..., Any]:
         params.setdefault("max_step", float(env.unwrapped.max_step))
         params.setdefault("control_rate", control_rate_of(env))
         cls = {"how": DictionaryServoPolicy, "interaction": InteractionMatrixServo, "broyden": BroydenServo}[kind]
-        return GoalListServo(cls(dictionary, feature, **params))
+        return GoalListServo(cls(dictionary, feature, **params), env)
 
     return build
 

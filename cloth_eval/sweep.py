@@ -510,12 +510,16 @@ def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | 
 
 def dictionary_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | None = None) -> str:
     """The content hash that names a built dictionary: its demonstrations (:func:`dataset_key`),
-    feature, n_pairs, n_words, seed, fit_frames, the dictionary file format and package versions."""
+    feature (name and every default parameter: a default's change, such as the segmentation becoming
+    background subtraction, builds a new dictionary), n_pairs, n_words, seed, fit_frames, the dictionary
+    file format and package versions."""
     from how_policy.dictionary import FORMAT_VERSION
+    from how_policy.features import make_feature
 
     versions = dict(versions or package_versions())
     return digest({"format": DICTIONARY_CACHE_FORMAT, "dataset": dataset_key(task, s, versions),
-                   "feature": s.feature, "n_pairs": s.n_pairs, "n_words": s.n_words, "seed": s.seed,
+                   "feature": s.feature, "feature_params": make_feature(s.feature).config()["params"],
+                   "n_pairs": s.n_pairs, "n_words": s.n_words, "seed": s.seed,
                    "fit_frames": s.fit_frames, "dictionary_format": FORMAT_VERSION, "versions": versions})
 
 

@@ -97,7 +97,9 @@ def test_dictionary_stores_fitted_feature(data):
     assert vfd.meta["env_id"] == ENV and vfd.meta["train_seeds"] == [0] and vfd.meta["frame_rate"] == 10.0
     feat = feature_from_config(vfd.feature_config)
     VisualFeedbackDictionary.load(data["dict"], feat)  # the stored, fitted feature passes the check
-    other = make_feature("how+hog").fit(np.random.default_rng(0).integers(0, 255, (64, 64, 3), dtype=np.uint8))
+    assert vfd.feature_config["params"]["segmentation"] == "mog2"  # the default: background subtraction
+    other = make_feature("how+hog", segmentation="gmm").fit(
+        np.random.default_rng(0).integers(0, 255, (64, 64, 3), dtype=np.uint8))
     with pytest.raises(ValueError, match="feature config"):
         VisualFeedbackDictionary.load(data["dict"], other)
     assert np.all(np.isfinite(vfd.delta_s)) and np.abs(vfd.delta_r).max() > 0

@@ -9,7 +9,20 @@ import math
 
 import numpy as np
 
-__all__ = ["cloth_image"]
+__all__ = ["cloth_image", "table_image"]
+
+
+def _table(height: int, width: int, background: tuple[int, int, int]) -> np.ndarray:
+    yy = np.mgrid[0:height, 0:width][0].astype(np.float64)
+    return np.asarray(background, dtype=np.float64) * (1.0 - 0.05 * (yy / height))[..., None]
+
+
+def table_image(rng: np.random.Generator, height: int = 128, width: int = 128, *,
+                background: tuple[int, int, int] = (176, 164, 148), noise: float = 2.0) -> np.ndarray:
+    """The plain, slightly shaded table of :func:`cloth_image` without the cloth: the background scene of
+    background-subtraction segmentation (``feature.set_background``)."""
+    img = _table(height, width, background) + rng.normal(0.0, noise, size=(height, width, 3))
+    return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
 
 def cloth_image(
@@ -66,7 +79,7 @@ def cloth_image(
         env = np.exp(-(along / length) ** 2 - (across / (1.5 * period)) ** 2)
         shading += wrinkle_amplitude * env * np.sin(2 * math.pi * across / period + rng.uniform(0, 2 * math.pi))
 
-    bg = np.asarray(background, dtype=np.float64) * (1.0 - 0.05 * (yy / height))[..., None]
+    bg = _table(height, width, background)
     fg = np.asarray(cloth, dtype=np.float64) * np.clip(shading, 0.2, 1.6)[..., None]
     img = fg * inside_soft[..., None] + bg * (1.0 - inside_soft[..., None])
     img += rng.normal(0.0, noise, size=img.shape)
