@@ -171,7 +171,7 @@ def test_calls_after_close_raise(env_id):
 def policy_parts():
     rng = np.random.default_rng(0)
     image = cloth_image(rng, 64, 64)
-    feature = make_feature("how+hog").fit([image])
+    feature = make_feature("how+hog", segmentation="gmm").fit([image])  # a synthetic image: no background scene
     d = feature.dim(image.shape)
     dictionary = VisualFeedbackDictionary(rng.standard_normal((12, d)).astype(np.float32),
                                           rng.standard_normal((12, 6)).astype(np.float32), feature.config())

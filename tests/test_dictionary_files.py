@@ -23,7 +23,7 @@ def how_dictionary(tmp_path_factory):
     """A how+hog dictionary built as the pipeline builds it: the feature fitted, its config stored."""
     rng = np.random.default_rng(0)
     frames = [[cloth_image(rng, 64, 64, center=(0.02 * t, 0.0)) for t in range(6)] for _ in range(3)]
-    feature = make_feature("how+hog").fit(frames[0][:2])
+    feature = make_feature("how+hog", segmentation="gmm").fit(frames[0][:2])
     feats = [np.stack([feature(im) for im in traj]) for traj in frames]
     confs = [np.cumsum(rng.normal(0, 0.01, (6, 6)), axis=0) for _ in frames]
     vfd = build_dictionary(feats, confs, 40, 10, 10.0, rng, feature.config())
@@ -56,7 +56,7 @@ def test_readme_loading_example_runs_as_written(how_dictionary, tmp_path, monkey
 
 def test_unfitted_feature_is_refused_with_a_short_message(how_dictionary):
     with pytest.raises(ValueError) as err:
-        VisualFeedbackDictionary.load(how_dictionary["path"], make_feature("how+hog"))
+        VisualFeedbackDictionary.load(how_dictionary["path"], make_feature("how+hog", segmentation="gmm"))
     message = str(err.value)
     assert "dict.npz" in message and "state.foreground" in message and "make_feature()" in message
     assert len(message) < 400 and "[[" not in message  # names fields, does not dump covariances
@@ -64,7 +64,7 @@ def test_unfitted_feature_is_refused_with_a_short_message(how_dictionary):
     vfd = VisualFeedbackDictionary.load(how_dictionary["path"])
     image = how_dictionary["frames"][2][3]
     assert VisualFeedbackDictionary.load(how_dictionary["path"], vfd.make_feature()).n_words == vfd.n_words
-    fitted = make_feature("how+hog").fit(how_dictionary["frames"][0][:2])
+    fitted = make_feature("how+hog", segmentation="gmm").fit(how_dictionary["frames"][0][:2])
     assert np.array_equal(vfd.make_feature()(image), fitted(image))
 
 
