@@ -133,9 +133,9 @@ def test_goal_sequence_advances_and_rgb_goal_follows() -> None:
     obs, info = env.reset(seed=5)
     sequence_images = info["goal_images"]
     u = env.unwrapped
-    assert [g.name for g in info["goals"]] == ["lifted", "upright", "folded"]
-    assert info["goal_images"].shape == (3, 128, 128, 3)
-    np.testing.assert_array_equal(info["goal_costs"], [0.0, 1.0, 2.0])
+    assert [g.name for g in info["goals"]] == ["lifted", "upright", "over", "folded"]
+    assert info["goal_images"].shape == (4, 128, 128, 3)
+    np.testing.assert_array_equal(info["goal_costs"], [0.0, 1.0, 2.0, 3.0])
     np.testing.assert_array_equal(obs["goal_image"], info["goal_images"][0])
     expert = ScriptedExpert(env)
     expert.reset()
@@ -145,7 +145,7 @@ def test_goal_sequence_advances_and_rgb_goal_follows() -> None:
         np.testing.assert_array_equal(obs["goal_image"], u.goals[info["goal_index"]].image)
         assert info["goal_index"] >= seen[-1]
         seen.append(info["goal_index"])
-    assert sorted(set(seen)) == [0, 1, 2] and info["goals_remaining"] == 0 and info["is_success"]
+    assert sorted(set(seen)) == [0, 1, 2, 3] and info["goals_remaining"] == 0 and info["is_success"]
     # The single mode of the same seed has only the final goal, and the same final image.
     _, single = env.reset(seed=5, options={"goal_mode": "single"})
     assert len(single["goals"]) == 1
