@@ -1,8 +1,9 @@
 """Does the task camera see the work? Border margins of the cloth and grippers in every frame of
-every task's scripted expert (see :mod:`cloth_envs.camera`).
+every task's scripted expert (see :mod:`cloth_eval.coverage`).
 
     python -m benchmarks.camera_coverage [--seeds 2000-2049] [--sizes 128,64] [--jitter 0.01]
-                                         [--human-speed 1.0] [--tasks ClothFold-v0,...] [--json PATH]
+                                         [--human-speed 1.0] [--camera wide|main] [--tasks ClothFold-v0,...]
+                                         [--json PATH]
 
 Per task: the smallest pixel margin of the cloth (segmentation render) and of the robot grippers
 (projected centres, and their geom pixels) and of the human hands (geom pixels) over all frames
@@ -18,9 +19,9 @@ import argparse
 import time
 
 import cloth_envs
-from cloth_envs.camera import expert_coverages
+from cloth_eval.coverage import expert_coverages
 from cloth_envs.registry import TASKS, task_ids
-from cloth_envs.simulator import VisualRandomization
+from cloth_envs.simulator import CAMERAS, VisualRandomization
 from cloth_eval.reports import write_json
 from cloth_eval.seeds import parse_seeds
 
@@ -32,6 +33,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--jitter", type=float, default=VisualRandomization().camera_jitter,
                         help="camera position jitter half-range, metres (its 8 corners are tested)")
     parser.add_argument("--human-speed", type=float, default=1.0, help="human_speed of the human tasks")
+    parser.add_argument("--camera", default="wide", choices=CAMERAS, help="the env's camera (default: wide)")
     parser.add_argument("--tasks", default=",".join(task_ids()), help="comma-separated task ids")
     parser.add_argument("--json", default=None, help="write the summaries to this JSON file")
     args = parser.parse_args(argv)
@@ -53,18 +55,18 @@ def main(argv: list[str] | None = None) -> list[dict]:
     args = parse_args(argv)
     seeds = parse_seeds(args.seeds)
     rows = []
-    print(f"seeds {args.seeds}, sizes {args.sizes}, camera jitter ±{args.jitter} m (8 corners), "
+    print(f"camera {args.camera}, seeds {args.seeds}, sizes {args.sizes}, camera jitter ±{args.jitter} m (8 corners), "
           f"human_speed {args.human_speed}")
     print(f"{'task':22s} {'size':>4s} {'frames':>6s} {'cloth':>5s} {'robot':>5s} {'r_pix':>5s} {'hands':>5s} "
           f"{'border':>6s} {'frac mean':>9s} {'frac min':>8s}  worst seed")
     for env_id in args.tasks:
         t0 = time.perf_counter()
-        kwargs = {"human_speed": args.human_speed} if TASKS[env_id].human else {}
+        kwargs = {"camera": args.camera, **({"human_speed": args.human_speed} if TASKS[env_id].human else {})}
         for s in expert_coverages(env_id, seeds, args.sizes, args.jitter, env_kwargs=kwargs):
             print(f"{env_id:22s} {s.size[0]:4d} {s.frames:6d} {fmt(s.cloth_margin)} {fmt(s.robot_margin)} "
                   f"{fmt(s.robot_pixel_margin)} {fmt(s.hand_pixel_margin)} {s.border_frames:6d} "
                   f"{s.cloth_fraction_mean:9.3f} {s.cloth_fraction_min:8.3f}  {s.worst_seed}  ({time.perf_counter() - t0:.0f} s)", flush=True)
-            rows.append({**s.as_dict(), "jitter": args.jitter, "human_speed": args.human_speed})
+            rows.append({**s.as_dict(), "camera": args.camera, "jitter": args.jitter, "human_speed": args.human_speed})
     if args.json:
         write_json(args.json, rows)
     return rows

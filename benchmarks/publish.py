@@ -1,13 +1,15 @@
 """Copy the small results of a sweep, the offline metric and the RL runs into ``benchmarks/results``
 and regenerate the README's result tables from them (the tables are never typed by hand).
 
-    python -m benchmarks.publish [--sweep outputs/sweeps/full] [--offline outputs/offline_direction] \
-        [--study outputs/velocity_study] [--rl outputs/rl] [--readme README.md]
+    python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
+        [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
+        [--readme README.md]
 
 README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` are replaced:
 ``closed-loop`` (every method on every task, default condition), ``visuals`` (the same with
 randomized visuals), ``human-speed`` (the human tasks with a faster person), ``conditions``
-(materials and randomized physics, from the conditions profile's folder), ``offline`` (the
+(materials and randomized physics, from the conditions profile's folder), ``servo`` (the servo
+profile: single goal against the task's goal sequence, default and randomized visuals), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times). A block whose
 source is missing is left as it is.
@@ -88,6 +90,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--sweep", type=Path, default=Path("outputs/sweeps/full"))
     p.add_argument("--conditions", type=Path, default=Path("outputs/sweeps/conditions"),
                    help="the conditions profile's sweep folder (materials, randomized physics)")
+    p.add_argument("--servo", type=Path, default=Path("outputs/sweeps/servo"),
+                   help="the servo profile's sweep folder (single goal against the goal sequence)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
@@ -126,6 +130,19 @@ def main(argv: Sequence[str] | None = None) -> int:
                 shutil.copy2(a.conditions / name, dest / name)
         blocks["conditions"] = results_table(json.loads((a.conditions / "summary.json").read_text()), tasks,
                                              order, labels)
+    if (a.servo / "summary.json").is_file():
+        dest = a.results / a.servo.name
+        (dest / "strips").mkdir(parents=True, exist_ok=True)
+        for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"):
+            if (a.servo / name).is_file():
+                shutil.copy2(a.servo / name, dest / name)
+        for strip in sorted((a.servo / "strips").glob("*-how-sequence.png")):
+            shutil.copy2(strip, dest / "strips" / strip.name)
+        servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
+                        "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
+        blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
+                                        ("how-sequence", "how-single", "interaction-sequence", "broyden-sequence",
+                                         "random", "expert"), servo_labels)
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             for ext in (".json", ".csv", ".png"):

@@ -23,6 +23,7 @@ from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
 from cloth_envs.materials import Material, Randomization, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
 from cloth_envs.simulator import (
+    CAMERAS,
     MAX_IMAGE_SIZE,
     ROBOT_GRIPPERS,
     ClothSimulator,
@@ -95,6 +96,10 @@ class ClothEnv(gym.Env, EzPickle):
     :param sim_options: physics settings of :class:`~cloth_envs.simulator.SimConfig` to change
         (``vertex_radius``, ``self_collision``, ``self_collision_mode``, ``contact_margin``,
         ``solver_tolerance``, ``solver_iterations``).
+    :param camera: ``"main"`` (default) or ``"wide"``: a camera that shows the whole cloth and both
+        robot grippers in every frame of every task's expert (also under the camera jitter of
+        ``randomize_visuals``), at the cost of a smaller cloth (5-12% of the pixels against 10-19%;
+        ``python -m benchmarks.camera_coverage``).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
@@ -126,15 +131,17 @@ class ClothEnv(gym.Env, EzPickle):
         timestep: float = 0.025,
         goal_mode: str | None = None,
         sim_options: dict[str, Any] | None = None,
+        camera: str = "main",
     ) -> None:
         EzPickle.__init__(
             self, obs_mode=obs_mode, image_size=image_size, render_mode=render_mode,
             render_size=render_size, cloth_count=cloth_count, cloth_size=cloth_size, material=material,
             randomize_physics=randomize_physics, physics_ranges=physics_ranges,
             randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
-            timestep=timestep, goal_mode=goal_mode, sim_options=sim_options,
+            timestep=timestep, goal_mode=goal_mode, sim_options=sim_options, camera=camera,
         )
         self.goal_mode = self._check_goal_mode(goal_mode)
+        check_choice("camera", camera, CAMERAS)
         # Every argument is checked here, before anything is built (cloth_envs.validation).
         check_choice("obs_mode", obs_mode, OBS_MODES)
         if render_mode is not None:
@@ -162,6 +169,7 @@ class ClothEnv(gym.Env, EzPickle):
             mesh=self._make_mesh(cloth_size, cloth_count),
             material=material,
             timestep=timestep,
+            camera=camera,
             **_check_sim_options(sim_options),
         )))
         self._viewer = PassiveViewer(self.sim, self.metadata["render_fps"]) if render_mode == "human" else None

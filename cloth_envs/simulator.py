@@ -211,6 +211,8 @@ class SimConfig:
     :param contact_margin: flex contact margin, m (contacts start this far before touching).
     :param solver_tolerance: CG solver tolerance.
     :param solver_iterations: CG solver iteration cap.
+    :param camera: the scene camera that renders observations (:data:`CAMERAS`): ``"main"`` (the
+        default) or ``"wide"`` (sees every expert frame whole; see ``assets/scene.xml``).
     """
 
     mesh: ClothMesh = field(default_factory=square_grid)
@@ -230,8 +232,11 @@ class SimConfig:
     solver_iterations: int = 100
     cloth_rgba: tuple[float, float, float, float] = (0.15, 0.35, 0.75, 1.0)
     workspace: Workspace = field(default_factory=Workspace)
+    camera: str = "main"
 
     def __post_init__(self) -> None:
+        if self.camera not in CAMERAS:
+            raise ValueError(f"camera must be one of {CAMERAS}, got {self.camera!r}")
         if self.self_collision_mode not in SELF_COLLISION_MODES:
             raise ValueError(f"self_collision_mode must be one of {SELF_COLLISION_MODES}, "
                              f"got {self.self_collision_mode!r}")
@@ -246,6 +251,7 @@ class SimConfig:
 
 
 SELF_COLLISION_MODES = ("auto", "narrow", "bvh", "sap")
+CAMERAS = ("main", "wide")  # the cameras of assets/scene.xml
 
 
 class ClothSimulator:
@@ -341,7 +347,7 @@ class ClothSimulator:
                 self._grasp_eq[(g, key)] = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp_{g}_{key}")
         self._grasp_eq_ids = np.array(list(self._grasp_eq.values()), dtype=np.intp)
         self._centre_grasp_anchors()
-        self.camera_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, "main")
+        self.camera_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, self.config.camera)
         self.table_geom_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
         self.cloth_height = float(self.vertex_rest[0, 2])
 

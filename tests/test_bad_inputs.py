@@ -45,6 +45,7 @@ ENV_CASES = [
     ({"obs_mode": "depth"}, ValueError, r"obs_mode must be one of \['rgb', 'rgb_goal', 'state'\], got 'depth'"),
     ({"obs_mode": ["rgb"]}, ValueError, r"obs_mode must be one of"),
     ({"render_mode": "rgb"}, ValueError, r"render_mode must be one of \['rgb_array', 'human'\], got 'rgb'"),
+    ({"camera": "top"}, ValueError, r"camera must be one of \[.main., .wide.\], got .top."),
     ({"randomize_physics": "yes"}, TypeError, r"randomize_physics must be True or False, got 'yes'"),
     ({"randomize_visuals": 1}, TypeError, r"randomize_visuals must be True or False, got 1"),
     ({"physics_ranges": (0.5, 2.0)}, TypeError, r"physics_ranges must be a Randomization or None"),

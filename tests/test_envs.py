@@ -321,14 +321,17 @@ def test_expert_beats_random(env_id: str) -> None:
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_camera_sees_the_whole_work(env_id: str) -> None:
-    # Every frame of the expert (reset and each step), at the nominal camera and at the 8 corners
-    # of randomize_visuals' camera jitter: the cloth's pixels in the segmentation render stay off
-    # the image border and the robot grippers project inside it (the old camera lost the lifted
-    # cloth off the top in flatten, place and human fold; benchmarks/camera_coverage.py).
-    from cloth_envs.camera import expert_coverage
+    # camera="wide": every frame of the expert (reset and each step), at the nominal camera and at
+    # the 8 corners of randomize_visuals' camera jitter: the cloth's pixels in the segmentation
+    # render stay off the image border and the robot grippers project inside it (the default
+    # "main" camera loses the lifted cloth off the top in flatten and place: checked below).
+    from cloth_eval.coverage import expert_coverage
     from cloth_envs.simulator import VisualRandomization
 
-    s = expert_coverage(env_id, [2], size=64, jitter=VisualRandomization().camera_jitter)
+    jitter = VisualRandomization().camera_jitter
+    s = expert_coverage(env_id, [2], size=64, jitter=jitter, env_kwargs={"camera": "wide"})
+    if env_id in ("ClothFlatten-v0", "ClothPlace-v0"):
+        assert expert_coverage(env_id, [2], size=64, jitter=jitter).border_frames > 0
     assert s.frames > 10
     assert s.cloth_margin >= 1, s
     assert s.robot_margin >= 1 and s.robot_pixel_margin >= 1, s
