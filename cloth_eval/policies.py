@@ -211,7 +211,8 @@ class PolicySpec:
         return out
 
 
-_SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window", "stall_progress", "max_step",
+_SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window", "stall_progress", "stall_speed",
+                 "max_step",
                  "control_rate", "saturation")
 
 

@@ -122,6 +122,7 @@ class _JacobianServo(ServoPolicyBase):
         saturation: str,
         stall_window: int,
         stall_progress: float,
+        stall_speed: float,
     ) -> None:
         if words is None and jacobian is None:
             raise ValueError("give words (a dictionary or (delta_s, delta_r)) or a jacobian")
@@ -165,6 +166,7 @@ class _JacobianServo(ServoPolicyBase):
             saturation=saturation,
             stall_window=stall_window,
             stall_progress=stall_progress,
+            stall_speed=stall_speed,
         )
 
     @property
@@ -205,12 +207,13 @@ class InteractionMatrixServo(_JacobianServo):
         saturation: str = "scale",
         stall_window: int = 5,
         stall_progress: float = 0.05,
+        stall_speed: float = 1.0,
     ) -> None:
         super().__init__(
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
-            stall_window=stall_window, stall_progress=stall_progress,
+            stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
         )
         self.interaction_matrix = self.jacobian0
         self._pinv = _damped_pinv(self.jacobian0, self.damping)  # (n_dof, k)
@@ -250,6 +253,7 @@ class BroydenServo(_JacobianServo):
         saturation: str = "scale",
         stall_window: int = 5,
         stall_progress: float = 0.05,
+        stall_speed: float = 1.0,
     ) -> None:
         if not (np.isfinite(gamma) and 0 < gamma <= 1):
             raise ValueError(f"gamma must be in (0, 1], got {gamma}")
@@ -257,7 +261,7 @@ class BroydenServo(_JacobianServo):
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
-            stall_window=stall_window, stall_progress=stall_progress,
+            stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
         )
         self.gamma = float(gamma)
         self.min_step = float(min_step)

@@ -65,6 +65,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
         saturation: str = "scale",
         stall_window: int = 5,
         stall_progress: float = 0.05,
+        stall_speed: float = 1.0,
     ) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
             raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
@@ -90,6 +91,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
             saturation=saturation,
             stall_window=stall_window,
             stall_progress=stall_progress,
+            stall_speed=stall_speed,
         )
 
     @property

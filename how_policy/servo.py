@@ -64,6 +64,7 @@ class _EnvState:
     remaining: np.ndarray | None = None  # bool (M,), goals not yet reached (sequence mode)
     initial_error: np.ndarray | None = None  # (M,), |s - s*_i| at the first step
     history: list[float] = field(default_factory=list)  # relative errors of the active goal since it became active
+    speeds: list[float] = field(default_factory=list)  # |v| commanded for the active goal since it became active
     active: int | None = None  # goal index used at the last step
     reached: list[int] = field(default_factory=list)  # goals removed, in order
     goal_key: bytes | None = None  # cache for a per-observation goal image
@@ -94,11 +95,16 @@ class ServoPolicyBase:
       ``reach_tol`` (the feature error stops falling): after at least ``stall_window`` steps on
       it, the smallest relative error of the last ``stall_window`` steps is not below
       ``(1 - stall_progress)`` times the smallest one before them. The last goal is never left
-      this way. ``stall_window=0`` switches on ``reach_tol`` only. The defaults (5 steps, 5%) were
+      this way. With ``stall_speed`` < 1 the goal must also have slowed the servo down: the speed
+      it commands is at most ``stall_speed`` times the speed at its first step on the goal (a far
+      goal whose feature error does not fall yet is not left). ``stall_window=0`` switches on
+      ``reach_tol`` only. The defaults (5 steps, 5%) were
       chosen on validation seeds 500-509 of ClothFold-v0's sequence: normalized performance +0.69
       against +0.06 on ``reach_tol`` alone, where the servo stalled on the first goal for good
       (a rendered goal image is never matched exactly: the feature error of the expert's own final
-      frame to the goal image is 0.28 of the start error).
+      frame to the goal image is 0.28 of the start error). ``stall_speed`` is off (1) by default;
+      0.5 raised ClothPlace-v0's sequence (gain 4) from 10% to 40% success on those seeds and
+      lowered ClothFlatten-v0's from 80% to 40%, so it is set per task (``benchmarks/configs``).
 
     A dict observation with a ``"goal_image"`` entry gives each batch element its own single goal
     and overrides the goals set with :meth:`set_goals`.
@@ -119,6 +125,7 @@ class ServoPolicyBase:
         saturation: str = "scale",
         stall_window: int = 5,
         stall_progress: float = 0.05,
+        stall_speed: float = 1.0,
     ) -> None:
         if goal_mode not in GOAL_MODES:
             raise ValueError(f"goal_mode must be one of {GOAL_MODES}, got {goal_mode!r}")
@@ -136,6 +143,9 @@ class ServoPolicyBase:
         if isinstance(stall_progress, (bool, np.bool_)) or not isinstance(stall_progress, (int, float, np.integer, np.floating)) \
                 or not 0 <= stall_progress < 1:
             raise ValueError(f"stall_progress must be a number in [0, 1), got {stall_progress!r}")
+        if isinstance(stall_speed, (bool, np.bool_)) or not isinstance(stall_speed, (int, float, np.integer, np.floating)) \
+                or not 0 < stall_speed <= 1:
+            raise ValueError(f"stall_speed must be a number in (0, 1], got {stall_speed!r}")
         if saturation not in ("scale", "clip"):
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
         ms = as_float_array(max_step, "max_step", ndim=(0, 1))
@@ -152,6 +162,7 @@ class ServoPolicyBase:
         self.reach_tol = float(reach_tol)
         self.stall_window = int(stall_window)
         self.stall_progress = float(stall_progress)
+        self.stall_speed = float(stall_speed)
         self.saturation = saturation
         self.goal_features: np.ndarray | None = None
         self.goal_costs: np.ndarray | None = None
@@ -326,10 +337,10 @@ class ServoPolicyBase:
                     else:
                         i_star = int(live[np.argmin(self.goal_costs[live] + rel[live])])
                     if st.active != i_star:
-                        st.history = []
+                        st.history, st.speeds = [], []
                     st.active = i_star
                     st.history.append(float(rel[i_star]))
-                    if live.size > 1 and (rel[i_star] < self.reach_tol or self._stalled(st.history)):
+                    if live.size > 1 and (rel[i_star] < self.reach_tol or self._stalled(st)):
                         st.remaining[i_star] = False
                         st.reached.append(i_star)
                         continue
@@ -341,10 +352,14 @@ class ServoPolicyBase:
             st.active = int(idx[b])
         return G[idx]
 
-    def _stalled(self, history: list[float]) -> bool:
-        """Whether the relative errors ``history`` of one goal have stopped falling (see the class doc)."""
-        w = self.stall_window
+    def _stalled(self, st: _EnvState) -> bool:
+        """Whether the servo has converged on the active goal: its relative error stopped falling
+        and its commanded speed fell to ``stall_speed`` of the speed it had when the goal became
+        active (see the class doc)."""
+        w, history = self.stall_window, st.history
         if w == 0 or len(history) <= w:
+            return False
+        if st.speeds and st.speeds[-1] > self.stall_speed * st.speeds[0]:
             return False
         return min(history[-w:]) >= (1.0 - self.stall_progress) * min(history[:-w])
 
@@ -434,6 +449,7 @@ class ServoPolicyBase:
     def _step(self, feats: np.ndarray, goals: np.ndarray | None, fresh: np.ndarray) -> np.ndarray:
         B = feats.shape[0]
         env_ids = np.arange(B)
+        goals_from_list = goals is None
         if goals is None:
             goals = self._goal_targets(feats, fresh)
         else:
@@ -441,6 +457,9 @@ class ServoPolicyBase:
                 st.active = 0
         self._before_step(feats, env_ids, fresh)
         v = -self.gain * self._velocity_batch(feats - goals, env_ids)
+        if goals_from_list:
+            for b, st in enumerate(self._envs[:B]):
+                st.speeds.append(float(np.linalg.norm(v[b])))
         act = velocity_to_action(v, self.control_rate, self.max_step, self.saturation)
         self._after_step(feats, act, env_ids)
         for st in self._envs[:B]:

@@ -345,3 +345,19 @@ def test_sequence_leaves_a_goal_it_has_converged_on_without_reaching_it():
         DictionaryServoPolicy(vfd, None, stall_window=-1)
     with pytest.raises(ValueError, match="stall_progress"):
         DictionaryServoPolicy(vfd, None, stall_progress=1.5)
+
+
+def test_a_goal_counts_as_converged_only_once_the_servo_has_slowed_down():
+    from how_policy.servo import _EnvState
+
+    _, _, vfd = linear_problem(7)
+    plateau = [1.0, 0.9, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8]  # no progress over the last 5 steps
+    for stall_speed, speeds, expected in ((1.0, [1.0, 1.0], True), (0.5, [1.0, 0.9], False),
+                                          (0.5, [1.0, 0.4], True)):
+        pol = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5, stall_speed=stall_speed)
+        assert pol._stalled(_EnvState(history=plateau, speeds=speeds)) is expected
+    pol = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5)
+    assert not pol._stalled(_EnvState(history=[1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4], speeds=[1.0, 0.1]))  # progress
+    assert not pol._stalled(_EnvState(history=plateau[:5], speeds=[1.0, 0.1]))  # fewer steps than the window
+    with pytest.raises(ValueError, match="stall_speed"):
+        DictionaryServoPolicy(vfd, None, stall_speed=0.0)

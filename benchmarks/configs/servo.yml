@@ -13,24 +13,29 @@ conditions:
 methods:
   - method: expert
   - method: random
-  # gains chosen on validation seeds 500-509 (by mean normalized performance among 0.5, 1, 2, 4)
+  # single goal: the gains of the full profile (validation seeds 500-509, among 0.5, 1, 2, 4)
   - method: how
     name: how-single
     goal_mode: single
-    params: &gains
+    params:
       gain: {ClothFlatten-v0: 4.0, ClothPlace-v0: 0.5, ClothFold-v0: 2.0}
+  # goal sequence: gain and stall_speed chosen on validation seeds 500-509 (gains 1, 2, 4, 6, 8;
+  # stall_speed 0.5, 0.7, 1): place 4 / 0.5 (40% success, +0.59), flatten 4 / 1 (80%, +0.75),
+  # fold 4 / 1 (10%, +0.69). The L+ and Broyden servos get the same goal list and settings.
   - method: how
     name: how-sequence
     goal_mode: sequence
-    params: *gains
+    params: &sequence
+      gain: 4.0
+      stall_speed: {ClothFlatten-v0: 1.0, ClothPlace-v0: 0.5, ClothFold-v0: 1.0}
   - method: interaction
     name: interaction-sequence
     goal_mode: sequence
-    params: *gains
+    params: *sequence
   - method: broyden
     name: broyden-sequence
     goal_mode: sequence
-    params: *gains
+    params: *sequence
 dictionary:
   seeds: 0-19
   feature: how+hog
