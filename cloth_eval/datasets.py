@@ -422,11 +422,15 @@ def reference_scores(env_id: str, max_steps: int | None = None, seeds: Sequence[
 def collect(env_id: str, seeds: Sequence[int], source: str = "expert", out: str | Path = DEFAULT_DATASETS,
             dataset_id: str | None = None, *, noise: float = 0.02, noise_tau: float = 10.0,
             random_std: float = 0.6, max_steps: int | None = None, overwrite: bool = False,
-            ref_seeds: Sequence[int] = REF_SEEDS, progress: bool = True) -> Path:
+            ref_seeds: Sequence[int] = REF_SEEDS, progress: bool = True,
+            env_kwargs: dict[str, Any] | None = None) -> Path:
     """Record one episode per (seed, source) and write a Minari dataset; returns its ``data`` path.
 
     ``source``: ``"expert"``, ``"random"`` or ``"both"`` (one episode of each per seed).
     ``ref_seeds``: the seeds of the reference scores (empty: none recorded).
+    ``env_kwargs``: more arguments of the env (e.g. ``{"position_noise": 0.06}`` for held-out starts
+    wider than the training ones); recorded, and used again wherever the episodes are regenerated
+    (goal and background images). The reference scores use the env's defaults.
     """
     from tqdm import tqdm
 
@@ -437,6 +441,15 @@ def collect(env_id: str, seeds: Sequence[int], source: str = "expert", out: str 
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ValueError("seeds: empty; give at least one seed")
+    env_kwargs = dict(env_kwargs or {})
+    clash = sorted(set(env_kwargs) & {"obs_mode", "max_episode_steps"})
+    if clash:
+        raise ValueError(f"env_kwargs may not set {clash}: datasets record obs_mode='rgb' images "
+                         "and take the episode length from max_steps")
+    try:
+        json.dumps(env_kwargs)
+    except TypeError as err:
+        raise ValueError(f"env_kwargs must hold JSON values (they are recorded in the dataset), got {env_kwargs!r}") from err
     overlap = sorted(set(seeds) & set(ref_seeds))
     if overlap:
         raise ValueError(f"seeds {overlap} are also reference-score seeds (ref_seeds); keep them disjoint")
@@ -448,13 +461,13 @@ def collect(env_id: str, seeds: Sequence[int], source: str = "expert", out: str 
             raise FileExistsError(f"dataset {target} exists (pass overwrite=True / --overwrite)")
         shutil.rmtree(target)
     state: dict[str, Any] = {"seed": None, "source": None, "goal_digest": None, "metric_keys": []}
-    env = make_env(env_id, max_steps=max_steps, obs_mode="rgb")
+    env = make_env(env_id, max_steps=max_steps, obs_mode="rgb", **env_kwargs)
     _, info0 = env.reset(seed=seeds[0])
     state["metric_keys"] = metric_keys(info0)
     record = {
         "format": DATASET_FORMAT,
         "env_id": env_id,
-        "env_kwargs": {"obs_mode": "rgb"},
+        "env_kwargs": {"obs_mode": "rgb", **env_kwargs},
         "image_shape": list(env.observation_space.shape),
         "max_steps": max_steps if max_steps is not None else env.spec.max_episode_steps,
         "control_rate": control_rate_of(env),

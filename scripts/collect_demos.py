@@ -12,6 +12,7 @@ are described in :mod:`cloth_eval.datasets`.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from typing import Sequence
 
@@ -31,12 +32,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--noise-tau", type=float, default=10.0, help="noise correlation time, steps")
     p.add_argument("--random-std", type=float, default=0.6, help="std of the smooth random motion")
     p.add_argument("--max-steps", type=int, default=None, help="episode length (default: the env's)")
+    p.add_argument("--env-kwargs", default=None,
+                   help='JSON object of env arguments, e.g. \'{"position_noise": 0.06, "yaw_noise": 0.4}\' (recorded)')
     p.add_argument("--overwrite", action="store_true")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    env_kwargs = None
+    if a.env_kwargs is not None:
+        try:
+            env_kwargs = json.loads(a.env_kwargs)
+        except json.JSONDecodeError as err:
+            p.error(f"--env-kwargs must be a JSON object, got {a.env_kwargs!r} ({err})")
+        if not isinstance(env_kwargs, dict):
+            p.error(f"--env-kwargs must be a JSON object, got {a.env_kwargs!r}")
     path = collect(a.env, parse_seeds(a.seeds), a.source, a.out, a.dataset_id, noise=a.noise,
                    noise_tau=a.noise_tau, random_std=a.random_std, max_steps=a.max_steps,
-                   overwrite=a.overwrite, progress=not a.quiet)
+                   overwrite=a.overwrite, progress=not a.quiet, env_kwargs=env_kwargs)
     _, meta = load_dataset(path)
     print(f"wrote {path.parent} ({meta['seeds'][0]}..{meta['seeds'][-1]}, source {a.source}, "
           f"mean final normalized performance {meta['mean_final_normalized_performance']:.3f}, "

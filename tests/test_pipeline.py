@@ -227,3 +227,19 @@ def test_velocity_error_study(data, tmp_path):
     assert all(np.isfinite(r["velocity_error"]) and r["velocity_error"] >= 0 for r in rows)
     assert len({r["zero_velocity_error"] for r in rows}) == 1 and rows[0]["zero_velocity_error"] > 0
     assert plot_velocity_error(rows, str(tmp_path / "study.png")) and (tmp_path / "study.png").stat().st_size > 1000
+
+
+def test_collect_records_env_kwargs_and_regenerates_goals_with_them(tmp_path):
+    # Held-out starts wider than the training ones: the env arguments are recorded and the goal
+    # images are regenerated with them (with the defaults the recorded goal digest would differ).
+    wide = {"position_noise": 0.09, "yaw_noise": 0.6}
+    path = collect(ENV, [3], "expert", tmp_path, "cloth/t-wide-v0", max_steps=2, ref_seeds=(), progress=False,
+                   env_kwargs=wide)
+    trajs, meta = load_trajectories(path, with_goal_images=True)
+    assert meta["env_kwargs"] == {"obs_mode": "rgb", **wide}
+    assert trajs[0].goal_image is not None
+    meta_default = {**meta, "env_kwargs": {"obs_mode": "rgb"}}
+    with pytest.raises(ValueError, match="differs"):
+        attach_goal_images(load_trajectories(path)[0], meta_default)
+    with pytest.raises(ValueError, match="obs_mode"):
+        collect(ENV, [3], "expert", tmp_path, "cloth/t-bad-v0", env_kwargs={"obs_mode": "state"}, progress=False)

@@ -11,7 +11,7 @@ from cloth_envs.env import ClothEnv
 from cloth_envs.experts import lay_down_goals, lay_down_to_goal
 from cloth_envs.goals import Goal
 from cloth_envs.metrics import covered_area
-from cloth_envs.validation import check_interval, check_range
+from cloth_envs.validation import check_interval, check_nonnegative, check_range
 
 HELD = ("corner_mm", "corner_pm")  # the edge nearest the camera
 FAR = ("corner_mp", "corner_pp")
@@ -46,6 +46,7 @@ class ClothFlattenEnv(ClothEnv):
 
     :param success_threshold: coverage counted as success.
     :param crumple_height: (low, high) height range the corners are lifted to while crumpling, m.
+    :param yaw_noise: half-range of the random rotation of the cloth before the crumple, radians.
     Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
@@ -53,18 +54,22 @@ class ClothFlattenEnv(ClothEnv):
     _episode_state_attrs = ClothEnv._episode_state_attrs + ("_flat",)
 
     def __init__(self, success_threshold: float = 0.95,
-                 crumple_height: tuple[float, float] = (0.08, 0.25), **kwargs: Any) -> None:
+                 crumple_height: tuple[float, float] = (0.08, 0.25), yaw_noise: float = 0.15,
+                 **kwargs: Any) -> None:
         success_threshold = check_interval("success_threshold", success_threshold, 0.0, 1.0, low_open=True)
         crumple_height = check_range("crumple_height", crumple_height)
+        yaw_noise = check_nonnegative("yaw_noise", yaw_noise)
         super().__init__(**kwargs)
-        EzPickle.__init__(self, success_threshold=success_threshold, crumple_height=crumple_height, **kwargs)
+        EzPickle.__init__(self, success_threshold=success_threshold, crumple_height=crumple_height,
+                          yaw_noise=yaw_noise, **kwargs)
         self.success_threshold = success_threshold
         self.crumple_height = crumple_height
+        self.yaw_noise = yaw_noise
         self._flat_area = covered_area(self.sim.flat_configuration(), self.sim.mesh.faces)
 
     def _setup_episode(self) -> None:
         rng, sim = self.np_random, self.sim
-        flat = sim.flat_configuration((0.0, 0.0), rng.uniform(-0.15, 0.15))
+        flat = sim.flat_configuration((0.0, 0.0), rng.uniform(-self.yaw_noise, self.yaw_noise))
         sim.set_particle_positions(flat)
         self._hold(HELD)
         self._flat = flat
