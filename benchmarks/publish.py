@@ -136,7 +136,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"):
             if (a.servo / name).is_file():
                 shutil.copy2(a.servo / name, dest / name)
-        for strip in sorted((a.servo / "strips").glob("*-how-sequence.png")):
+        for strip in sorted((a.servo / "strips").glob("*-how-sequence*.png")):  # first seed, and a success
             shutil.copy2(strip, dest / "strips" / strip.name)
         servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}

@@ -5,6 +5,7 @@
     python -m benchmarks.sweep benchmarks/configs/full.yml   # every task, method and condition
     python -m benchmarks.sweep CONFIG.yml --dry-run      # validate the config, print its size
     python -m benchmarks.sweep CONFIG.yml --summary-only # rewrite summary.md from rows.jsonl
+    python -m benchmarks.sweep CONFIG.yml --success-strips how-sequence   # a successful episode's strip
 
 Give a CONFIG or ``--quick``, not both (``--quick`` is shorthand for the quick profile's file).
 Results go to ``--out`` (default ``outputs/sweeps/<config name>``): ``rows.jsonl`` (one line per
@@ -52,6 +53,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--dry-run", action="store_true", help="validate the config and print the plan; run nothing")
     p.add_argument("--summary-only", action="store_true", help="write the summary from rows.jsonl; run nothing")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bars")
+    p.add_argument("--success-strips", nargs="+", metavar="LABEL", default=None,
+                   help="rerun the first successful episode of these methods on every task and write "
+                        "strips/<task>-<label>-success.png; run nothing else")
     a = p.parse_args(argv)
     if a.quick and a.config is not None:
         p.error(f"give a CONFIG ({a.config}) or --quick ({QUICK}), not both")
@@ -68,13 +72,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     out = a.out or Path("outputs") / "sweeps" / config.name
-    if a.dry_run or a.summary_only:
+    if a.dry_run or a.summary_only or a.success_strips:
         try:
             plan = sweep.make_plan(config, out)
         except ValueError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         print(plan.describe())
+        if a.success_strips:
+            rows_file = out / sweep.ROWS_FILE
+            rows = sweep.read_rows(rows_file) if rows_file.is_file() else []
+            for strip in sweep.success_strips(plan, rows, out, a.success_strips):
+                print(f"wrote {strip}")
         if a.summary_only:
             rows_file = out / sweep.ROWS_FILE
             rows = sweep.read_rows(rows_file) if rows_file.is_file() else []

@@ -151,16 +151,15 @@ def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] =
     rows: list[dict[str, Any]] = []
     for env in sorted(set(train_by) & set(test_by), key=lambda e: BENCHMARK.get(e, 99)):
         trajs, meta = load_training_data(train_by[env], root)
+        images = "final" in protocols or any(needs_background(name) for name in features)
         test: list[Trajectory] = []
-        for s in test_by[env]:
-            t, _ = load_trajectories(s, root)
-            test += t
+        for s in test_by[env]:  # each held-out dataset regenerated with its own env arguments
+            test += load_trajectories(s, root, with_goal_images=images)[0]
         overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
         if overlap:
             raise ValueError(f"{env}: held-out seeds overlap the training seeds: {overlap[:10]}")
-        if "final" in protocols or any(needs_background(name) for name in features):
-            attach_goal_images(trajs, {**meta, "path": meta["datasets"][0], "env_kwargs": {"obs_mode": "rgb"}})
-            attach_goal_images(test, {**meta, "path": str(test_by[env]), "env_kwargs": {"obs_mode": "rgb"}})
+        if images:
+            attach_goal_images(trajs, {**meta, "path": meta["datasets"][0]})
         seeds = f"{min(t.seed for t in test)}-{max(t.seed for t in test)}"
         constant_done: set[str] = set()
         for name in features:
@@ -250,14 +249,13 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
 
     trajs, meta = load_training_data(list(train), root)
     test: list[Trajectory] = []
-    for s in held_out:
-        test += load_trajectories(s, root)[0]
+    for s in held_out:  # each held-out dataset regenerated with its own env arguments
+        test += load_trajectories(s, root, with_goal_images=needs_background(feature))[0]
     overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
     if overlap:
         raise ValueError(f"held-out seeds overlap the training seeds: {overlap[:10]}")
     if needs_background(feature):
-        attach_goal_images(trajs, {**meta, "path": meta["datasets"][0], "env_kwargs": {"obs_mode": "rgb"}})
-        attach_goal_images(test, {**meta, "path": str(list(held_out)), "env_kwargs": {"obs_mode": "rgb"}})
+        attach_goal_images(trajs, {**meta, "path": meta["datasets"][0]})
     rate = float(meta["control_rate"])
     rows = []
     train_f = test_f = None

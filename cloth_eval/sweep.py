@@ -1293,6 +1293,43 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
     return path
 
 
+def success_strips(plan: Any, rows: Sequence[Mapping[str, Any]], out: str | os.PathLike,
+                   labels: Sequence[str]) -> list[Path]:
+    """A strip of a successful episode for every task and each method label in ``labels``.
+
+    For each (task, label) the first successful row of the plan's cells (the first condition
+    first, then the others; seeds in order) is run again with its frames and written to
+    ``strips/<task>-<label>-success.png`` (goal images, then frames). The envs are deterministic,
+    so the rerun must give the row's return (to 1e-5) and success; otherwise a RuntimeError names
+    the episode. Tasks
+    where the method never succeeded get no strip.
+    """
+    cells = {(c.task, c.label, c.condition): c for c in plan.cells}
+    order = {c: i for i, c in enumerate(dict.fromkeys(c.condition for c in plan.cells))}
+    written = []
+    for task in dict.fromkeys(c.task for c in plan.cells):
+        for label in labels:
+            hits = [r for r in rows if r["task"] == task and r["method"] == label and r["is_success"]
+                    and (task, label, r["condition"]) in cells
+                    and r["config_hash"] == cells[(task, label, r["condition"])].config_hash]
+            if not hits:
+                continue
+            row = min(hits, key=lambda r: (order[r["condition"]], int(r["seed"])))
+            cell = cells[(task, label, row["condition"])]
+            path = Path(out) / "strips" / f"{task}-{label}-success.png"
+            draft = path.with_name(path.stem + ".draft.png")
+            again = run_row({"cell": dict(cell.job), "seed": int(row["seed"]), "strip": str(draft)})
+            # Not bit for bit: the HOW feature's fast path varies by ~1e-9 between calls (measured:
+            # returns 1e-8 apart relative), the actions with it.
+            if not np.isclose(again["return"], row["return"], rtol=1e-5, atol=1e-6) or not again["is_success"]:
+                draft.unlink()
+                raise RuntimeError(f"{task} / {label} / {row['condition']} seed {row['seed']}: the rerun gave return "
+                                   f"{again['return']} (success {again['is_success']}), the row {row['return']}")
+            os.replace(draft, path)
+            written.append(path)
+    return written
+
+
 def strip_path(out: str | os.PathLike, task: str, label: str) -> Path:
     """Where the sweep writes the strip of ``(task, method label)``: goal images, then frames of
     the first seed's episode under the first condition."""

@@ -301,3 +301,17 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
         sorted(f"{t}-expert.png" for t in TASKS)  # only the listed methods' strips are copied
     with pytest.raises(ValueError, match="no block"):
         publish.replace_block("no markers", "closed-loop", "x")
+
+
+def test_success_strips_rerun_a_successful_row_and_check_it(tiny, tmp_path):
+    out, _ = tiny
+    plan = sweep.make_plan(sweep.parse_config(TINY), out)
+    rows = lines_of(out / sweep.ROWS_FILE)
+    assert not any(r["is_success"] for r in rows)  # 3 steps: nothing succeeds, so no strip
+    assert sweep.success_strips(plan, rows, tmp_path, ["expert"]) == []
+    # a row that claims a success its episode does not reproduce is refused
+    claimed = [dict(r, is_success=True) if (r["task"], r["method"], r["seed"]) == ("ClothFold-v0", "expert", 2001)
+               else r for r in rows]
+    with pytest.raises(RuntimeError, match="ClothFold-v0 / expert / default seed 2001: the rerun gave"):
+        sweep.success_strips(plan, claimed, tmp_path, ["expert"])
+    assert list((tmp_path / "strips").iterdir()) == []  # no strip of an episode that did not succeed
