@@ -78,15 +78,21 @@ def trajectory_features(feature, trajs: Sequence[Trajectory], progress: bool = T
     return out
 
 
-def load_training_data(datasets: Sequence[str], root: str | None = None) -> tuple[list[Trajectory], dict]:
-    """Trajectories of one or more datasets of the same env, and a combined description."""
+def load_training_data(datasets: Sequence[str], root: str | None = None, *,
+                       mixed_env_kwargs: bool = False) -> tuple[list[Trajectory], dict]:
+    """Trajectories of one or more datasets of the same env, and a combined description.
+
+    ``mixed_env_kwargs``: the datasets may differ in their env arguments (e.g. one material each);
+    each trajectory then gets its goal and background images here, from its own dataset's
+    arguments, and the description's ``env_kwargs`` are the first dataset's.
+    """
     trajs: list[Trajectory] = []
     metas = []
     for spec in datasets:
-        t, m = load_trajectories(spec, root)
+        t, m = load_trajectories(spec, root, with_goal_images=mixed_env_kwargs)
         trajs += t
         metas.append(m)
-    for key in ("env_id", "control_rate", "max_step", "env_kwargs"):
+    for key in ("env_id", "control_rate", "max_step") + (() if mixed_env_kwargs else ("env_kwargs",)):
         values = {str(m.get(key, {})) for m in metas}
         if len(values) != 1:
             raise ValueError(f"datasets disagree on {key}: {sorted(values)}")

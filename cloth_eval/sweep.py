@@ -40,6 +40,7 @@ Config (YAML; every key but ``tasks``, ``seeds`` and ``methods`` is optional)::
       fit_frames: 64
       max_steps: null                   # demonstration length (null: the task's own)
       noise: 0.02                       # the collection's exploration offset (cloth_eval.datasets.collect)
+      materials: []                     # demonstrations of these materials, mixed (empty: the task's own)
     report:
       bootstrap_reps: 2000              # stratified-bootstrap resamples of the intervals
       seed: 0
@@ -140,7 +141,7 @@ ROWS_FILE = "rows.jsonl"
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary")
-_DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise")
+_DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials")
 _REPORT_KEYS = ("bootstrap_reps", "seed")
 
 
@@ -169,7 +170,9 @@ class Condition:
 @dataclass(frozen=True)
 class DictionarySettings:
     """How a servo's dictionary is built: expert demonstrations of ``seeds`` (demos split), then
-    :func:`cloth_eval.dictionaries.build_from_trajectories`."""
+    :func:`cloth_eval.dictionaries.build_from_trajectories`. ``materials``: the seeds are recorded
+    once per material preset and the dictionary is built from all of them (empty: the task's own
+    material)."""
 
     seeds: tuple[int, ...] = tuple(range(20))
     feature: str = "how+hog"
@@ -179,6 +182,7 @@ class DictionarySettings:
     fit_frames: int = 64
     max_steps: int | None = None
     noise: float = 0.02
+    materials: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -366,6 +370,14 @@ def _dictionary(where: str, data: Any, base: DictionarySettings) -> DictionarySe
         if noise < 0:
             raise _fail(f"{where}.noise", noise, "expected a number >= 0")
         out = replace(out, noise=noise)
+    if "materials" in d:
+        import cloth_envs
+
+        mats = d["materials"]
+        if not isinstance(mats, (list, tuple)) or len(set(map(str, mats))) != len(mats) or \
+                any(m not in cloth_envs.MATERIALS for m in mats):
+            raise _fail(f"{where}.materials", mats, f"expected a list of distinct presets of {sorted(cloth_envs.MATERIALS)}")
+        out = replace(out, materials=tuple(mats))
     return out
 
 
@@ -505,6 +517,7 @@ def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | 
 
     return digest({"format": DICTIONARY_CACHE_FORMAT, "task": task_name(task), "source": "expert",
                    "seeds": list(s.seeds), "max_steps": s.max_steps, "noise": s.noise,
+                   **({"materials": list(s.materials)} if s.materials else {}),
                    "dataset_format": DATASET_FORMAT, "versions": dict(versions or package_versions())})
 
 
@@ -799,21 +812,27 @@ def _dictionary_ok(path: Path, key: str) -> bool:
 
 def build_dictionary(payload: Mapping[str, Any]) -> str:
     """Build (or reuse) one :class:`DictionaryJob` (as its ``payload()``); returns the file's path."""
-    from cloth_eval.datasets import collect, resolve_dataset
+    from cloth_eval.datasets import collect, load_trajectories, resolve_dataset
     from cloth_eval.dictionaries import build_from_trajectories, load_training_data
     from cloth_eval.episodes import single_thread
 
     path, key = Path(payload["path"]), payload["key"]
     if _dictionary_ok(path, key):
         return str(path)
-    s = DictionarySettings(**{**payload["settings"], "seeds": tuple(payload["settings"]["seeds"])})
+    s = DictionarySettings(**{**payload["settings"], "seeds": tuple(payload["settings"]["seeds"]),
+                              "materials": tuple(payload["settings"].get("materials", ()))})
     root = Path(payload["dataset_root"])
-    try:
-        trajs, meta = load_training_data([str(resolve_dataset(payload["dataset_id"], root))])
-    except (FileNotFoundError, ValueError, OSError, KeyError):  # missing, or left half-written by a killed sweep
-        data = collect(payload["task"], s.seeds, "expert", root, payload["dataset_id"], noise=s.noise,
-                       max_steps=s.max_steps, overwrite=True, ref_seeds=(), progress=False)
-        trajs, meta = load_training_data([str(data)])
+    specs = []
+    for material in s.materials or (None,):  # one dataset per material, the trajectories mixed
+        dataset_id = payload["dataset_id"] if material is None else payload["dataset_id"][:-3] + f"-{material}-v0"
+        try:
+            load_trajectories(resolve_dataset(dataset_id, root))
+        except (FileNotFoundError, ValueError, OSError, KeyError):  # missing, or left half-written by a killed sweep
+            collect(payload["task"], s.seeds, "expert", root, dataset_id, noise=s.noise, max_steps=s.max_steps,
+                    overwrite=True, ref_seeds=(), progress=False,
+                    env_kwargs=None if material is None else {"material": material})
+        specs.append(str(resolve_dataset(dataset_id, root)))
+    trajs, meta = load_training_data(specs, mixed_env_kwargs=bool(s.materials))
     with single_thread(), warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
         vfd, _, _ = build_from_trajectories(trajs, meta, s.feature, n_pairs=s.n_pairs, n_words=s.n_words,

@@ -5,6 +5,7 @@ equal to the local ones, changed configs kept apart, and the dictionary cache.""
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import os
 import re
@@ -63,6 +64,8 @@ def tiny(tmp_path_factory):
      r"ClothHumanStretch-v0 supports the goal modes \['single'\]"),
     ({"dictionary": {"seeds": "2000-2001"}}, r"dictionary\.seeds: seed 2000 lies in 'test', not in the demos split"),
     ({"max_steps": 0}, r"max_steps: got 0; expected an integer >= 1"),
+    ({"dictionary": {"materials": ["towel", "rubber"]}},
+     r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
 ])
 def test_config_errors_name_the_key_and_value(change, message):
@@ -229,8 +232,9 @@ def test_dictionary_key_is_a_content_hash():
     changed = [sweep.dictionary_key("ClothPlace-v0", s, v),
                sweep.dictionary_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 2), n_pairs=40, n_words=8), v),
                sweep.dictionary_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=40, n_words=9), v),
-               sweep.dictionary_key("ClothFold-v0", s, {**v, "numpy": "0.0"})]
-    assert len({k, *changed}) == 5
+               sweep.dictionary_key("ClothFold-v0", s, {**v, "numpy": "0.0"}),
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, materials=("towel", "stretchable")), v)]
+    assert len({k, *changed}) == 6
     # the demonstrations do not depend on the dictionary's own settings
     assert sweep.dataset_key("ClothFold-v0", s, v) == \
         sweep.dataset_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=99, n_words=3), v)
@@ -259,6 +263,24 @@ def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
     res2 = sweep.run_sweep(sweep.parse_config(cfg2), tmp_path, workers=0, progress=False, log=lambda m: None)
     assert res2.complete and res2.ran == 1 and res2.rows[0]["config_hash"] != res.rows[0]["config_hash"]
     assert built[0].stat().st_mtime_ns == mtime
+
+
+def test_mixed_material_dictionary_is_built_from_one_dataset_per_material(tmp_path):
+    from how_policy.dictionary import VisualFeedbackDictionary
+
+    from cloth_eval.datasets import load_dataset
+
+    cfg = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000],
+           "methods": [{"method": "how", "params": {"gain": 2.0},
+                        "dictionary": {"materials": ["towel", "unstretchable"]}}],
+           "dictionary": {"seeds": [0], "max_steps": 4, "n_pairs": 30, "n_words": 6, "fit_frames": 4}}
+    res = sweep.run_sweep(sweep.parse_config(cfg), tmp_path, workers=0, progress=False, log=lambda m: None)
+    assert res.complete and not res.failures
+    datasets = sorted(d for d in (tmp_path / "cache" / "datasets" / "sweep").iterdir() if d.is_dir())
+    assert [d.name.rsplit("-", 2)[1] for d in datasets] == ["towel", "unstretchable"]
+    assert [load_dataset(d / "data")[1]["env_kwargs"]["material"] for d in datasets] == ["towel", "unstretchable"]
+    (path,) = (tmp_path / "cache" / "dictionaries").glob("*.npz")
+    assert len(VisualFeedbackDictionary.load(path).meta["datasets"]) == 2
 
 
 def test_rl_methods_need_a_run_folder_and_get_learning_curves(tmp_path):
