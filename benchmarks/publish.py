@@ -2,6 +2,7 @@
 and regenerate the README's result tables from them (the tables are never typed by hand).
 
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
+        [--materials outputs/sweeps/materials] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--readme README.md]
 
@@ -9,7 +10,8 @@ README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` a
 ``closed-loop`` (every method on every task, default condition), ``visuals`` (the same with
 randomized visuals), ``human-speed`` (the human tasks with a faster person), ``conditions``
 (materials and randomized physics, from the conditions profile's folder), ``servo`` (the servo
-profile: single goal against the task's goal sequence, default and randomized visuals), ``offline`` (the
+profile: single goal against the task's goal sequence, default and randomized visuals),
+``materials`` (the materials profile: default against mixed-material dictionaries), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times). A block whose
 source is missing is left as it is.
@@ -92,6 +94,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the conditions profile's sweep folder (materials, randomized physics)")
     p.add_argument("--servo", type=Path, default=Path("outputs/sweeps/servo"),
                    help="the servo profile's sweep folder (single goal against the goal sequence)")
+    p.add_argument("--materials", type=Path, default=Path("outputs/sweeps/materials"),
+                   help="the materials profile's sweep folder (default against mixed-material dictionaries)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
@@ -143,6 +147,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
                                         ("how-sequence", "how-single", "interaction-sequence", "broyden-sequence",
                                          "random", "expert"), servo_labels)
+    if (a.materials / "summary.json").is_file():
+        dest = a.results / a.materials.name
+        dest.mkdir(parents=True, exist_ok=True)
+        for name in ("summary.md", "summary.json", "plan.json", "bars.png"):
+            if (a.materials / name).is_file():
+                shutil.copy2(a.materials / name, dest / name)
+        material_labels = {**labels, "how-sequence": "HOW+HOG servo, goal sequence, default dictionary",
+                           "how-sequence-mixed": "HOW+HOG servo, goal sequence, mixed-material dictionary"}
+        blocks["materials"] = results_table(json.loads((a.materials / "summary.json").read_text()), tasks,
+                                            ("how-sequence", "how-sequence-mixed", "expert"), material_labels)
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             for ext in (".json", ".csv", ".png"):

@@ -312,7 +312,8 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
     readme.write_text("intro\n<!-- results:closed-loop -->\nold, typed\n<!-- /results:closed-loop -->\nend\n")
     rc = publish.main(["--sweep", str(out), "--results", str(tmp_path / "results"), "--readme", str(readme),
                        "--offline", str(tmp_path / "none"), "--study", str(tmp_path / "none"),
-                       "--rl", str(tmp_path / "no-rl"), "--conditions", str(tmp_path / "none")])
+                       "--rl", str(tmp_path / "no-rl"), "--conditions", str(tmp_path / "none"),
+                       "--servo", str(tmp_path / "none"), "--materials", str(tmp_path / "none")])
     text = readme.read_text()
     assert rc == 0 and "old, typed" not in text and text.startswith("intro\n") and text.endswith("end\n")
     summary = json.loads((out / "summary.json").read_text())
