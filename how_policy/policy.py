@@ -36,7 +36,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
         exactly zero velocity once ``|Dᵀe|_∞ <= α`` (a dead zone near the goal).
     max_step: metres (env units) per step for action 1.0; scalar or per-DOF array.
     control_rate: control steps per second.
-    goal_mode, goal_images, goal_costs, reach_tol, stall_window, stall_progress: see
+    goal_mode, goal_images, goal_costs, reach_tol, stall_window, stall_progress, stall_speed: see
         :class:`ServoPolicyBase`.
     max_atoms: at most this many words per solve (the penalty is raised to the path knot where one
         more would enter); bounds the per-step latency. None: the exact Lasso at ``α_t``.
