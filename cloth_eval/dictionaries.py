@@ -1,6 +1,6 @@
 """Dictionary building from recorded demonstrations (the paper's Algorithm 2 on a dataset).
 
-:func:`load_training_data` combines datasets of one env; :func:`build_from_trajectories` fits the
+:func:`load_training_data` (or :func:`combine_training_data`) combines datasets of one env; :func:`build_from_trajectories` fits the
 feature's foreground model on training frames (the colour mixture; background subtraction instead
 learns each trajectory's ``background_image``, regenerated from the env's reset), computes every
 frame's feature and calls
@@ -78,24 +78,37 @@ def trajectory_features(feature, trajs: Sequence[Trajectory], progress: bool = T
     return out
 
 
-def load_training_data(datasets: Sequence[str], root: str | None = None, *,
+def load_training_data(datasets: Sequence[str], root: str | None = None, *, with_goal_images: bool = False,
                        mixed_env_kwargs: bool = False) -> tuple[list[Trajectory], dict]:
-    """Trajectories of one or more datasets of the same env, and a combined description.
+    """Trajectories of one or more datasets of the same env, and a combined description
+    (:func:`combine_training_data`).
 
-    ``mixed_env_kwargs``: the datasets may differ in their env arguments (e.g. one material each);
-    each trajectory then gets its goal and background images here, from its own dataset's
-    arguments, and the description's ``env_kwargs`` are the first dataset's.
+    ``with_goal_images``: each dataset's trajectories get their goal and background images,
+    regenerated with that dataset's own env arguments (implied by ``mixed_env_kwargs``).
+    ``mixed_env_kwargs``: the datasets may differ in their env arguments (e.g. one material each).
     """
-    trajs: list[Trajectory] = []
-    metas = []
-    for spec in datasets:
-        t, m = load_trajectories(spec, root, with_goal_images=mixed_env_kwargs)
-        trajs += t
-        metas.append(m)
+    images = with_goal_images or mixed_env_kwargs
+    return combine_training_data([load_trajectories(spec, root, with_goal_images=images) for spec in datasets],
+                                 mixed_env_kwargs)
+
+
+def combine_training_data(loaded: Sequence[tuple[list[Trajectory], dict]],
+                          mixed_env_kwargs: bool = False) -> tuple[list[Trajectory], dict]:
+    """Trajectories and one description of datasets already loaded (:func:`load_trajectories`'
+    ``(trajectories, record)`` pairs), which must agree on env, control rate and step size, and on the
+    env arguments unless ``mixed_env_kwargs`` (the description's ``env_kwargs`` are then the first
+    dataset's, so each trajectory must already hold its goal and background images)."""
+    if not loaded:
+        raise ValueError("no dataset given")
+    trajs = [t for ts, _ in loaded for t in ts]
+    metas = [m for _, m in loaded]
     for key in ("env_id", "control_rate", "max_step") + (() if mixed_env_kwargs else ("env_kwargs",)):
         values = {str(m.get(key, {})) for m in metas}
         if len(values) != 1:
             raise ValueError(f"datasets disagree on {key}: {sorted(values)}")
+    if mixed_env_kwargs and any(t.goal_image is None or t.background_image is None for t in trajs):
+        raise ValueError("datasets with mixed env arguments need every trajectory's goal and background images "
+                         "(load_trajectories(..., with_goal_images=True))")
     meta = {
         "env_id": metas[0]["env_id"],
         "control_rate": float(metas[0]["control_rate"]),

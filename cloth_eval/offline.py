@@ -31,7 +31,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from cloth_eval.datasets import Trajectory, attach_goal_images, load_dataset, load_trajectories
+from cloth_eval.datasets import Trajectory, load_dataset, load_trajectories
 from cloth_eval.dictionaries import (build_from_trajectories, load_training_data, needs_background,
                                      set_trajectory_background, trajectory_features)
 from cloth_eval.episodes import task_name
@@ -150,16 +150,14 @@ def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] =
     train_by, test_by = by_env(train), by_env(held_out)
     rows: list[dict[str, Any]] = []
     for env in sorted(set(train_by) & set(test_by), key=lambda e: BENCHMARK.get(e, 99)):
-        trajs, meta = load_training_data(train_by[env], root)
         images = "final" in protocols or any(needs_background(name) for name in features)
+        trajs, meta = load_training_data(train_by[env], root, with_goal_images=images)
         test: list[Trajectory] = []
         for s in test_by[env]:  # each held-out dataset regenerated with its own env arguments
             test += load_trajectories(s, root, with_goal_images=images)[0]
         overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
         if overlap:
             raise ValueError(f"{env}: held-out seeds overlap the training seeds: {overlap[:10]}")
-        if images:
-            attach_goal_images(trajs, {**meta, "path": meta["datasets"][0]})
         seeds = f"{min(t.seed for t in test)}-{max(t.seed for t in test)}"
         constant_done: set[str] = set()
         for name in features:
@@ -247,15 +245,13 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
     paper's α). Also the error of the zero velocity (the scale) per row."""
     from how_policy.sparse import SparseCoder
 
-    trajs, meta = load_training_data(list(train), root)
+    trajs, meta = load_training_data(list(train), root, with_goal_images=needs_background(feature))
     test: list[Trajectory] = []
     for s in held_out:  # each held-out dataset regenerated with its own env arguments
         test += load_trajectories(s, root, with_goal_images=needs_background(feature))[0]
     overlap = sorted(set(meta["train_seeds"]) & {t.seed for t in test})
     if overlap:
         raise ValueError(f"held-out seeds overlap the training seeds: {overlap[:10]}")
-    if needs_background(feature):
-        attach_goal_images(trajs, {**meta, "path": meta["datasets"][0]})
     rate = float(meta["control_rate"])
     rows = []
     train_f = test_f = None

@@ -813,7 +813,7 @@ def _dictionary_ok(path: Path, key: str) -> bool:
 def build_dictionary(payload: Mapping[str, Any]) -> str:
     """Build (or reuse) one :class:`DictionaryJob` (as its ``payload()``); returns the file's path."""
     from cloth_eval.datasets import collect, load_trajectories, resolve_dataset
-    from cloth_eval.dictionaries import build_from_trajectories, load_training_data
+    from cloth_eval.dictionaries import build_from_trajectories, combine_training_data
     from cloth_eval.episodes import single_thread
 
     path, key = Path(payload["path"]), payload["key"]
@@ -822,17 +822,18 @@ def build_dictionary(payload: Mapping[str, Any]) -> str:
     s = DictionarySettings(**{**payload["settings"], "seeds": tuple(payload["settings"]["seeds"]),
                               "materials": tuple(payload["settings"].get("materials", ()))})
     root = Path(payload["dataset_root"])
-    specs = []
+    mixed = bool(s.materials)
+    loaded = []
     for material in s.materials or (None,):  # one dataset per material, the trajectories mixed
         dataset_id = payload["dataset_id"] if material is None else payload["dataset_id"][:-3] + f"-{material}-v0"
         try:
-            load_trajectories(resolve_dataset(dataset_id, root))
+            loaded.append(load_trajectories(resolve_dataset(dataset_id, root), with_goal_images=mixed))
         except (FileNotFoundError, ValueError, OSError, KeyError):  # missing, or left half-written by a killed sweep
-            collect(payload["task"], s.seeds, "expert", root, dataset_id, noise=s.noise, max_steps=s.max_steps,
-                    overwrite=True, ref_seeds=(), progress=False,
-                    env_kwargs=None if material is None else {"material": material})
-        specs.append(str(resolve_dataset(dataset_id, root)))
-    trajs, meta = load_training_data(specs, mixed_env_kwargs=bool(s.materials))
+            data = collect(payload["task"], s.seeds, "expert", root, dataset_id, noise=s.noise, max_steps=s.max_steps,
+                           overwrite=True, ref_seeds=(), progress=False,
+                           env_kwargs=None if material is None else {"material": material})
+            loaded.append(load_trajectories(data, with_goal_images=mixed))
+    trajs, meta = combine_training_data(loaded, mixed_env_kwargs=mixed)
     with single_thread(), warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
         vfd, _, _ = build_from_trajectories(trajs, meta, s.feature, n_pairs=s.n_pairs, n_words=s.n_words,
