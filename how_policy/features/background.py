@@ -30,7 +30,7 @@ from typing import Any, Sequence
 import cv2
 import numpy as np
 
-from how_policy.features.foreground import _reduced_size
+from how_policy.features.foreground import reduce_image
 
 __all__ = ["ForegroundMOG2", "NO_BACKGROUND_MESSAGE"]
 
@@ -92,10 +92,7 @@ class ForegroundMOG2:
 
     def reduce(self, image: np.ndarray) -> np.ndarray:
         """The image reduced to the segmentation resolution (uint8 RGB)."""
-        h, w = _reduced_size(image.shape[:2], self.size)
-        if (h, w) == image.shape[:2]:
-            return image
-        return cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
+        return reduce_image(image, self.size)
 
     def fit(self, images: Sequence[np.ndarray]) -> "ForegroundMOG2":
         """No-op: frames with the cloth teach background subtraction nothing (see :meth:`set_background`)."""

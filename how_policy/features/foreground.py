@@ -36,6 +36,15 @@ def _reduced_size(shape: tuple[int, int], size: int) -> tuple[int, int]:
     return max(1, int(round(h * scale))), max(1, int(round(w * scale)))
 
 
+def reduce_image(image: np.ndarray, size: int) -> np.ndarray:
+    """``image`` reduced so that its smaller side is ``size`` pixels (``cv2.INTER_AREA``; never enlarged):
+    the segmentation resolution of both foreground segmenters."""
+    h, w = _reduced_size(image.shape[:2], size)
+    if (h, w) == image.shape[:2]:
+        return image
+    return cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
+
+
 class ForegroundGMM:
     """Colour Gaussian-mixture foreground segmenter with a quantised-colour lookup table.
 
@@ -87,10 +96,7 @@ class ForegroundGMM:
     # --------------------------------------------------------------------------------------------- helpers
     def reduce(self, image: np.ndarray) -> np.ndarray:
         """The image reduced to the segmentation resolution (uint8 RGB)."""
-        h, w = _reduced_size(image.shape[:2], self.size)
-        if (h, w) == image.shape[:2]:
-            return image
-        return cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
+        return reduce_image(image, self.size)
 
     def _index(self, small: np.ndarray) -> np.ndarray:
         """Lookup-table index of every pixel of a uint8 RGB image."""
