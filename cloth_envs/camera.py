@@ -79,6 +79,12 @@ def gripper_geom_ids(sim: Any) -> dict[str, np.ndarray]:
     return out
 
 
+def gripper_pixels(segmentation: np.ndarray, geom_ids: np.ndarray) -> np.ndarray:
+    """Boolean (height, width) mask of the pixels showing the geoms ``geom_ids`` (e.g. a gripper's,
+    :func:`gripper_geom_ids`) in a segmentation render (:meth:`ClothSimulator.render_segmentation`)."""
+    return (segmentation[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & np.isin(segmentation[..., 0], geom_ids)
+
+
 def frame_view(sim: Any, height: int, width: int, robot: Sequence[str],
                geom_ids: dict[str, np.ndarray] | None = None) -> dict[str, float]:
     """Margins of one frame from the simulator's camera as it is now.
@@ -91,7 +97,6 @@ def frame_view(sim: Any, height: int, width: int, robot: Sequence[str],
     geom_ids = gripper_geom_ids(sim) if geom_ids is None else geom_ids
     seg = sim.render_segmentation(height, width)
     cloth = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)
-    is_geom = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
     robot_ids = np.concatenate([geom_ids[g] for g in robot]) if robot else np.zeros(0, int)
     hand_ids = [i for g, ids in geom_ids.items() if g not in robot for i in ids]
     robot_idx = [sim.gripper_names.index(g) for g in robot]
@@ -101,8 +106,8 @@ def frame_view(sim: Any, height: int, width: int, robot: Sequence[str],
         "cloth_fraction": float(cloth.mean()),
         "robot_margin": pixel_margin(camera.project(sim.gripper_positions()[robot_idx], height, width),
                                      height, width),
-        "robot_pixel_margin": mask_margin(is_geom & np.isin(seg[..., 0], robot_ids)),
-        "hand_pixel_margin": mask_margin(is_geom & np.isin(seg[..., 0], hand_ids)),
+        "robot_pixel_margin": mask_margin(gripper_pixels(seg, robot_ids)),
+        "hand_pixel_margin": mask_margin(gripper_pixels(seg, hand_ids)),
     }
 
 

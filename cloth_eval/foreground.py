@@ -41,16 +41,12 @@ class ForegroundFrame:
 
 
 def _gripper_mask(env: Any) -> np.ndarray:
-    import mujoco
-
-    from cloth_envs.simulator import GRIPPER_GEOM_GROUP
+    """The pixels showing any gripper (robot or hand) in the env's observation view."""
+    from cloth_envs.camera import gripper_geom_ids, gripper_pixels
 
     sim = env.unwrapped.sim
-    seg = sim.render_segmentation(*env.unwrapped.image_shape)
-    groups = sim.model.geom_group
-    is_geom = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
-    ids = np.where(is_geom, seg[..., 0], 0)
-    return is_geom & (groups[ids] == GRIPPER_GEOM_GROUP)
+    ids = np.concatenate(list(gripper_geom_ids(sim).values()))
+    return gripper_pixels(sim.render_segmentation(*env.unwrapped.image_shape), ids)
 
 
 def collect_frames(seeds: Sequence[int], tasks: Sequence[str] = ROBOT_TASKS, frames_per_episode: int = 4,
