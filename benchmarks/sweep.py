@@ -79,14 +79,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         print(plan.describe())
+        rows_file = out / sweep.ROWS_FILE
+        rows = sweep.read_rows(rows_file) if rows_file.is_file() and (a.success_strips or a.summary_only) else []
         if a.success_strips:
-            rows_file = out / sweep.ROWS_FILE
-            rows = sweep.read_rows(rows_file) if rows_file.is_file() else []
             for strip in sweep.success_strips(plan, rows, out, a.success_strips):
                 print(f"wrote {strip}")
         if a.summary_only:
-            rows_file = out / sweep.ROWS_FILE
-            rows = sweep.read_rows(rows_file) if rows_file.is_file() else []
             print(f"wrote {sweep.write_summary(plan, rows, out)}")
         return 0
     try:

@@ -141,9 +141,9 @@ class ClothEnv(gym.Env, EzPickle):
             timestep=timestep, goal_mode=goal_mode, sim_options=sim_options, camera=camera,
         )
         self.goal_mode = self._check_goal_mode(goal_mode)
-        check_choice("camera", camera, CAMERAS)
         # Every argument is checked here, before anything is built (cloth_envs.validation).
         check_choice("obs_mode", obs_mode, OBS_MODES)
+        check_choice("camera", camera, CAMERAS)
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         max_step = check_positive("max_step", max_step)

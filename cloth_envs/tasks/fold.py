@@ -119,6 +119,6 @@ class ClothFoldEnv(ClothEnv):
         """Through the ``lifted`` and ``upright`` goals' r*, then just past and onto the fold."""
         start, goal = self.robot_gripper_positions(), self.final_goal.robot_grippers
         lifted, upright = (self._folded(f, "", 0.0).robot_grippers for f in (0.25, 0.5))
-        over = goal + 0.04 * (goal - start) / np.linalg.norm(goal - start, axis=1, keepdims=True)
-        over[:, 2] = 0.03
+        over = goal + OVERSHOOT * (goal - start) / np.linalg.norm(goal - start, axis=1, keepdims=True)
+        over[:, 2] = OVER_HEIGHT
         return [lifted, upright, over, goal + [0.0, 0.0, 0.004]]
