@@ -8,7 +8,11 @@ Gymnasium's AsyncVectorEnv (forkserver) and SB3's SubprocVecEnv, N = 1, 2, 4, 8.
 Each measurement runs in a fresh interpreter, one at a time; the best of ``--repeats`` is kept
 (the machine may be shared: the load average is printed and recorded). Episodes are made long
 (``max_episode_steps=10_000``) so that the timed steps hold no resets: this measures stepping.
-Target: ClothVectorEnv with 2 threads at N = 2 at least 1.8x the single-env rate.
+Target: ClothVectorEnv with 2 threads at N = 2 at least 1.8x the single-env rate. That rate is
+``single`` at the same N: the same envs (seeds 0..N-1) and actions, each env stepped alone, one after
+the other (interleaving them in one thread measured ~14% slower, two models' data alternating in
+the caches; and env 0 alone, the N = 1 figure, has other contacts than env 1, so its rate is not
+that of two envs). The ratio to the N = 1 rate is recorded beside it.
 """
 
 from __future__ import annotations
@@ -62,28 +66,31 @@ def measure(method: str, env_id: str, n: int, total_steps: int) -> dict[str, flo
     actions = rng.uniform(-1, 1, (WARMUP_STEPS + vector_steps, n, 6)).astype(np.float32)
     with threadpool_limits(1):
         envs = _make(method, env_id, n)
-        if method == "single":
+        if method == "single":  # each env alone, one after the other: the single-env rate of these seeds
             for i, env in enumerate(envs):
                 env.reset(seed=i)
-
-            def step(a: np.ndarray) -> None:
-                for env, ai in zip(envs, a):
-                    env.step(ai)
-        elif method == "subproc":
-            envs.seed(0)
-            envs.reset()
-            step = envs.step
+                for a in actions[:WARMUP_STEPS]:
+                    env.step(a[i])
+            start = time.perf_counter()
+            for i, env in enumerate(envs):
+                for a in actions[WARMUP_STEPS:]:
+                    env.step(a[i])
+            elapsed = time.perf_counter() - start
+            for env in envs:
+                env.close()
         else:
-            envs.reset(seed=0)
-            step = envs.step
-        for a in actions[:WARMUP_STEPS]:
-            step(a)
-        start = time.perf_counter()
-        for a in actions[WARMUP_STEPS:]:
-            step(a)
-        elapsed = time.perf_counter() - start
-        for env in envs if method == "single" else [envs]:
-            env.close()
+            if method == "subproc":
+                envs.seed(0)
+                envs.reset()
+            else:
+                envs.reset(seed=0)
+            for a in actions[:WARMUP_STEPS]:
+                envs.step(a)
+            start = time.perf_counter()
+            for a in actions[WARMUP_STEPS:]:
+                envs.step(a)
+            elapsed = time.perf_counter() - start
+            envs.close()
     return {"steps_per_s": n * vector_steps / elapsed, "env_steps": n * vector_steps, "seconds": elapsed}
 
 
@@ -120,25 +127,26 @@ def main(argv: list[str] | None = None) -> None:
     record = records.Record("vector", packages=("gymnasium", "stable-baselines3"))
     print(f"load average at start: {os.getloadavg()} on {os.cpu_count()} cores (best of {args.repeats})")
     for env_id in args.envs:
-        base = None
-        print(f"\n{env_id}: total env steps/s (ratio to one single env)")
+        print(f"\n{env_id}: total env steps/s (ratio to the single-env rate of the same N envs: 'single')")
         print(f"{'N':>3s} " + " ".join(f"{m:>18s}" for m in args.methods))
+        rates: dict[tuple[str, int], float] = {}
         for n in args.sizes:
             row = []
             for method in args.methods:
                 best = max(_run(method, env_id, n, args.steps)["steps_per_s"] for _ in range(args.repeats))
-                if method == "single" and n == 1:
-                    base = best
+                rates[method, n] = best
                 config = {"env_id": env_id, "method": method, "num_envs": n,
                           "threads": min(n, 2) if method == "cloth_vector" else None}
                 record.add("steps_per_s", best, "steps/s", config=config)
+                base = rates.get(("single", n))
                 row.append(f"{best:8.1f}" + (f" (x{best / base:4.2f})" if base else " " * 8))
             print(f"{n:3d} " + " ".join(f"{cell:>18s}" for cell in row))
-        vec2 = [f for f in record.figures if f.config.get("env_id") == env_id
-                and f.config.get("method") == "cloth_vector" and f.config.get("num_envs") == 2]
-        if base and vec2:
-            record.add("speedup_n2_2_threads", vec2[0].value / base, "x single env", target=TARGET_RATIO,
+        vec2, single2, single1 = (rates.get(k) for k in (("cloth_vector", 2), ("single", 2), ("single", 1)))
+        if vec2 and single2:  # the target: the same two envs (seeds, actions) each stepped alone
+            record.add("speedup_n2_2_threads", vec2 / single2, "x single env", target=TARGET_RATIO,
                        config={"env_id": env_id})
+        if vec2 and single1:
+            record.add("speedup_n2_vs_first_env", vec2 / single1, "x env seed 0 alone", config={"env_id": env_id})
     print(f"\nload average at end: {os.getloadavg()}")
     record.finish(args.json)
 

@@ -17,8 +17,10 @@ from typing import Sequence
 import mujoco
 import numpy as np
 
+from cloth_envs import egl
 from cloth_envs.materials import Material, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
+from cloth_envs.validation import check_choice
 
 # mj_getState with full physics plus mocap poses and equality switches (the grasps).
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -282,6 +284,7 @@ class ClothSimulator:
         }
         self.material = self.base_material
         self._renderers: dict[tuple[int, int, bool], mujoco.Renderer] = {}
+        self._render_display = 0  # cloth_envs.egl display slot of new renderers
         mujoco.mj_forward(self.model, self.data)
 
     # ----------------------------------------------------------------- model building
@@ -574,7 +577,7 @@ class ClothSimulator:
             if _LLVMPIPE_THREADS_AT_FORK:
                 raise RuntimeError(FORK_AFTER_RENDER_MESSAGE)
             try:
-                renderer = mujoco.Renderer(self.model, height, width)
+                renderer = egl.renderer(self.model, height, width, self._render_display)
             except mujoco.FatalError as err:
                 raise RuntimeError(
                     "MuJoCo could not create an OpenGL context. Without a display, set MUJOCO_GL=egl "
@@ -596,6 +599,14 @@ class ClothSimulator:
         image = self.render(height, width)
         self.set_state(state)
         return image
+
+    def set_render_display(self, display: int) -> None:
+        """Put this simulator's renderers on EGL display slot ``display`` (:func:`cloth_envs.egl.renderer`:
+        0 is MuJoCo's, 1 a second display with its own software rasteriser, used by
+        :class:`cloth_envs.vector.ClothVectorEnv`'s second thread). Renderers made before are closed
+        (call it in the thread that rendered with them); the images are the same on either."""
+        self._render_display = check_choice("display", display, (0, egl.SECOND_DISPLAY))
+        self.close()
 
     def close(self) -> None:
         for renderer in self._renderers.values():

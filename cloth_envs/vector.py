@@ -18,8 +18,10 @@ before any physics runs); then each env's physics, goal update, info and image r
 stepped, rendered and closed there only. An EGL context belongs to the thread that made it
 current (MuJoCo's renderer makes it current on every render and never releases it), so pinning
 each env to one thread lets the renders run in parallel too: ``mj_step`` releases the GIL
-(measured: 100 substeps of two ClothFold envs, 2.13x faster in 2 threads than one after the
-other), and so does the render (two 128x128 renders in two threads: 1.86x). Each env has its own
+(measured: 100 substeps of two ClothFold envs, 1.7-1.9x faster in 2 threads than one after the
+other), and so does the render; odd lanes render on a second EGL display (:mod:`cloth_envs.egl`),
+since llvmpipe rasterises one display's frames one at a time (two 128x128 renders in two threads:
+1.1-1.3x on one display, 1.7x on two). Each env has its own
 MjModel and MjData and runs exactly the code of a single env (hence identical results). What
 remains serial is the Python of each step (targets, goals, infos, batching), which holds the GIL.
 
@@ -43,6 +45,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate
 
+from cloth_envs import egl
 from cloth_envs.env import ClothEnv
 from cloth_envs.registry import TASKS
 from cloth_envs.validation import check_choice, check_int
@@ -102,6 +105,11 @@ class ClothVectorEnv(VectorEnv):
             self.close()
             raise
         self._cloth: list[ClothEnv] = [env.unwrapped for env in self.envs]
+        # Lanes alternate between two EGL displays: llvmpipe rasterises one display's frames one at a
+        # time (cloth_envs.egl), so two lanes on one display would take turns at every render.
+        for i, env in enumerate(self._cloth):
+            if self._lanes and (i % num_threads) % 2:
+                self._in_lane(i, env.sim.set_render_display, egl.SECOND_DISPLAY)
         first = self.envs[0]
         self.max_episode_steps: int | None = first.spec.max_episode_steps if first.spec is not None else None
         self.metadata = {**first.metadata, "autoreset_mode": AutoresetMode.NEXT_STEP}

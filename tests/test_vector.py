@@ -153,3 +153,24 @@ def test_spec_stays_serialisable() -> None:
     spec = gym.spec("ClothFold-v0")
     assert spec.vector_entry_point == "cloth_envs.vector:make_ClothFold-v0"
     assert "make_ClothFold-v0" in spec.to_json()
+
+
+def test_second_display_renders_the_same_pixels() -> None:
+    """The second lane's EGL display (cloth_envs.egl) draws exactly what MuJoCo's display draws:
+    the RGB image, the segmentation and the background, for one simulator moved between them."""
+    from cloth_envs import egl
+
+    env = gym.make("ClothHumanFold-v0")
+    env.reset(seed=3)
+    sim = env.unwrapped.sim
+    first = (sim.render(), sim.render_segmentation(), sim.render_background())
+    sim.set_render_display(egl.SECOND_DISPLAY)
+    second = (sim.render(), sim.render_segmentation(), sim.render_background())
+    kinds = {type(r._gl_context).__name__ for r in sim._renderers.values()}
+    env.close()
+    if egl.second_display_available():
+        assert kinds == {"_OwnedDisplayGLContext"}, kinds
+    for a, b in zip(first, second):
+        assert a.shape == b.shape and np.array_equal(a, b)
+    with pytest.raises(ValueError, match=r"display must be one of \[0, 1\], got 2"):
+        sim.set_render_display(2)
