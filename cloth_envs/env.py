@@ -32,7 +32,7 @@ from cloth_envs.simulator import (
     human_hand,
 )
 from cloth_envs.validation import (check_bool, check_choice, check_image_size_arg, check_instance, check_int,
-                                   check_positive)
+                                   check_nonnegative, check_positive)
 
 OBS_MODES = ("rgb", "rgb_goal", "state")
 SIM_OPTIONS = ("vertex_radius", "self_collision", "self_collision_mode", "contact_margin", "solver_tolerance",
@@ -100,12 +100,24 @@ class ClothEnv(gym.Env, EzPickle):
         robot grippers in every frame of every task's expert (also under the camera jitter of
         ``randomize_visuals``), at the cost of a smaller cloth (5-12% of the pixels against 10-19%;
         ``python -m benchmarks.camera_coverage``).
+    :param goal_settle: seconds of physics (gravity, contact, the grippers held at the goal's
+        positions) applied to each goal configuration before its image is rendered, so that the
+        goal image shows a shape the cloth can take rather than the rigid geometry (a half turned
+        45 degrees about the crease droops, a hanging cloth swings in); goals marked ``at_rest``
+        (lying on the table) are rendered as given. The goal's ``particles``,
+        the metrics and the goal tracking stay geometric. ``None``: the task's
+        ``default_goal_settle`` (0.25 for the robot-only tasks; 0 for the human-in-the-loop tasks,
+        whose published figures predate it). Measured with the HOW+HOG servo and its goal
+        sequence on validation seeds 500-509 (0 / 0.25 / 0.5 / 1 s): fold 10 / 40 / 40 / 30%
+        success, place 20 / - / 30 / 40%.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
     default_material: ClassVar[str] = "unstretchable"
     robot_grippers: ClassVar[tuple[str, ...]] = tuple(g.name for g in ROBOT_GRIPPERS)
     default_goal_mode: ClassVar[str] = "single"
+    #: Seconds of physics before a goal image is taken (``goal_settle=None``); see ``goal_settle``.
+    default_goal_settle: ClassVar[float] = 0.25
     goal_modes: ClassVar[tuple[str, ...]] = ("single", "sequence")
     #: Names of the per-episode attributes that :meth:`get_state` copies and :meth:`set_state` puts
     #: back; a task adds its own (``_episode_state_attrs = ClothEnv._episode_state_attrs + (...)``).
@@ -132,6 +144,7 @@ class ClothEnv(gym.Env, EzPickle):
         goal_mode: str | None = None,
         sim_options: dict[str, Any] | None = None,
         camera: str = "main",
+        goal_settle: float | None = None,
     ) -> None:
         EzPickle.__init__(
             self, obs_mode=obs_mode, image_size=image_size, render_mode=render_mode,
@@ -139,11 +152,13 @@ class ClothEnv(gym.Env, EzPickle):
             randomize_physics=randomize_physics, physics_ranges=physics_ranges,
             randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
             timestep=timestep, goal_mode=goal_mode, sim_options=sim_options, camera=camera,
+            goal_settle=goal_settle,
         )
         self.goal_mode = self._check_goal_mode(goal_mode)
         # Every argument is checked here, before anything is built (cloth_envs.validation).
         check_choice("obs_mode", obs_mode, OBS_MODES)
         check_choice("camera", camera, CAMERAS)
+        self.goal_settle = check_nonnegative("goal_settle", self.default_goal_settle if goal_settle is None else goal_settle)
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         max_step = check_positive("max_step", max_step)
@@ -323,9 +338,11 @@ class ClothEnv(gym.Env, EzPickle):
         if mode == "single" and len(goals) != 1:
             raise RuntimeError(f"{type(self).__name__}._make_goals('single') gave {len(goals)} goals")
         sim = self.sim
+        settle = sim.substeps(self.goal_settle) if self.goal_settle > 0 else 0
         self.goals = [
             replace(g, cost=float(k) if g.cost is None else float(g.cost),
-                    image=sim.render_configuration(g.particles, self._goal_grippers(g), *self.image_shape))
+                    image=sim.render_configuration(g.particles, self._goal_grippers(g), *self.image_shape,
+                                                   settle_substeps=0 if g.at_rest else settle))
             for k, g in enumerate(goals)
         ]
         self.goal_index = 0
@@ -542,12 +559,14 @@ class HumanClothEnv(ClothEnv):
         output must be finite, of that shape and inside the workspace, or ``step`` raises.
     :param human_speed: pace multiplier of the scripted human (2: twice as fast).
     :param human_noise: tremor multiplier of the scripted human (0: none).
+    Goal images are not settled by default here (``default_goal_settle = 0``; ``goal_settle`` sets it).
     """
 
     human_keypoints: ClassVar[tuple[str, ...]] = ()
     human_side: ClassVar[tuple[float, float]] = (0.0, 1.0)
     intentions: ClassVar[tuple[Intention, ...]] = ()  # what the person may do (hand offsets)
     _episode_state_attrs = ClothEnv._episode_state_attrs + ("_human_rng", "_human_start", "_human_episode")
+    default_goal_settle: ClassVar[float] = 0.0  # the human tasks' published figures predate settled goal images
 
     def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
                  **kwargs: Any) -> None:

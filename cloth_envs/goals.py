@@ -37,6 +37,8 @@ class Goal:
     :param cost: sequential cost c(m_i) (``"sequence"`` mode); ``None``: the goal's index.
     :param tolerance: mean particle distance (m) within which the goal counts as reached.
     :param image: the goal image, rendered by the env at reset.
+    :param at_rest: the configuration already lies still on the table (flat, or folded flat): the
+        env renders it as given instead of first letting physics act on it (``goal_settle``).
     """
 
     name: str
@@ -46,6 +48,7 @@ class Goal:
     cost: float | None = None
     tolerance: float = 0.03
     image: np.ndarray | None = None
+    at_rest: bool = False
 
     def __post_init__(self) -> None:
         # Read-only arrays: the same goal objects are handed out in every reset info.

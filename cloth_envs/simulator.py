@@ -590,11 +590,19 @@ class ClothSimulator:
         return renderer
 
     def render_configuration(self, particles: np.ndarray, grippers: np.ndarray,
-                             height: int = 128, width: int = 128) -> np.ndarray:
-        """Image of the cloth and grippers placed at given positions; the current state is kept."""
+                             height: int = 128, width: int = 128, settle_substeps: int = 0) -> np.ndarray:
+        """Image of the cloth and grippers placed at given positions, after ``settle_substeps``
+        physics steps from rest with the grippers held there (the grasps as they are now; an
+        unstable settle falls back to the placed configuration); the current state is kept."""
         state = self.get_state()
         self.data.qpos[self.vertex_qpos_idx] = np.asarray(particles) - self.vertex_rest
         self.data.mocap_pos[self.mocap_ids] = grippers
+        if settle_substeps > 0:
+            self.data.qvel[:] = 0.0
+            placed = self.get_state()
+            mujoco.mj_forward(self.model, self.data)
+            if not self.step(grippers, settle_substeps):
+                self.set_state(placed)
         mujoco.mj_forward(self.model, self.data)
         image = self.render(height, width)
         self.set_state(state)

@@ -46,6 +46,7 @@ ENV_CASES = [
     ({"obs_mode": ["rgb"]}, ValueError, r"obs_mode must be one of"),
     ({"render_mode": "rgb"}, ValueError, r"render_mode must be one of \['rgb_array', 'human'\], got 'rgb'"),
     ({"camera": "top"}, ValueError, r"camera must be one of \[.main., .wide.\], got .top."),
+    ({"goal_settle": -0.1}, ValueError, r"goal_settle must be >= 0 \(finite\), got -0\.1"),
     ({"randomize_physics": "yes"}, TypeError, r"randomize_physics must be True or False, got 'yes'"),
     ({"randomize_visuals": 1}, TypeError, r"randomize_visuals must be True or False, got 1"),
     ({"physics_ranges": (0.5, 2.0)}, TypeError, r"physics_ranges must be a Randomization or None"),

@@ -123,6 +123,31 @@ def test_obs_modes_and_goal() -> None:
     env.close()
 
 
+def test_goal_images_of_held_goals_are_settled_and_resting_goals_are_not() -> None:
+    """goal_settle lets physics act on the held (lifted, upright) goals before their image is taken;
+    the goals lying on the table (at_rest: over, folded) are drawn as given, and every goal's
+    particles, the info and the observation stay as without it."""
+    images, particles, obs = {}, {}, {}
+    for settle in (0.0, 0.25):
+        env = gym.make("ClothFold-v0", goal_mode="sequence", goal_settle=settle)
+        obs[settle], info = env.reset(seed=4)
+        assert env.unwrapped.goal_settle == settle
+        images[settle] = {g.name: g.image for g in info["goals"]}
+        particles[settle] = {g.name: g.particles for g in info["goals"]}
+        assert np.array_equal(info["goal_images"], np.stack(list(images[settle].values())))
+        env.close()
+    assert {g: images[0.0][g].shape for g in images[0.0]} == {g: images[0.25][g].shape for g in images[0.25]}
+    for name in ("lifted", "upright"):  # a half turned about the crease droops under gravity
+        assert np.mean(images[0.0][name] != images[0.25][name]) > 0.01, name
+    for name in ("over", "folded"):
+        assert np.array_equal(images[0.0][name], images[0.25][name]), name
+    for name in particles[0.0]:
+        assert np.array_equal(particles[0.0][name], particles[0.25][name]), name
+    assert np.array_equal(obs[0.0], obs[0.25])
+    assert gym.make("ClothFold-v0").unwrapped.goal_settle == 0.25  # the robot tasks' default
+    assert gym.make("ClothHumanFold-v0").unwrapped.goal_settle == 0.0
+
+
 def test_info_contract(env_id: str) -> None:
     env = gym.make(env_id)
     env.reset(seed=0)

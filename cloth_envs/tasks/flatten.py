@@ -90,7 +90,7 @@ class ClothFlattenEnv(ClothEnv):
 
     def _make_goals(self, mode: str) -> list[Goal]:
         final = Goal("flat", self._flat, self._flat[[self.sim.mesh.keypoints[k] for k in HELD]],
-                     tolerance=GOAL_TOLERANCE)
+                     tolerance=GOAL_TOLERANCE, at_rest=True)
         return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE,
                                                                         stages=("carried",))
 

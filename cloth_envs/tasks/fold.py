@@ -96,7 +96,7 @@ class ClothFoldEnv(ClothEnv):
         particles[self._moving] += shift
         grippers = final.robot_grippers + shift
         grippers[:, 2] = OVER_HEIGHT
-        return Goal("over", particles, grippers, tolerance=INTERMEDIATE_TOLERANCE)
+        return Goal("over", particles, grippers, tolerance=INTERMEDIATE_TOLERANCE, at_rest=True)
 
     def _folded(self, fraction: float, name: str, tolerance: float) -> Goal:
         """The goal with the moving half turned ``fraction`` of the way (1: laid over) about the crease."""
@@ -105,7 +105,7 @@ class ClothFoldEnv(ClothEnv):
         crease_dir = flat[keys["corner_pm"]] - flat[keys["corner_mm"]]
         particles = fold_part(flat, self._moving, flat.mean(axis=0), crease_dir, fraction,
                               layer=2 * sim.config.vertex_radius)
-        return Goal(name, particles, particles[[keys[k] for k in HELD]], tolerance=tolerance)
+        return Goal(name, particles, particles[[keys[k] for k in HELD]], tolerance=tolerance, at_rest=fraction >= 1.0)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         total, pair, drift = fold_distance(self.sim.particle_positions(), self._moving, self._fixed,

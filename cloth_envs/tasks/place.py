@@ -81,7 +81,7 @@ class ClothPlaceEnv(ClothEnv):
 
     def _make_goals(self, mode: str) -> list[Goal]:
         final = Goal("placed", self._target, self._target[[self.sim.mesh.keypoints[k] for k in HELD]],
-                     tolerance=self.success_threshold)
+                     tolerance=self.success_threshold, at_rest=True)
         return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
