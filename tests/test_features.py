@@ -69,6 +69,20 @@ def test_deterministic() -> None:
         assert np.array_equal(a, b) and np.array_equal(b, c), name
 
 
+def test_gabor_energies_do_not_depend_on_memory_layout() -> None:
+    """The same image gives the same HOW energies bit for bit however the heap lies (cv2.magnitude
+    on strided views gave 4 different roundings in 200 calls here, which parted two closed-loop runs
+    of one seed)."""
+    from how_policy.features.gabor import GaborBank
+
+    bank, image = GaborBank(), np.random.default_rng(0).random((128, 128)).astype(np.float32)
+    first = bank.pooled_fast(image.copy())
+    keep = []
+    for k in range(200):
+        keep.append(np.empty(int(np.random.default_rng(k).integers(1, 5000)), np.uint8))  # shift the next buffers
+        assert np.array_equal(bank.pooled_fast(image.copy()), first), k
+
+
 def test_fit_on_first_image_when_not_fitted() -> None:
     img = _img(4)
     lazy = make_feature("how+color")

@@ -299,10 +299,14 @@ class GaborBank:
             z *= win.transfer
             f, m, n = z.shape
             zf = z.view(np.float32).reshape(f, m, n, 2)
-            mags = np.empty((f, m, n), dtype=np.float32)
+            resp = np.empty((f, m, n, 2), dtype=np.float32)
             for j in range(f):
-                resp = cv2.idft(zf[j], flags=cv2.DFT_COMPLEX_OUTPUT)
-                mags[j] = cv2.magnitude(resp[..., 0], resp[..., 1])
+                resp[j] = cv2.idft(zf[j], flags=cv2.DFT_COMPLEX_OUTPUT)
+            # |resp| by numpy, not cv2.magnitude: on strided inputs the latter rounded the same values
+            # differently from call to call (its temporary buffers' alignment; 1 ulp in 2 of 2784
+            # feature values, enough to part two runs of one seed after ~20 closed-loop steps).
+            re, im = resp[..., 0], resp[..., 1]
+            mags = np.sqrt(re * re + im * im)
             pooled = (win.rows @ mags @ win.cols).reshape(f, -1)
             out[win.filters] = pooled[:, self._gather]
         out *= self._level_weight
