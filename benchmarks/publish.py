@@ -143,10 +143,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         for strip in sorted((a.servo / "strips").glob("*-how-sequence*.png")):  # first seed, and a success
             shutil.copy2(strip, dest / "strips" / strip.name)
         servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
+                        "how-sequence-visdemos": "HOW+HOG servo, goal sequence, randomized-visuals demos",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
-                                        ("how-sequence", "how-single", "interaction-sequence", "broyden-sequence",
-                                         "random", "expert"), servo_labels)
+                                        ("how-sequence", "how-sequence-visdemos", "how-single", "interaction-sequence",
+                                         "broyden-sequence", "random", "expert"), servo_labels)
     if (a.materials / "summary.json").is_file():
         dest = a.results / a.materials.name
         dest.mkdir(parents=True, exist_ok=True)

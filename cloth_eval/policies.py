@@ -212,7 +212,7 @@ class PolicySpec:
 
 
 _SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window", "stall_progress", "stall_speed",
-                 "max_step", "control_rate", "saturation")
+                 "hold_converged", "max_step", "control_rate", "saturation")
 
 
 def _rl_build(algo: str) -> Callable[..., Any]:

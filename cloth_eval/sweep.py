@@ -41,6 +41,7 @@ Config (YAML; every key but ``tasks``, ``seeds`` and ``methods`` is optional)::
       max_steps: null                   # demonstration length (null: the task's own)
       noise: 0.02                       # the collection's exploration offset (cloth_eval.datasets.collect)
       materials: []                     # demonstrations of these materials, mixed (empty: the task's own)
+      randomize_visuals: false          # record the demonstrations with randomized visuals
     report:
       bootstrap_reps: 2000              # stratified-bootstrap resamples of the intervals
       seed: 0
@@ -141,7 +142,8 @@ ROWS_FILE = "rows.jsonl"
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary")
-_DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials")
+_DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
+              "randomize_visuals")
 _REPORT_KEYS = ("bootstrap_reps", "seed")
 
 
@@ -172,7 +174,8 @@ class DictionarySettings:
     """How a servo's dictionary is built: expert demonstrations of ``seeds`` (demos split), then
     :func:`cloth_eval.dictionaries.build_from_trajectories`. ``materials``: the seeds are recorded
     once per material preset and the dictionary is built from all of them (empty: the task's own
-    material)."""
+    material). ``randomize_visuals``: the demonstrations are recorded with randomized visuals (cloth
+    colour, light, camera jitter drawn per seed)."""
 
     seeds: tuple[int, ...] = tuple(range(20))
     feature: str = "how+hog"
@@ -183,6 +186,7 @@ class DictionarySettings:
     max_steps: int | None = None
     noise: float = 0.02
     materials: tuple[str, ...] = ()
+    randomize_visuals: bool = False
 
 
 @dataclass(frozen=True)
@@ -378,6 +382,10 @@ def _dictionary(where: str, data: Any, base: DictionarySettings) -> DictionarySe
                 any(m not in cloth_envs.MATERIALS for m in mats):
             raise _fail(f"{where}.materials", mats, f"expected a list of distinct presets of {sorted(cloth_envs.MATERIALS)}")
         out = replace(out, materials=tuple(mats))
+    if "randomize_visuals" in d:
+        if not isinstance(d["randomize_visuals"], bool):
+            raise _fail(f"{where}.randomize_visuals", d["randomize_visuals"], "expected true or false")
+        out = replace(out, randomize_visuals=d["randomize_visuals"])
     return out
 
 
@@ -518,6 +526,7 @@ def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | 
     return digest({"format": DICTIONARY_CACHE_FORMAT, "task": task_name(task), "source": "expert",
                    "seeds": list(s.seeds), "max_steps": s.max_steps, "noise": s.noise,
                    **({"materials": list(s.materials)} if s.materials else {}),
+                   **({"randomize_visuals": True} if s.randomize_visuals else {}),
                    "dataset_format": DATASET_FORMAT, "versions": dict(versions or package_versions())})
 
 
@@ -831,7 +840,8 @@ def build_dictionary(payload: Mapping[str, Any]) -> str:
         except (FileNotFoundError, ValueError, OSError, KeyError):  # missing, or left half-written by a killed sweep
             data = collect(payload["task"], s.seeds, "expert", root, dataset_id, noise=s.noise, max_steps=s.max_steps,
                            overwrite=True, ref_seeds=(), progress=False,
-                           env_kwargs=None if material is None else {"material": material})
+                           env_kwargs={**({} if material is None else {"material": material}),
+                                       **({"randomize_visuals": True} if s.randomize_visuals else {})} or None)
             loaded.append(load_trajectories(data, with_goal_images=mixed))
     trajs, meta = combine_training_data(loaded, mixed_env_kwargs=mixed)
     with single_thread(), warnings.catch_warnings():

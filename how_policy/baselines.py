@@ -123,6 +123,7 @@ class _JacobianServo(ServoPolicyBase):
         stall_window: int,
         stall_progress: float,
         stall_speed: float,
+        hold_converged: bool,
     ) -> None:
         if words is None and jacobian is None:
             raise ValueError("give words (a dictionary or (delta_s, delta_r)) or a jacobian")
@@ -167,6 +168,7 @@ class _JacobianServo(ServoPolicyBase):
             stall_window=stall_window,
             stall_progress=stall_progress,
             stall_speed=stall_speed,
+            hold_converged=hold_converged,
         )
 
     @property
@@ -208,12 +210,14 @@ class InteractionMatrixServo(_JacobianServo):
         stall_window: int = 5,
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
+        hold_converged: bool = False,
     ) -> None:
         super().__init__(
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
             stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
+            hold_converged=hold_converged,
         )
         self.interaction_matrix = self.jacobian0
         self._pinv = _damped_pinv(self.jacobian0, self.damping)  # (n_dof, k)
@@ -254,6 +258,7 @@ class BroydenServo(_JacobianServo):
         stall_window: int = 5,
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
+        hold_converged: bool = False,
     ) -> None:
         if not (np.isfinite(gamma) and 0 < gamma <= 1):
             raise ValueError(f"gamma must be in (0, 1], got {gamma}")
@@ -262,6 +267,7 @@ class BroydenServo(_JacobianServo):
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
             stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
+            hold_converged=hold_converged,
         )
         self.gamma = float(gamma)
         self.min_step = float(min_step)

@@ -36,7 +36,8 @@ class DictionaryServoPolicy(ServoPolicyBase):
         exactly zero velocity once ``|Dᵀe|_∞ <= α`` (a dead zone near the goal).
     max_step: metres (env units) per step for action 1.0; scalar or per-DOF array.
     control_rate: control steps per second.
-    goal_mode, goal_images, goal_costs, reach_tol, stall_window, stall_progress, stall_speed: see
+    goal_mode, goal_images, goal_costs, reach_tol, stall_window, stall_progress, stall_speed,
+        hold_converged: see
         :class:`ServoPolicyBase`.
     max_atoms: at most this many words per solve (the penalty is raised to the path knot where one
         more would enter); bounds the per-step latency. None: the exact Lasso at ``α_t``.
@@ -66,6 +67,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
         stall_window: int = 5,
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
+        hold_converged: bool = False,
     ) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
             raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
@@ -92,6 +94,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
             stall_window=stall_window,
             stall_progress=stall_progress,
             stall_speed=stall_speed,
+            hold_converged=hold_converged,
         )
 
     @property

@@ -70,6 +70,7 @@ class _EnvState:
     goal_key: bytes | None = None  # cache for a per-observation goal image
     goal_feature: np.ndarray | None = None
     steps: int = 0
+    holding: bool = False  # hold_converged: converged on the last goal, holds still from now on
     extra: dict = field(default_factory=dict)  # controller-specific state
 
 
@@ -105,6 +106,12 @@ class ServoPolicyBase:
       frame to the goal image is 0.28 of the start error). ``stall_speed`` is off (1) by default;
       0.5 raised ClothPlace-v0's sequence (gain 4) from 10% to 40% success on those seeds and
       lowered ClothFlatten-v0's from 80% to 40%, so it is set per task (``benchmarks/configs``).
+      With ``hold_converged`` the servo stops (commands zero velocity for the rest of the episode)
+      once it has converged, by the same rule, on the last goal left: near a goal the feature
+      error no longer points the way and further motion drifts (ClothFold-v0, best fold distance
+      2.7 cm on a seed that ended at 4.7 cm). On validation seeds 500-519 it raised ClothFold-v0's
+      sequence from 45% to 60% success and lowered ClothPlace-v0's from 30% to 25% (+0.50 to
+      +0.21: its lay-down stalls before it is over), so it is off by default and set per task.
 
     A dict observation with a ``"goal_image"`` entry gives each batch element its own single goal
     and overrides the goals set with :meth:`set_goals`.
@@ -126,6 +133,7 @@ class ServoPolicyBase:
         stall_window: int = 5,
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
+        hold_converged: bool = False,
     ) -> None:
         if goal_mode not in GOAL_MODES:
             raise ValueError(f"goal_mode must be one of {GOAL_MODES}, got {goal_mode!r}")
@@ -148,6 +156,8 @@ class ServoPolicyBase:
             raise ValueError(f"stall_speed must be a number in (0, 1], got {stall_speed!r}")
         if saturation not in ("scale", "clip"):
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
+        if not isinstance(hold_converged, (bool, np.bool_)):
+            raise ValueError(f"hold_converged must be True or False, got {hold_converged!r}")
         ms = as_float_array(max_step, "max_step", ndim=(0, 1))
         if ms.ndim == 1 and ms.shape != (n_dof,):
             raise ValueError(f"max_step: expected a scalar or shape ({n_dof},), got {ms.shape}")
@@ -163,6 +173,7 @@ class ServoPolicyBase:
         self.stall_window = int(stall_window)
         self.stall_progress = float(stall_progress)
         self.stall_speed = float(stall_speed)
+        self.hold_converged = bool(hold_converged)
         self.saturation = saturation
         self.goal_features: np.ndarray | None = None
         self.goal_costs: np.ndarray | None = None
@@ -459,6 +470,10 @@ class ServoPolicyBase:
         v = -self.gain * self._velocity_batch(feats - goals, env_ids)
         if goals_from_list:
             for b, st in enumerate(self._envs[:B]):
+                if self.hold_converged and self.goal_mode == "sequence" and not st.holding:
+                    st.holding = int(st.remaining.sum()) <= 1 and self._stalled(st)
+                if st.holding:
+                    v[b] = 0.0
                 st.speeds.append(float(np.linalg.norm(v[b])))
         act = velocity_to_action(v, self.control_rate, self.max_step, self.saturation)
         self._after_step(feats, act, env_ids)

@@ -36,7 +36,8 @@ from cloth_eval.seeds import TEST_SEEDS
 # CLI flag -> the registry's parameter name
 FLAGS = {"dictionary": "dictionary", "model": "model", "gain": "gain", "rho": "rho", "max_atoms": "max_atoms",
          "n_components": "n_components", "damping": "damping", "gamma": "gamma", "reach_tol": "reach_tol",
-         "stall_window": "stall_window", "stall_progress": "stall_progress", "stall_speed": "stall_speed"}
+         "stall_window": "stall_window", "stall_progress": "stall_progress", "stall_speed": "stall_speed",
+         "hold_converged": "hold_converged"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -62,6 +63,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="relative error decrease over the window that counts as progress (servos)")
     p.add_argument("--stall-speed", type=float, default=None,
                    help="share of a goal's first commanded speed below which it may count as converged (servos)")
+    p.add_argument("--hold-converged", action="store_true", default=None,
+                   help="hold still once converged on the last goal of a sequence (servos)")
     p.add_argument("--max-steps", type=int, default=None)
     p.add_argument("--goal-mode", choices=("single", "set", "sequence"), default=None,
                    help="the env's goal list (default: the task's own goal mode)")

@@ -347,6 +347,39 @@ def test_sequence_leaves_a_goal_it_has_converged_on_without_reaching_it():
         DictionaryServoPolicy(vfd, None, stall_progress=1.5)
 
 
+def test_hold_converged_stops_on_the_last_goal_once_converged_and_not_before():
+    # One goal with a part outside the span of the words: the servo converges on its reachable part
+    # without matching it. hold_converged then commands exactly zero for the rest of the episode,
+    # only after the stall rule fired (it moved first), and a new episode moves again.
+    rng, A, vfd = linear_problem(8)
+    s = lambda x: (A @ x).astype(np.float32)  # noqa: E731
+    off = rng.standard_normal(A.shape[0])
+    off -= A @ np.linalg.lstsq(A, off, rcond=None)[0]
+    target = np.full(NDOF, 0.1)
+    goal = s(target) + (0.5 * np.linalg.norm(s(target)) / np.linalg.norm(off) * off).astype(np.float32)
+
+    def run(hold: bool):
+        pol = DictionaryServoPolicy(vfd, None, gain=3.0, goal_mode="sequence", hold_converged=hold)
+        pol.set_goal_features(goal[None])
+        x, actions = np.zeros(NDOF), []
+        for t in range(60):
+            a = pol.predict_features(s(x)[None], episode_start=[t == 0])[0]
+            actions.append(a)
+            x = x + MAX_STEP * a
+        return pol, np.array(actions), x
+
+    pol, held, x_held = run(True)
+    _, free, _ = run(False)
+    still = np.flatnonzero(np.all(held == 0, axis=1))
+    assert still.size and still[0] > 5 and np.array_equal(still, np.arange(still[0], 60))  # moved, then stopped for good
+    assert np.linalg.norm(x_held - target) < 0.05  # it had converged
+    assert np.array_equal(held[: still[0]], free[: still[0]]) and np.abs(free[still[0]:]).max() > 0
+    again = pol.predict_features(s(np.zeros(NDOF))[None], episode_start=[True])[0]
+    assert np.abs(again).max() > 0
+    with pytest.raises(ValueError, match="hold_converged must be True or False, got 1"):
+        DictionaryServoPolicy(vfd, None, hold_converged=1)
+
+
 def test_a_goal_counts_as_converged_only_once_the_servo_has_slowed_down():
     from how_policy.servo import _EnvState
 

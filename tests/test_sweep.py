@@ -66,6 +66,7 @@ def tiny(tmp_path_factory):
     ({"max_steps": 0}, r"max_steps: got 0; expected an integer >= 1"),
     ({"dictionary": {"materials": ["towel", "rubber"]}},
      r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
+    ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
 ])
 def test_config_errors_name_the_key_and_value(change, message):
@@ -233,8 +234,9 @@ def test_dictionary_key_is_a_content_hash():
                sweep.dictionary_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 2), n_pairs=40, n_words=8), v),
                sweep.dictionary_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=40, n_words=9), v),
                sweep.dictionary_key("ClothFold-v0", s, {**v, "numpy": "0.0"}),
-               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, materials=("towel", "stretchable")), v)]
-    assert len({k, *changed}) == 6
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, materials=("towel", "stretchable")), v),
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, randomize_visuals=True), v)]
+    assert len({k, *changed}) == 7
     # the demonstrations do not depend on the dictionary's own settings
     assert sweep.dataset_key("ClothFold-v0", s, v) == \
         sweep.dataset_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=99, n_words=3), v)
@@ -265,20 +267,21 @@ def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
     assert built[0].stat().st_mtime_ns == mtime
 
 
-def test_mixed_material_dictionary_is_built_from_one_dataset_per_material(tmp_path):
+def test_mixed_material_dictionary_is_built_from_one_dataset_per_material_and_visuals(tmp_path):
     from how_policy.dictionary import VisualFeedbackDictionary
 
     from cloth_eval.datasets import load_dataset
 
     cfg = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000],
            "methods": [{"method": "how", "params": {"gain": 2.0},
-                        "dictionary": {"materials": ["towel", "unstretchable"]}}],
+                        "dictionary": {"materials": ["towel", "unstretchable"], "randomize_visuals": True}}],
            "dictionary": {"seeds": [0], "max_steps": 4, "n_pairs": 30, "n_words": 6, "fit_frames": 4}}
     res = sweep.run_sweep(sweep.parse_config(cfg), tmp_path, workers=0, progress=False, log=lambda m: None)
     assert res.complete and not res.failures
     datasets = sorted(d for d in (tmp_path / "cache" / "datasets" / "sweep").iterdir() if d.is_dir())
     assert [d.name.rsplit("-", 2)[1] for d in datasets] == ["towel", "unstretchable"]
-    assert [load_dataset(d / "data")[1]["env_kwargs"]["material"] for d in datasets] == ["towel", "unstretchable"]
+    assert [load_dataset(d / "data")[1]["env_kwargs"] for d in datasets] == [
+        {"material": "towel", "randomize_visuals": True}, {"material": "unstretchable", "randomize_visuals": True}]
     (path,) = (tmp_path / "cache" / "dictionaries").glob("*.npz")
     assert len(VisualFeedbackDictionary.load(path).meta["datasets"]) == 2
 

@@ -15,13 +15,14 @@ conditions:
     material: unstretchable
 methods:
   - method: expert
-  # the goal-sequence settings of benchmarks/configs/servo.yml (validation seeds 500-509)
+  # the goal-sequence settings of benchmarks/configs/servo.yml (validation seeds 500-509 / 500-519)
   - method: how
     name: how-sequence
     goal_mode: sequence
     params: &sequence
       gain: 4.0
       stall_speed: {ClothPlace-v0: 0.5, ClothFold-v0: 1.0}
+      hold_converged: {ClothPlace-v0: false, ClothFold-v0: true}
   - method: how
     name: how-sequence-mixed
     goal_mode: sequence

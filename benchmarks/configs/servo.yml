@@ -2,7 +2,7 @@
 # The robot-only tasks, the dictionary servo with one goal (single) and with the task's goal sequence
 # (goals from the task geometry, switched on the paper's i* rule plus the convergence rule), the L+ and
 # Broyden servos on the same goal list, the scripted expert and random motion; default and randomized
-# visuals; held-out seeds 2000-2019. 3 tasks x 6 methods x 2 conditions x 20 seeds = 720 episodes.
+# visuals; held-out seeds 2000-2019. 3 tasks x 7 methods x 2 conditions x 20 seeds = 840 episodes.
 name: servo
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 2000-2019
@@ -20,14 +20,26 @@ methods:
     params:
       gain: {ClothFlatten-v0: 4.0, ClothPlace-v0: 0.5, ClothFold-v0: 2.0}
   # goal sequence: gain and stall_speed chosen on validation seeds 500-509 (gains 1, 2, 4, 6, 8;
-  # stall_speed 0.5, 0.7, 1): place 4 / 0.5 (40% success, +0.59), flatten 4 / 1 (80%, +0.75),
-  # fold 4 / 1 (10%, +0.69). The L+ and Broyden servos get the same goal list and settings.
+  # stall_speed 0.5, 0.7, 1): place 4 / 0.5, flatten 4 / 1, fold 4 / 1. hold_converged (stop once
+  # converged on the last goal) on validation seeds 500-519, after the settled goal images: fold 45%
+  # -> 60% success, flatten 65% -> 25%, place 30% -> 25% (+0.50 -> +0.21), so fold only. The L+ and
+  # Broyden servos get the same goal list and settings.
   - method: how
     name: how-sequence
     goal_mode: sequence
     params: &sequence
       gain: 4.0
       stall_speed: {ClothFlatten-v0: 1.0, ClothPlace-v0: 0.5, ClothFold-v0: 1.0}
+      hold_converged: {ClothFold-v0: true, default: false}
+  # the same with a dictionary from demonstrations recorded under randomized visuals (validation
+  # seeds 500-519, default / randomized visuals, without hold_converged: fold 45 / 30% -> 60 / 50%,
+  # place 30 / 30% -> 15 / 50%, flatten 65 / 55% -> 55 / 40%)
+  - method: how
+    name: how-sequence-visdemos
+    goal_mode: sequence
+    params: *sequence
+    dictionary:
+      randomize_visuals: true
   - method: interaction
     name: interaction-sequence
     goal_mode: sequence
