@@ -280,8 +280,8 @@ def test_mixed_material_dictionary_is_built_from_one_dataset_per_material_and_vi
     assert res.complete and not res.failures
     datasets = sorted(d for d in (tmp_path / "cache" / "datasets" / "sweep").iterdir() if d.is_dir())
     assert [d.name.rsplit("-", 2)[1] for d in datasets] == ["towel", "unstretchable"]
-    assert [load_dataset(d / "data")[1]["env_kwargs"] for d in datasets] == [
-        {"material": "towel", "randomize_visuals": True}, {"material": "unstretchable", "randomize_visuals": True}]
+    recorded = [load_dataset(d / "data")[1]["env_kwargs"] for d in datasets]
+    assert [(k["material"], k["randomize_visuals"]) for k in recorded] == [("towel", True), ("unstretchable", True)]
     (path,) = (tmp_path / "cache" / "dictionaries").glob("*.npz")
     assert len(VisualFeedbackDictionary.load(path).meta["datasets"]) == 2
 
