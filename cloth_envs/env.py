@@ -108,8 +108,10 @@ class ClothEnv(gym.Env, EzPickle):
         the metrics and the goal tracking stay geometric. ``None``: the task's
         ``default_goal_settle`` (0.25 for the robot-only tasks; 0 for the human-in-the-loop tasks,
         whose published figures predate it). Measured with the HOW+HOG servo and its goal
-        sequence on validation seeds 500-509 (0 / 0.25 / 0.5 / 1 s): fold 10 / 40 / 40 / 30%
-        success, place 20 / - / 30 / 40%.
+        sequence on validation seeds 500-509: with every goal settled for 0 / 0.25 / 0.5 / 1 s,
+        fold 10 / 40 / 40 / 30% success and place 20 / - / 30 / 40%; with the held goals only
+        (the default, 0.25 s) fold 70%, place 30%, flatten 70%. A fold reset in goal mode
+        ``sequence`` takes about 20 ms more (two held goals).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
@@ -158,7 +160,8 @@ class ClothEnv(gym.Env, EzPickle):
         # Every argument is checked here, before anything is built (cloth_envs.validation).
         check_choice("obs_mode", obs_mode, OBS_MODES)
         check_choice("camera", camera, CAMERAS)
-        self.goal_settle = check_nonnegative("goal_settle", self.default_goal_settle if goal_settle is None else goal_settle)
+        self.goal_settle = check_nonnegative("goal_settle",
+                                             self.default_goal_settle if goal_settle is None else goal_settle)
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         max_step = check_positive("max_step", max_step)
