@@ -144,9 +144,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             shutil.copy2(strip, dest / "strips" / strip.name)
         servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
                         "how-sequence-visdemos": "HOW+HOG servo, goal sequence, randomized-visuals demos",
+                        "how-sequence-wide": "HOW+HOG servo, goal sequence, wide camera, 60 demos",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
-                                        ("how-sequence", "how-sequence-visdemos", "how-single", "interaction-sequence",
+                                        ("how-sequence", "how-sequence-visdemos", "how-sequence-wide", "how-single",
+                                         "interaction-sequence",
                                          "broyden-sequence", "random", "expert"), servo_labels)
     if (a.materials / "summary.json").is_file():
         dest = a.results / a.materials.name

@@ -29,6 +29,7 @@ Config (YAML; every key but ``tasks``, ``seeds`` and ``methods`` is optional)::
         params:                         # the method's parameters (make_policy); a mapping of task
           gain: {ClothFold-v0: 2.0, ClothPlace-v0: 0.5, default: 1.0}   # ids (+ "default") is per task
         dictionary: {n_words: 64}       # servos only: overrides of the `dictionary` section below
+        camera: null                    # the camera of this method's envs and dictionary demos ("wide")
       - method: ppo
         params: {model: "outputs/rl/ppo/{task}/seed0"}  # "{task}" is replaced by the task id
     dictionary:                         # how the servos' dictionaries are built (unless params.dictionary
@@ -141,9 +142,10 @@ SEED_SPLITS = ("test", "validation")
 ROWS_FILE = "rows.jsonl"
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
-_METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary")
+_METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera")
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
               "randomize_visuals")
+_DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
 _REPORT_KEYS = ("bootstrap_reps", "seed")
 
 
@@ -175,7 +177,8 @@ class DictionarySettings:
     :func:`cloth_eval.dictionaries.build_from_trajectories`. ``materials``: the seeds are recorded
     once per material preset and the dictionary is built from all of them (empty: the task's own
     material). ``randomize_visuals``: the demonstrations are recorded with randomized visuals (cloth
-    colour, light, camera jitter drawn per seed)."""
+    colour, light, camera jitter drawn per seed). ``camera``: the camera of the demonstrations
+    (``None``: the env's default; set from the method's ``camera``)."""
 
     seeds: tuple[int, ...] = tuple(range(20))
     feature: str = "how+hog"
@@ -187,6 +190,11 @@ class DictionarySettings:
     noise: float = 0.02
     materials: tuple[str, ...] = ()
     randomize_visuals: bool = False
+    camera: str | None = None
+
+    def demo_env_kwargs(self) -> dict[str, Any]:
+        """The env kwargs of the demonstrations beyond the material (only those set)."""
+        return {k: getattr(self, k) for k in _DICT_ENV_FIELDS if getattr(self, k) not in (None, False)}
 
 
 @dataclass(frozen=True)
@@ -198,13 +206,15 @@ class ReportSettings:
 @dataclass(frozen=True)
 class MethodEntry:
     """One method of the sweep. ``params`` and ``goal_mode`` may hold per-task mappings
-    (:func:`per_task`); ``dictionary`` (servos only) overrides the sweep's dictionary settings."""
+    (:func:`per_task`); ``dictionary`` (servos only) overrides the sweep's dictionary settings;
+    ``camera`` is the camera of the method's envs and of its dictionary's demonstrations."""
 
     label: str
     method: str
     params: Mapping[str, Any] = field(default_factory=dict)
     goal_mode: Any = None
     dictionary: DictionarySettings | None = None
+    camera: str | None = None
 
 
 @dataclass(frozen=True)
@@ -451,7 +461,16 @@ def _method(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySetti
             raise ValueError(f"config {where}: give params.dictionary (a file) or a dictionary section "
                              "(build settings), not both")
         own_dict = _dictionary(f"{where}.dictionary", d["dictionary"], dictionary)
-    return MethodEntry(label=label, method=method, params=dict(params), goal_mode=goal_mode, dictionary=own_dict)
+    camera = d.get("camera")
+    if camera is not None:
+        from cloth_envs.simulator import CAMERAS
+
+        if camera not in CAMERAS:
+            raise _fail(f"{where}.camera", camera, f"choose one of {list(CAMERAS)}")
+        if method in SERVO_METHODS:  # the dictionary sees what the servo sees
+            own_dict = replace(own_dict or dictionary, camera=camera)
+    return MethodEntry(label=label, method=method, params=dict(params), goal_mode=goal_mode, dictionary=own_dict,
+                       camera=camera)
 
 
 def parse_config(data: Any, name: str = "sweep", source: str | None = None) -> SweepConfig:
@@ -526,7 +545,7 @@ def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | 
     return digest({"format": DICTIONARY_CACHE_FORMAT, "task": task_name(task), "source": "expert",
                    "seeds": list(s.seeds), "max_steps": s.max_steps, "noise": s.noise,
                    **({"materials": list(s.materials)} if s.materials else {}),
-                   **({"randomize_visuals": True} if s.randomize_visuals else {}),
+                   **s.demo_env_kwargs(),
                    "dataset_format": DATASET_FORMAT, "versions": dict(versions or package_versions())})
 
 
@@ -674,7 +693,7 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                 if not cond.applies_to(task):
                     skipped.append(f"condition {cond.name!r} on {task}: human_speed applies to human tasks only")
                     continue
-                env_kwargs = {**method_env, **cond.env_kwargs()}
+                env_kwargs = {**method_env, **({"camera": entry.camera} if entry.camera else {}), **cond.env_kwargs()}
                 h = digest({"format": ROW_FORMAT, "task": task, "method": entry.method, "params": hashed,
                             "goal_mode": goal_mode, "env_kwargs": env_kwargs, "max_steps": config.max_steps,
                             "versions": versions})[:16]
@@ -841,7 +860,7 @@ def build_dictionary(payload: Mapping[str, Any]) -> str:
             data = collect(payload["task"], s.seeds, "expert", root, dataset_id, noise=s.noise, max_steps=s.max_steps,
                            overwrite=True, ref_seeds=(), progress=False,
                            env_kwargs={**({} if material is None else {"material": material}),
-                                       **({"randomize_visuals": True} if s.randomize_visuals else {})} or None)
+                                       **s.demo_env_kwargs()} or None)
             loaded.append(load_trajectories(data, with_goal_images=mixed))
     trajs, meta = combine_training_data(loaded, mixed_env_kwargs=mixed)
     with single_thread(), warnings.catch_warnings():

@@ -67,6 +67,7 @@ def tiny(tmp_path_factory):
     ({"dictionary": {"materials": ["towel", "rubber"]}},
      r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
     ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
+    ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide'\]"),
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
 ])
 def test_config_errors_name_the_key_and_value(change, message):
@@ -284,6 +285,20 @@ def test_mixed_material_dictionary_is_built_from_one_dataset_per_material_and_vi
     assert [(k["material"], k["randomize_visuals"]) for k in recorded] == [("towel", True), ("unstretchable", True)]
     (path,) = (tmp_path / "cache" / "dictionaries").glob("*.npz")
     assert len(VisualFeedbackDictionary.load(path).meta["datasets"]) == 2
+
+
+def test_a_method_camera_reaches_its_envs_and_its_dictionary_demonstrations(tmp_path):
+    cfg = {**TINY, "tasks": ["ClothPlace-v0"],
+           "methods": [{"method": "how", "name": "wide", "camera": "wide", "dictionary": {"n_words": 7}},
+                       {"method": "how", "name": "main"}, {"method": "expert", "camera": "wide"}]}
+    plan = sweep.make_plan(sweep.parse_config(cfg), tmp_path)
+    cells = {c.label: c for c in plan.cells}
+    assert cells["wide"].job["env_kwargs"]["camera"] == "wide" and "camera" not in cells["main"].job["env_kwargs"]
+    assert cells["expert"].job["env_kwargs"]["camera"] == "wide" and cells["expert"].dictionary is None
+    wide, main = cells["wide"].dictionary, cells["main"].dictionary
+    assert wide.settings.camera == "wide" and wide.settings.n_words == 7 and main.settings.camera is None
+    assert wide.settings.demo_env_kwargs() == {"camera": "wide"} and main.settings.demo_env_kwargs() == {}
+    assert wide.dataset_id != main.dataset_id and wide.key != main.key
 
 
 def test_rl_methods_need_a_run_folder_and_get_learning_curves(tmp_path):

@@ -2,7 +2,7 @@
 # The robot-only tasks, the dictionary servo with one goal (single) and with the task's goal sequence
 # (goals from the task geometry, switched on the paper's i* rule plus the convergence rule), the L+ and
 # Broyden servos on the same goal list, the scripted expert and random motion; default and randomized
-# visuals; held-out seeds 2000-2019. 3 tasks x 7 methods x 2 conditions x 20 seeds = 840 episodes.
+# visuals; held-out seeds 2000-2019. 3 tasks x 8 methods x 2 conditions x 20 seeds = 960 episodes.
 name: servo
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 2000-2019
@@ -40,6 +40,19 @@ methods:
     params: *sequence
     dictionary:
       randomize_visuals: true
+  # the same through the wide camera (cloth_envs' camera="wide": the whole cloth and both grippers
+  # in every expert frame), its dictionary from 60 demonstrations (seeds 0-59), 15000 pairs, 500
+  # words. Validation seeds 500-519, place: main camera 30% (20 demos) / 20% (60 demos), wide 30%
+  # (20 demos) / 50% (60 demos) / 45% (100 demos, 500 words); fold with it 15% (main: 60%).
+  - method: how
+    name: how-sequence-wide
+    camera: wide
+    goal_mode: sequence
+    params: *sequence
+    dictionary:
+      seeds: 0-59
+      n_pairs: 15000
+      n_words: 500
   - method: interaction
     name: interaction-sequence
     goal_mode: sequence
