@@ -305,8 +305,8 @@ class GaborBank:
             # |resp| by numpy, not cv2.magnitude: on strided inputs the latter rounded the same values
             # differently from call to call (its temporary buffers' alignment; 1 ulp in 2 of 2784
             # feature values, enough to part two runs of one seed after ~20 closed-loop steps).
-            re, im = resp[..., 0], resp[..., 1]
-            mags = np.sqrt(re * re + im * im)
+            sq = resp * resp  # elementwise IEEE operations: the same bits wherever the arrays lie
+            mags = np.sqrt(sq[..., 0] + sq[..., 1])
             pooled = (win.rows @ mags @ win.cols).reshape(f, -1)
             out[win.filters] = pooled[:, self._gather]
         out *= self._level_weight
