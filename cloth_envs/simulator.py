@@ -600,8 +600,7 @@ class ClothSimulator:
         if settle_substeps > 0:
             self.data.qvel[:] = 0.0
             placed = self.get_state()
-            mujoco.mj_forward(self.model, self.data)
-            if not self.step(grippers, settle_substeps):
+            if not self.step(grippers, settle_substeps):  # mj_step does the forward pass itself
                 self.set_state(placed)
         mujoco.mj_forward(self.model, self.data)
         image = self.render(height, width)
