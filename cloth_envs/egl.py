@@ -31,7 +31,7 @@ _EGL_PLATFORM_SURFACELESS_MESA = 0x31DD
 
 _lock = threading.Lock()
 _second: Any = None  # the display, False once found missing
-_context_classes: dict[int, type] = {}
+_second_context: type | None = None  # MuJoCo's GLContext bound to it, made on first use
 
 
 def _egl() -> Any:
@@ -123,12 +123,12 @@ def renderer(model: mujoco.MjModel, height: int, width: int, display: int = 0) -
         return mujoco.Renderer(model, height, width)
     from mujoco.rendering.classic import gl_context
 
+    global _second_context
     with _lock:  # mujoco.Renderer takes its context class from this module attribute
-        cls = _context_classes.get(display)
-        if cls is None:
-            cls = _context_classes[display] = _context_class(_second)
+        if _second_context is None:
+            _second_context = _context_class(_second)
         original = gl_context.GLContext
-        gl_context.GLContext = cls
+        gl_context.GLContext = _second_context
         try:
             return mujoco.Renderer(model, height, width)
         finally:
