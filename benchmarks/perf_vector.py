@@ -56,6 +56,16 @@ def _make(method: str, env_id: str, n: int) -> Any:
     raise ValueError(f"method must be one of {METHODS}, got {method!r}")
 
 
+def _timed(step: Any, actions: Any) -> float:
+    """Seconds of ``step(a)`` over ``actions`` after the first ``WARMUP_STEPS`` (which build renderers)."""
+    for a in actions[:WARMUP_STEPS]:
+        step(a)
+    start = time.perf_counter()
+    for a in actions[WARMUP_STEPS:]:
+        step(a)
+    return time.perf_counter() - start
+
+
 def measure(method: str, env_id: str, n: int, total_steps: int) -> dict[str, float]:
     """Time ``total_steps`` env steps (at least 8 per env) of ``method`` with N envs."""
     import numpy as np
@@ -67,16 +77,10 @@ def measure(method: str, env_id: str, n: int, total_steps: int) -> dict[str, flo
     with threadpool_limits(1):
         envs = _make(method, env_id, n)
         if method == "single":  # each env alone, one after the other: the single-env rate of these seeds
+            elapsed = 0.0
             for i, env in enumerate(envs):
                 env.reset(seed=i)
-                for a in actions[:WARMUP_STEPS]:
-                    env.step(a[i])
-            start = time.perf_counter()
-            for i, env in enumerate(envs):
-                for a in actions[WARMUP_STEPS:]:
-                    env.step(a[i])
-            elapsed = time.perf_counter() - start
-            for env in envs:
+                elapsed += _timed(lambda a, env=env, i=i: env.step(a[i]), actions)
                 env.close()
         else:
             if method == "subproc":
@@ -84,12 +88,7 @@ def measure(method: str, env_id: str, n: int, total_steps: int) -> dict[str, flo
                 envs.reset()
             else:
                 envs.reset(seed=0)
-            for a in actions[:WARMUP_STEPS]:
-                envs.step(a)
-            start = time.perf_counter()
-            for a in actions[WARMUP_STEPS:]:
-                envs.step(a)
-            elapsed = time.perf_counter() - start
+            elapsed = _timed(envs.step, actions)
             envs.close()
     return {"steps_per_s": n * vector_steps / elapsed, "env_steps": n * vector_steps, "seconds": elapsed}
 

@@ -148,8 +148,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
                                         ("how-sequence", "how-sequence-visdemos", "how-sequence-wide", "how-single",
-                                         "interaction-sequence",
-                                         "broyden-sequence", "random", "expert"), servo_labels)
+                                         "interaction-sequence", "broyden-sequence", "random", "expert"),
+                                        servo_labels)
     if (a.materials / "summary.json").is_file():
         dest = a.results / a.materials.name
         dest.mkdir(parents=True, exist_ok=True)
