@@ -13,6 +13,12 @@ Target: ClothVectorEnv with 2 threads at N = 2 at least 1.8x the single-env rate
 the other (interleaving them in one thread measured ~14% slower, two models' data alternating in
 the caches; and env 0 alone, the N = 1 figure, has other contacts than env 1, so its rate is not
 that of two envs). The ratio to the N = 1 rate is recorded beside it.
+
+Beside it, what two threads give this machine in the same run on the physics part of two envs'
+steps alone (``_step_targets`` and ``_physics_step``, what a lane runs before the goals, info and
+image; about 80% of a fold step): two threads against one after the other, the two timings
+alternated ``--repeats`` x 4 times (the machine's speed drifts within a run; the median ratio is
+recorded, and the best).
 """
 
 from __future__ import annotations
@@ -93,9 +99,51 @@ def measure(method: str, env_id: str, n: int, total_steps: int) -> dict[str, flo
     return {"steps_per_s": n * vector_steps / elapsed, "env_steps": n * vector_steps, "seconds": elapsed}
 
 
+def physics_scaling(env_id: str, steps: int, repeats: int) -> dict[str, float]:
+    """Two envs' physics only (seeds 0 and 1, seeded random actions), in two threads against one
+    after the other, alternated ``repeats`` times: ratios of the sequential to the threaded time."""
+    import threading
+
+    import gymnasium as gym
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    import cloth_envs  # noqa: F401
+
+    envs = [gym.make(env_id, max_episode_steps=LONG_EPISODES).unwrapped for _ in range(2)]
+    for i, env in enumerate(envs):
+        env.reset(seed=i)
+    starts = [env.sim.get_state() for env in envs]
+    actions = np.random.default_rng(0).uniform(-1, 1, (steps, 2, 6)).astype(np.float32)
+
+    def physics(i: int) -> None:
+        env = envs[i]
+        env.sim.set_state(starts[i])
+        for a in actions[:, i]:
+            env._physics_step(env._step_targets(a))
+
+    ratios = []
+    with threadpool_limits(1):
+        for _ in range(repeats):
+            start = time.perf_counter()
+            physics(0)
+            physics(1)
+            sequential = time.perf_counter() - start
+            threads = [threading.Thread(target=physics, args=(i,)) for i in range(2)]
+            start = time.perf_counter()
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join()
+            ratios.append(sequential / (time.perf_counter() - start))
+    for env in envs:
+        env.close()
+    return {"median": float(np.median(ratios)), "best": float(max(ratios)), "repeats": repeats}
+
+
 def _run(method: str, env_id: str, n: int, total_steps: int) -> dict[str, float]:
-    """``measure`` in a fresh interpreter (a Pool worker is daemonic and may not start the async
-    envs' own worker processes)."""
+    """``measure`` (``physics_scaling`` for ``method="physics"``, ``n`` its repeats) in a fresh
+    interpreter (a Pool worker is daemonic and may not start the async envs' own worker processes)."""
     out = subprocess.run([sys.executable, "-m", "benchmarks.perf_vector", "--measure", method, env_id, str(n),
                           str(total_steps)], capture_output=True, text=True, check=False)
     if out.returncode != 0:
@@ -117,7 +165,10 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.measure:
         method, env_id, n, steps = args.measure
-        print(json.dumps(measure(method, env_id, int(n), int(steps))))
+        if method == "physics":
+            print(json.dumps(physics_scaling(env_id, int(steps), int(n))))
+        else:
+            print(json.dumps(measure(method, env_id, int(n), int(steps))))
         return
     for name, value in (("--steps", args.steps), ("--repeats", args.repeats), *(("--sizes", n) for n in args.sizes)):
         if value < 1:
@@ -146,6 +197,13 @@ def main(argv: list[str] | None = None) -> None:
                        config={"env_id": env_id})
         if vec2 and single1:
             record.add("speedup_n2_vs_first_env", vec2 / single1, "x env seed 0 alone", config={"env_id": env_id})
+        if 2 in args.sizes and "cloth_vector" in args.methods:  # what the physics alone gets from 2 threads
+            ceiling = _run("physics", env_id, 4 * args.repeats, max(8, args.steps // 2))
+            print(f"  physics alone (no goals, info or image), 2 threads against one after the other: "
+                  f"x{ceiling['median']:.2f} median, x{ceiling['best']:.2f} best of {ceiling['repeats']}")
+            for stat in ("median", "best"):
+                record.add(f"physics_n2_2_threads_{stat}", ceiling[stat], "x one after the other",
+                           config={"env_id": env_id})
     print(f"\nload average at end: {os.getloadavg()}")
     record.finish(args.json)
 
