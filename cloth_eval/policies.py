@@ -212,7 +212,8 @@ class PolicySpec:
 
 
 _SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window", "stall_progress", "stall_speed",
-                 "hold_converged", "max_step", "control_rate", "saturation")
+                 "hold_converged", "approach_error", "approach_speed", "approach_rise", "max_step", "control_rate",
+                 "saturation")
 
 
 def _rl_build(algo: str) -> Callable[..., Any]:

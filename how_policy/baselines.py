@@ -124,6 +124,9 @@ class _JacobianServo(ServoPolicyBase):
         stall_progress: float,
         stall_speed: float,
         hold_converged: bool,
+        approach_error: float | None,
+        approach_speed: float,
+        approach_rise: float | None,
     ) -> None:
         if words is None and jacobian is None:
             raise ValueError("give words (a dictionary or (delta_s, delta_r)) or a jacobian")
@@ -169,6 +172,9 @@ class _JacobianServo(ServoPolicyBase):
             stall_progress=stall_progress,
             stall_speed=stall_speed,
             hold_converged=hold_converged,
+            approach_error=approach_error,
+            approach_speed=approach_speed,
+            approach_rise=approach_rise,
         )
 
     @property
@@ -211,6 +217,9 @@ class InteractionMatrixServo(_JacobianServo):
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
         hold_converged: bool = False,
+        approach_error: float | None = None,
+        approach_speed: float = 0.2,
+        approach_rise: float | None = 0.03,
     ) -> None:
         super().__init__(
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
@@ -218,6 +227,9 @@ class InteractionMatrixServo(_JacobianServo):
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
             stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
             hold_converged=hold_converged,
+            approach_error=approach_error,
+            approach_speed=approach_speed,
+            approach_rise=approach_rise,
         )
         self.interaction_matrix = self.jacobian0
         self._pinv = _damped_pinv(self.jacobian0, self.damping)  # (n_dof, k)
@@ -259,6 +271,9 @@ class BroydenServo(_JacobianServo):
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
         hold_converged: bool = False,
+        approach_error: float | None = None,
+        approach_speed: float = 0.2,
+        approach_rise: float | None = 0.03,
     ) -> None:
         if not (np.isfinite(gamma) and 0 < gamma <= 1):
             raise ValueError(f"gamma must be in (0, 1], got {gamma}")
@@ -268,6 +283,9 @@ class BroydenServo(_JacobianServo):
             goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
             stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
             hold_converged=hold_converged,
+            approach_error=approach_error,
+            approach_speed=approach_speed,
+            approach_rise=approach_rise,
         )
         self.gamma = float(gamma)
         self.min_step = float(min_step)

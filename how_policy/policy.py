@@ -37,8 +37,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
     max_step: metres (env units) per step for action 1.0; scalar or per-DOF array.
     control_rate: control steps per second.
     goal_mode, goal_images, goal_costs, reach_tol, stall_window, stall_progress, stall_speed,
-        hold_converged: see
-        :class:`ServoPolicyBase`.
+        hold_converged, approach_error, approach_speed, approach_rise: see :class:`ServoPolicyBase`.
     max_atoms: at most this many words per solve (the penalty is raised to the path knot where one
         more would enter); bounds the per-step latency. None: the exact Lasso at ``α_t``.
     warm_start: reuse each env's previous Lasso solution as the start of the next solve (only
@@ -68,6 +67,9 @@ class DictionaryServoPolicy(ServoPolicyBase):
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
         hold_converged: bool = False,
+        approach_error: float | None = None,
+        approach_speed: float = 0.2,
+        approach_rise: float | None = 0.03,
     ) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
             raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
@@ -95,6 +97,9 @@ class DictionaryServoPolicy(ServoPolicyBase):
             stall_progress=stall_progress,
             stall_speed=stall_speed,
             hold_converged=hold_converged,
+            approach_error=approach_error,
+            approach_speed=approach_speed,
+            approach_rise=approach_rise,
         )
 
     @property

@@ -52,6 +52,20 @@ def velocity_to_action(
     return np.clip(act, -1.0, 1.0).astype(np.float32)
 
 
+def _optional_number(name: str, value: Any, *, low: float, low_open: bool = False, high: float | None = None,
+                     none: bool = True) -> float | None:
+    """``value`` as a float checked against its bounds (None passes where ``none``)."""
+    if value is None and none:
+        return None
+    bounds = f"{'(' if low_open else '['}{low:g}, {'inf)' if high is None else f'{high:g}]'}"
+    allowed = f"a number in {bounds}" + (" or None (off)" if none else "")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(value) or value < low or (low_open and value == low) \
+            or (high is not None and value > high):
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+    return float(value)
+
+
 # --------------------------------------------------------------------------------------------
 # SB3-style policy base with goal handling
 # --------------------------------------------------------------------------------------------
@@ -70,7 +84,9 @@ class _EnvState:
     goal_key: bytes | None = None  # cache for a per-observation goal image
     goal_feature: np.ndarray | None = None
     steps: int = 0
-    holding: bool = False  # hold_converged: converged on the last goal, holds still from now on
+    holding: bool = False  # hold_converged / approach_rise: holds still from now on
+    rel: float = float("nan")  # relative error of the active goal at the last step (sequence mode)
+    approach_min: float = float("inf")  # smallest relative error on the last goal left (approach_error)
     extra: dict = field(default_factory=dict)  # controller-specific state
 
 
@@ -112,6 +128,20 @@ class ServoPolicyBase:
       2.7 cm on a seed that ended at 4.7 cm). On validation seeds 500-519 it raised ClothFold-v0's
       sequence from 45% to 60% success and lowered ClothPlace-v0's from 30% to 25% (+0.50 to
       +0.21: its lay-down stalls before it is over), so it is off by default and set per task.
+      With ``approach_error`` the servo makes a final approach on the last goal left: once that
+      goal's relative error has fallen below ``approach_error``, every action is scaled down so
+      that its largest component is at most ``approach_speed``, and (``approach_rise`` not None)
+      once the relative error then rises above ``(1 + approach_rise)`` times its smallest value
+      the servo holds still for the rest of the episode. Why: near a goal the feature error no
+      longer points the way but still saturates the action (ClothPlace-v0, wide camera: on 14 of
+      20 validation episodes the placement was within the success threshold at some step, on 10
+      at the end; once the laid cloth's held edge is on the table, the servo drags it at full
+      speed, 1.3 -> 3.6 cm in 3 steps). Chosen on validation seeds 500-539 of ClothPlace-v0's
+      sequence (wide camera, gain 4, ``stall_speed=0.5``), among ``approach_error`` 0.5-0.8,
+      ``approach_speed`` 0.1-0.3 and ``approach_rise`` 0.03, 0.05 and None: 0.6 / 0.2 / 0.03
+      raised success from 42.5% to 55% (main camera: 22.5% to 30%); on ClothFold-v0 (55% -> 50%)
+      and ClothFlatten-v0 (65%, unchanged) it did not help, so it is off by default and set per
+      task (``benchmarks/configs``).
 
     A dict observation with a ``"goal_image"`` entry gives each batch element its own single goal
     and overrides the goals set with :meth:`set_goals`.
@@ -134,6 +164,9 @@ class ServoPolicyBase:
         stall_progress: float = 0.05,
         stall_speed: float = 1.0,
         hold_converged: bool = False,
+        approach_error: float | None = None,
+        approach_speed: float = 0.2,
+        approach_rise: float | None = 0.03,
     ) -> None:
         if goal_mode not in GOAL_MODES:
             raise ValueError(f"goal_mode must be one of {GOAL_MODES}, got {goal_mode!r}")
@@ -158,6 +191,13 @@ class ServoPolicyBase:
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
         if not isinstance(hold_converged, (bool, np.bool_)):
             raise ValueError(f"hold_converged must be True or False, got {hold_converged!r}")
+        approach_error = _optional_number("approach_error", approach_error, low=0.0, low_open=True)
+        approach_speed = _optional_number("approach_speed", approach_speed, low=0.0, low_open=True, high=1.0,
+                                          none=False)
+        approach_rise = _optional_number("approach_rise", approach_rise, low=0.0)
+        if approach_error is not None and goal_mode != "sequence":
+            raise ValueError(f"approach_error (the final approach on the last goal of a sequence) needs "
+                             f"goal_mode='sequence', got goal_mode={goal_mode!r}")
         ms = as_float_array(max_step, "max_step", ndim=(0, 1))
         if ms.ndim == 1 and ms.shape != (n_dof,):
             raise ValueError(f"max_step: expected a scalar or shape ({n_dof},), got {ms.shape}")
@@ -174,6 +214,9 @@ class ServoPolicyBase:
         self.stall_progress = float(stall_progress)
         self.stall_speed = float(stall_speed)
         self.hold_converged = bool(hold_converged)
+        self.approach_error = approach_error
+        self.approach_speed = approach_speed
+        self.approach_rise = approach_rise
         self.saturation = saturation
         self.goal_features: np.ndarray | None = None
         self.goal_costs: np.ndarray | None = None
@@ -360,6 +403,7 @@ class ServoPolicyBase:
                         st.reached.append(i_star)
                     break
                 idx[b] = i_star
+                st.rel = float(rel[i_star])
             st.active = int(idx[b])
         return G[idx]
 
@@ -468,14 +512,25 @@ class ServoPolicyBase:
                 st.active = 0
         self._before_step(feats, env_ids, fresh)
         v = -self.gain * self._velocity_batch(feats - goals, env_ids)
+        cap = np.ones(B)  # the largest action component allowed (approach_speed on the final approach)
         if goals_from_list:
             for b, st in enumerate(self._envs[:B]):
-                if self.hold_converged and self.goal_mode == "sequence" and not st.holding:
-                    st.holding = int(st.remaining.sum()) <= 1 and self._stalled(st)
+                if self.goal_mode == "sequence" and int(st.remaining.sum()) <= 1:  # the last goal left
+                    if self.hold_converged and not st.holding:
+                        st.holding = self._stalled(st)
+                    if self.approach_error is not None:
+                        st.approach_min = min(st.approach_min, st.rel)
+                        if st.approach_min < self.approach_error:
+                            cap[b] = self.approach_speed
+                            if self.approach_rise is not None and st.rel > (1.0 + self.approach_rise) * st.approach_min:
+                                st.holding = True
                 if st.holding:
                     v[b] = 0.0
                 st.speeds.append(float(np.linalg.norm(v[b])))
         act = velocity_to_action(v, self.control_rate, self.max_step, self.saturation)
+        if np.any(cap < 1.0):
+            peak = np.max(np.abs(act), axis=1)
+            act = (act * np.minimum(1.0, cap / np.maximum(peak, 1e-30))[:, None]).astype(np.float32)
         self._after_step(feats, act, env_ids)
         for st in self._envs[:B]:
             st.steps += 1

@@ -37,7 +37,8 @@ from cloth_eval.seeds import TEST_SEEDS
 FLAGS = {"dictionary": "dictionary", "model": "model", "gain": "gain", "rho": "rho", "max_atoms": "max_atoms",
          "n_components": "n_components", "damping": "damping", "gamma": "gamma", "reach_tol": "reach_tol",
          "stall_window": "stall_window", "stall_progress": "stall_progress", "stall_speed": "stall_speed",
-         "hold_converged": "hold_converged"}
+         "hold_converged": "hold_converged", "approach_error": "approach_error",
+         "approach_speed": "approach_speed", "approach_rise": "approach_rise"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -65,6 +66,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="share of a goal's first commanded speed below which it may count as converged (servos)")
     p.add_argument("--hold-converged", action="store_true", default=None,
                    help="hold still once converged on the last goal of a sequence (servos)")
+    p.add_argument("--approach-error", type=float, default=None,
+                   help="relative error of the last goal of a sequence below which the servo slows to "
+                        "--approach-speed (servos; default: no final approach)")
+    p.add_argument("--approach-speed", type=float, default=None,
+                   help="largest action component on the final approach (servos; default 0.2)")
+    p.add_argument("--approach-rise", type=float, default=None,
+                   help="on the final approach, hold still once the relative error rises this share above "
+                        "its minimum (servos; default 0.03)")
     p.add_argument("--max-steps", type=int, default=None)
     p.add_argument("--goal-mode", choices=("single", "set", "sequence"), default=None,
                    help="the env's goal list (default: the task's own goal mode)")

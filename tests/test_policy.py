@@ -380,6 +380,48 @@ def test_hold_converged_stops_on_the_last_goal_once_converged_and_not_before():
         DictionaryServoPolicy(vfd, None, hold_converged=1)
 
 
+def test_final_approach_slows_down_below_approach_error_and_holds_once_the_error_rises():
+    # One goal; the features are those of a path chosen by the test: toward the goal (the relative
+    # error falls below approach_error), then away from it (the error rises). Before the approach
+    # the action saturates; on it no component exceeds approach_speed; once the error has risen 3%
+    # above its minimum the servo holds still for good; a new episode moves again at full speed.
+    rng, A, vfd = linear_problem(9)
+    s = lambda x: (A @ x).astype(np.float32)  # noqa: E731
+    target = np.full(NDOF, 0.2)
+    goal = s(target)
+    path = [target * (1 - k / 10) for k in range(10, 1, -1)]  # rel 1.0 -> 0.2
+    path += [target * (1 - 0.2 - 0.02 * k) for k in range(1, 6)]  # moving away again
+
+    def run(**kw):
+        pol = DictionaryServoPolicy(vfd, None, gain=20.0, goal_mode="sequence", **kw)
+        pol.set_goal_features(goal[None])
+        acts = np.array([pol.predict_features(s(x)[None], episode_start=[t == 0])[0] for t, x in enumerate(path)])
+        return pol, acts
+
+    free = run()[1]
+    pol, acts = run(approach_error=0.45, approach_speed=0.25, approach_rise=0.03)
+    rel = np.array([np.linalg.norm(s(x) - goal) for x in path]) / np.linalg.norm(s(path[0]) - goal)
+    on = np.minimum.accumulate(rel) < 0.45  # on the approach from the first step below 0.45
+    assert np.abs(free).max(axis=1).min() == pytest.approx(1.0)  # unslowed, every action saturates
+    assert np.array_equal(acts[~on], free[~on])
+    moving = on & (rel <= 1.03 * np.minimum.accumulate(rel))
+    assert moving.sum() >= 3 and np.all(np.abs(acts[moving]).max(axis=1) == pytest.approx(0.25, rel=1e-6))
+    rose = np.flatnonzero(on & (rel > 1.03 * np.minimum.accumulate(rel)))
+    assert rose.size and np.all(acts[rose[0]:] == 0) and rose[0] < len(path) - 1
+    again = pol.predict_features(s(path[0])[None], episode_start=[True])[0]
+    assert np.array_equal(again, free[0])
+    _, no_rise = run(approach_error=0.45, approach_speed=0.25, approach_rise=None)  # slowed, never holds
+    assert np.all(np.abs(no_rise[on]).max(axis=1) == pytest.approx(0.25, rel=1e-6))
+    with pytest.raises(ValueError, match="approach_error .* needs goal_mode='sequence', got goal_mode='single'"):
+        DictionaryServoPolicy(vfd, None, approach_error=0.5)
+    with pytest.raises(ValueError, match=r"approach_speed must be a number in \(0, 1\], got 0"):
+        DictionaryServoPolicy(vfd, None, goal_mode="sequence", approach_error=0.5, approach_speed=0)
+    with pytest.raises(ValueError, match=r"approach_rise must be a number in \[0, inf\) or None \(off\), got -0.1"):
+        DictionaryServoPolicy(vfd, None, goal_mode="sequence", approach_error=0.5, approach_rise=-0.1)
+    with pytest.raises(ValueError, match=r"approach_error must be a number in \(0, inf\) or None \(off\), got 'x'"):
+        DictionaryServoPolicy(vfd, None, goal_mode="sequence", approach_error="x")
+
+
 def test_a_goal_counts_as_converged_only_once_the_servo_has_slowed_down():
     from how_policy.servo import _EnvState
 
