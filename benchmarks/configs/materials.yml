@@ -23,6 +23,7 @@ methods:
       gain: 4.0
       stall_speed: {ClothPlace-v0: 0.5, ClothFold-v0: 1.0}
       hold_converged: {ClothPlace-v0: false, ClothFold-v0: true}
+      approach_error: {ClothPlace-v0: 0.6, ClothFold-v0: null}
   - method: how
     name: how-sequence-mixed
     goal_mode: sequence

@@ -22,8 +22,11 @@ methods:
   # goal sequence: gain and stall_speed chosen on validation seeds 500-509 (gains 1, 2, 4, 6, 8;
   # stall_speed 0.5, 0.7, 1): place 4 / 0.5, flatten 4 / 1, fold 4 / 1. hold_converged (stop once
   # converged on the last goal) on validation seeds 500-519, after the settled goal images: fold 45%
-  # -> 60% success, flatten 65% -> 25%, place 30% -> 25% (+0.50 -> +0.21), so fold only. The L+ and
-  # Broyden servos get the same goal list and settings.
+  # -> 60% success, flatten 65% -> 25%, place 30% -> 25% (+0.50 -> +0.21), so fold only. The final
+  # approach (approach_error 0.6, with the defaults approach_speed 0.2 and approach_rise 0.03) on
+  # validation seeds 500-539, wide camera: place 42.5% -> 55% success (main camera 22.5% -> 30%),
+  # fold 55% -> 50% and flatten 65% -> 65% (500-519), so place only. The L+ and Broyden servos get
+  # the same goal list and settings.
   - method: how
     name: how-sequence
     goal_mode: sequence
@@ -31,6 +34,7 @@ methods:
       gain: 4.0
       stall_speed: {ClothFlatten-v0: 1.0, ClothPlace-v0: 0.5, ClothFold-v0: 1.0}
       hold_converged: {ClothFold-v0: true, default: false}
+      approach_error: {ClothPlace-v0: 0.6, default: null}
   # the same with a dictionary from demonstrations recorded under randomized visuals (validation
   # seeds 500-519, default / randomized visuals, without hold_converged: fold 45 / 30% -> 60 / 50%,
   # place 30 / 30% -> 15 / 50%, flatten 65 / 55% -> 55 / 40%)
