@@ -18,7 +18,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .validation import as_float_array, as_image_batch
+from .validation import as_float_array, as_image_batch, as_number
 
 __all__ = ["GOAL_MODES", "velocity_to_action", "ServoPolicyBase"]
 
@@ -50,20 +50,6 @@ def velocity_to_action(
     elif saturation != "clip":
         raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
     return np.clip(act, -1.0, 1.0).astype(np.float32)
-
-
-def _optional_number(name: str, value: Any, *, low: float, low_open: bool = False, high: float | None = None,
-                     none: bool = True) -> float | None:
-    """``value`` as a float checked against its bounds (None passes where ``none``)."""
-    if value is None and none:
-        return None
-    bounds = f"{'(' if low_open else '['}{low:g}, {'inf)' if high is None else f'{high:g}]'}"
-    allowed = f"a number in {bounds}" + (" or None (off)" if none else "")
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not np.isfinite(value) or value < low or (low_open and value == low) \
-            or (high is not None and value > high):
-        raise ValueError(f"{name} must be {allowed}, got {value!r}")
-    return float(value)
 
 
 # --------------------------------------------------------------------------------------------
@@ -191,10 +177,9 @@ class ServoPolicyBase:
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
         if not isinstance(hold_converged, (bool, np.bool_)):
             raise ValueError(f"hold_converged must be True or False, got {hold_converged!r}")
-        approach_error = _optional_number("approach_error", approach_error, low=0.0, low_open=True)
-        approach_speed = _optional_number("approach_speed", approach_speed, low=0.0, low_open=True, high=1.0,
-                                          none=False)
-        approach_rise = _optional_number("approach_rise", approach_rise, low=0.0)
+        approach_error = as_number("approach_error", approach_error, low=0.0, low_open=True)
+        approach_speed = as_number("approach_speed", approach_speed, low=0.0, low_open=True, high=1.0, none=False)
+        approach_rise = as_number("approach_rise", approach_rise, low=0.0)
         if approach_error is not None and goal_mode != "sequence":
             raise ValueError(f"approach_error (the final approach on the last goal of a sequence) needs "
                              f"goal_mode='sequence', got goal_mode={goal_mode!r}")

@@ -7,7 +7,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["as_float_array", "as_image_batch", "canonical_json", "feature_config_of"]
+__all__ = ["as_float_array", "as_number", "as_image_batch", "canonical_json", "feature_config_of"]
 
 # --------------------------------------------------------------------------------------------
 # Input checks
@@ -50,6 +50,22 @@ def as_float_array(
     if finite and arr.size and not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: contains NaN or infinite values")
     return arr
+
+
+def as_number(name: str, value: Any, *, low: float, low_open: bool = False, high: float | None = None,
+              none: bool = True) -> float | None:
+    """``value`` as a float in its bounds (``low_open``: ``low`` itself excluded; ``high`` None: no
+    upper bound), or None where ``none`` allows it; else a ValueError naming ``name``, the value and
+    what is allowed."""
+    if value is None and none:
+        return None
+    bounds = f"{'(' if low_open else '['}{low:g}, {'inf)' if high is None else f'{high:g}]'}"
+    allowed = f"a number in {bounds}" + (" or None (off)" if none else "")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(value) or value < low or (low_open and value == low) \
+            or (high is not None and value > high):
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+    return float(value)
 
 
 def as_image_batch(obs: Any, name: str = "observation") -> tuple[np.ndarray, bool]:
