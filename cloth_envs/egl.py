@@ -15,6 +15,7 @@ own context, which is correct and only slower in parallel.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import os
@@ -31,6 +32,7 @@ _EGL_PLATFORM_SURFACELESS_MESA = 0x31DD
 
 _lock = threading.Lock()
 _second: Any = None  # the display, False once found missing
+_second_alive = False  # initialized and not yet terminated (at exit, as MuJoCo's own display)
 _second_context: type | None = None  # MuJoCo's GLContext bound to it, made on first use
 
 
@@ -62,9 +64,27 @@ def _second_display() -> Any:
                         vendor = EGL.eglQueryString(display, EGL.EGL_VENDOR)
                         if vendor and vendor == EGL.eglQueryString(megl.EGL_DISPLAY, EGL.EGL_VENDOR):
                             _second = display
+                            _mark_alive()
                 except Exception:  # noqa: BLE001  (no such platform: PyOpenGL raises GLError or others)
                     _second = False
         return _second or None
+
+
+def _mark_alive() -> None:
+    global _second_alive
+    _second_alive = True
+    atexit.register(_terminate_second)
+
+
+def _terminate_second() -> None:
+    """At exit, as ``mujoco.egl`` does for its display: renderers that are garbage-collected later
+    (an env never closed) then free nothing instead of calling EGL functions that the interpreter's
+    shutdown has already cleared ("TypeError: 'NoneType' object is not callable" on stderr)."""
+    global _second_alive
+    if _second_alive:
+        _second_alive = False
+        with contextlib.suppress(Exception):
+            _egl().EGL.eglTerminate(_second)
 
 
 def second_display_available() -> bool:
@@ -97,12 +117,12 @@ def _context_class(display: Any) -> type:
 
         @contextlib.contextmanager
         def as_current(self):  # used by Renderer.close only, in the thread that renders
-            if self._context:
+            if self._context and _second_alive:
                 self.make_current()
             yield
 
         def free(self) -> None:
-            if self._context:
+            if self._context and _second_alive:
                 current = EGL.eglGetCurrentContext()
                 if current and self._context.address == current.address:
                     EGL.eglMakeCurrent(display, EGL.EGL_NO_SURFACE, EGL.EGL_NO_SURFACE, EGL.EGL_NO_CONTEXT)

@@ -174,3 +174,26 @@ def test_second_display_renders_the_same_pixels() -> None:
         assert a.shape == b.shape and np.array_equal(a, b)
     with pytest.raises(ValueError, match=r"display must be one of \[0, 1\], got 2"):
         sim.set_render_display(2)
+
+
+def test_exit_without_close_is_quiet() -> None:
+    """A batched env left open at interpreter exit: the second display's renderers are collected
+    after the interpreter's shutdown has cleared EGL's functions; they must free nothing then,
+    not print "Exception ignored ... 'NoneType' object is not callable" (as before the fix)."""
+    import os
+    import subprocess
+    import sys
+
+    script = ("import numpy as np, cloth_envs\n"
+              "from cloth_envs import egl\n"
+              "from cloth_envs.vector import ClothVectorEnv\n"
+              "v = ClothVectorEnv('ClothFold-v0', 2, num_threads=2)\n"
+              "v.reset(seed=0)\n"
+              "v.step(np.zeros((2, 6), np.float32))\n"
+              "print('second display', egl.second_display_available())\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "MUJOCO_GL": "egl"})
+    assert out.returncode == 0, out.stderr[-2000:]
+    if "second display True" not in out.stdout:
+        pytest.skip("no second EGL display here (cloth_envs.egl falls back to MuJoCo's)")
+    assert "Exception ignored" not in out.stderr and "Traceback" not in out.stderr, out.stderr[-2000:]
