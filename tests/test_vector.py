@@ -176,6 +176,17 @@ def test_second_display_renders_the_same_pixels() -> None:
         sim.set_render_display(2)
 
 
+_OPEN_AT_EXIT_SCRIPT = """
+import numpy as np, cloth_envs
+from cloth_envs import egl
+from cloth_envs.vector import ClothVectorEnv
+v = ClothVectorEnv("ClothFold-v0", 2, num_threads=2)
+v.reset(seed=0)
+v.step(np.zeros((2, 6), np.float32))
+print("second display", egl.second_display_available())
+"""
+
+
 def test_exit_without_close_is_quiet() -> None:
     """A batched env left open at interpreter exit: the second display's renderers are collected
     after the interpreter's shutdown has cleared EGL's functions; they must free nothing then,
@@ -184,15 +195,8 @@ def test_exit_without_close_is_quiet() -> None:
     import subprocess
     import sys
 
-    script = ("import numpy as np, cloth_envs\n"
-              "from cloth_envs import egl\n"
-              "from cloth_envs.vector import ClothVectorEnv\n"
-              "v = ClothVectorEnv('ClothFold-v0', 2, num_threads=2)\n"
-              "v.reset(seed=0)\n"
-              "v.step(np.zeros((2, 6), np.float32))\n"
-              "print('second display', egl.second_display_available())\n")
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "MUJOCO_GL": "egl"})
+    command = [sys.executable, "-c", _OPEN_AT_EXIT_SCRIPT]
+    out = subprocess.run(command, capture_output=True, text=True, timeout=120, env={**os.environ, "MUJOCO_GL": "egl"})
     assert out.returncode == 0, out.stderr[-2000:]
     if "second display True" not in out.stdout:
         pytest.skip("no second EGL display here (cloth_envs.egl falls back to MuJoCo's)")
