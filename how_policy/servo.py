@@ -167,12 +167,8 @@ class ServoPolicyBase:
         if isinstance(stall_window, (bool, np.bool_)) or not isinstance(stall_window, (int, np.integer)) \
                 or stall_window < 0:
             raise ValueError(f"stall_window must be an integer >= 0 (steps; 0: off), got {stall_window!r}")
-        if isinstance(stall_progress, (bool, np.bool_)) or not isinstance(stall_progress, (int, float, np.integer, np.floating)) \
-                or not 0 <= stall_progress < 1:
-            raise ValueError(f"stall_progress must be a number in [0, 1), got {stall_progress!r}")
-        if isinstance(stall_speed, (bool, np.bool_)) or not isinstance(stall_speed, (int, float, np.integer, np.floating)) \
-                or not 0 < stall_speed <= 1:
-            raise ValueError(f"stall_speed must be a number in (0, 1], got {stall_speed!r}")
+        stall_progress = as_number("stall_progress", stall_progress, low=0.0, high=1.0, high_open=True, none=False)
+        stall_speed = as_number("stall_speed", stall_speed, low=0.0, low_open=True, high=1.0, none=False)
         if saturation not in ("scale", "clip"):
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
         if not isinstance(hold_converged, (bool, np.bool_)):

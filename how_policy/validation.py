@@ -53,17 +53,17 @@ def as_float_array(
 
 
 def as_number(name: str, value: Any, *, low: float, low_open: bool = False, high: float | None = None,
-              none: bool = True) -> float | None:
-    """``value`` as a float in its bounds (``low_open``: ``low`` itself excluded; ``high`` None: no
-    upper bound), or None where ``none`` allows it; else a ValueError naming ``name``, the value and
-    what is allowed."""
+              high_open: bool = False, none: bool = True) -> float | None:
+    """``value`` as a float in its bounds (``low_open`` / ``high_open``: that bound itself excluded;
+    ``high`` None: no upper bound), or None where ``none`` allows it; else a ValueError naming
+    ``name``, the value and what is allowed."""
     if value is None and none:
         return None
-    bounds = f"{'(' if low_open else '['}{low:g}, {'inf)' if high is None else f'{high:g}]'}"
-    allowed = f"a number in {bounds}" + (" or None (off)" if none else "")
+    upper = "inf)" if high is None else f"{high:g}{')' if high_open else ']'}"
+    allowed = f"a number in {'(' if low_open else '['}{low:g}, {upper}" + (" or None (off)" if none else "")
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
             or not np.isfinite(value) or value < low or (low_open and value == low) \
-            or (high is not None and value > high):
+            or (high is not None and (value > high or (high_open and value == high))):
         raise ValueError(f"{name} must be {allowed}, got {value!r}")
     return float(value)
 
