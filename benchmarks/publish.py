@@ -4,6 +4,7 @@ and regenerate the README's result tables from them (the tables are never typed 
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
         [--materials outputs/sweeps/materials] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
+        [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
         [--readme README.md]
 
 README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` are replaced:
@@ -79,6 +80,26 @@ def study_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def goal_resolution_table(records: Sequence[Mapping[str, Any]]) -> str:
+    """One row per camera and task: the expert's relative error, the shifted goals', the equivalent shift."""
+    shifts = records[0]["settings"]["shifts"]
+    lines = ["| camera | task | expert's last frame | " + " | ".join(f"goal shifted {100 * x:g} cm" for x in shifts)
+             + " | equivalent shift | expert's metric |", "|---|---|---|" + "---|" * len(shifts) + "---|---|"]
+    for rec in records:
+        if rec["settings"]["shifts"] != shifts:
+            raise ValueError(f"goal-resolution records with different shifts: {shifts} and {rec['settings']['shifts']}")
+        for r in rec["rows"]:
+            eq = r["equivalent_shift"]
+            eq = "beyond" if eq != eq else f"{100 * eq:.1f} cm"  # NaN: beyond the largest shift
+            lines.append(f"| {r['camera']} | {r['env_id']} | {r['expert_error']:.3f} | "
+                         + " | ".join(f"{e:.3f}" for e in r["shift_errors"])
+                         + f" | {eq} | {r['expert_metric_name']} {r['expert_metric']:.3f} |")
+    seeds = {rec["settings"]["seeds"] for rec in records}
+    lines.append(f"\nRelative feature error (HOW+HOG) to the final goal image, as the servos measure it; means "
+                 f"over seeds {', '.join(sorted(seeds))} (validation) and 4 directions of shift.")
+    return "\n".join(lines)
+
+
 def replace_block(text: str, name: str, body: str) -> str:
     pattern = re.compile(rf"(<!-- results:{re.escape(name)} -->\n)(.*?)(<!-- /results:{re.escape(name)} -->)", re.S)
     if not pattern.search(text):
@@ -99,6 +120,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
+    p.add_argument("--goal-resolution", type=Path, nargs="+",
+                   default=[Path("outputs/goal_resolution_main"), Path("outputs/goal_resolution_wide")],
+                   help="output stems of python -m benchmarks.goal_resolution")
     p.add_argument("--results", type=Path, default=RESULTS)
     p.add_argument("--readme", type=Path, default=Path("README.md"))
     a = p.parse_args(argv)
@@ -168,6 +192,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                     shutil.copy2(stem.with_suffix(ext), a.results / (stem.name + ext))
             rows = json.loads(stem.with_suffix(".json").read_text())["rows"]
             blocks[name] = offline_table(rows) if name == "offline" else study_table(rows)
+    records = []
+    for stem in a.goal_resolution:
+        if stem.with_suffix(".json").is_file():
+            a.results.mkdir(parents=True, exist_ok=True)
+            for ext in (".json", ".png"):
+                if stem.with_suffix(ext).is_file():
+                    shutil.copy2(stem.with_suffix(ext), a.results / (stem.name + ext))
+            records.append(json.loads(stem.with_suffix(".json").read_text()))
+    if records:
+        blocks["goal-resolution"] = goal_resolution_table(records)
     runs = sorted(a.rl.glob("*/*/seed*/config.json"))
     if runs:
         lines = ["| algo | task | env steps | train wall (s) | best validation norm. perf. |", "|---|---|---|---|---|"]

@@ -243,3 +243,28 @@ def test_collect_records_env_kwargs_and_regenerates_goals_with_them(tmp_path):
         attach_goal_images(load_trajectories(path)[0], meta_default)
     with pytest.raises(ValueError, match="obs_mode"):
         collect(ENV, [3], "expert", tmp_path, "cloth/t-bad-v0", env_kwargs={"obs_mode": "state"}, progress=False)
+
+
+def test_goal_resolution_curve_and_expert_error():
+    from cloth_eval.goal_resolution import goal_resolution
+
+    r = goal_resolution("ClothPlace-v0", [500], shifts=(0.01, 0.03, 0.08), env_kwargs={"camera": "wide"})
+    errors = np.array(r.shift_errors)
+    assert r.expert_metric_name == "placement_distance" and r.expert_metric < 0.035  # the expert succeeds
+    assert np.all(errors > 0) and np.all(np.diff(errors) > 0)  # a farther goal, a larger error
+    assert 0 < r.expert_error < 1  # the expert ends nearer the goal than it started
+    assert 0 < r.equivalent_shift < 0.08
+    lo = int(np.searchsorted(errors, r.expert_error))  # the equivalent shift lies between its neighbours
+    assert ([0.0, *r.shifts][lo] <= r.equivalent_shift <= r.shifts[lo])
+    with pytest.raises(ValueError, match="shifts must be positive and increasing"):
+        goal_resolution("ClothPlace-v0", [500], shifts=(0.03, 0.01))
+    with pytest.raises(ValueError, match="seeds must name at least one seed"):
+        goal_resolution("ClothPlace-v0", [])
+
+
+def test_goal_resolution_equivalent_shift_interpolates():
+    from cloth_eval.goal_resolution import _equivalent_shift
+
+    assert _equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.3) == pytest.approx(0.015)
+    assert _equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.1) == pytest.approx(0.005)
+    assert np.isnan(_equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.5))
