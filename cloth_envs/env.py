@@ -323,6 +323,21 @@ class ClothEnv(gym.Env, EzPickle):
             grippers[self._other_idx] = goal.other_grippers
         return grippers
 
+    def render_goal(self, goal: Goal, offset: np.ndarray | None = None) -> np.ndarray:
+        """``goal``'s image as reset renders it (a held goal settled for ``goal_settle`` seconds),
+        its whole configuration (particles and grippers) moved by ``offset`` (3,) metres if given;
+        the current state is kept."""
+        sim = self.sim
+        try:
+            shift = np.zeros(3) if offset is None else np.asarray(offset, dtype=np.float64)
+        except (TypeError, ValueError):
+            shift = np.full(1, np.nan)
+        if shift.shape != (3,) or not np.all(np.isfinite(shift)):
+            raise ValueError(f"offset must be 3 finite numbers (x, y, z metres), got {offset!r}")
+        settle = 0 if goal.at_rest or self.goal_settle <= 0 else sim.substeps(self.goal_settle)
+        return sim.render_configuration(goal.particles + shift, self._goal_grippers(goal) + shift, *self.image_shape,
+                                        settle_substeps=settle)
+
     def _update_goal(self) -> None:
         """Choose the current goal (set: the nearest) and record reached goals (sequence: advance)."""
         particles = self.sim.particle_positions()
@@ -340,14 +355,8 @@ class ClothEnv(gym.Env, EzPickle):
         goals = self._make_goals(mode)
         if mode == "single" and len(goals) != 1:
             raise RuntimeError(f"{type(self).__name__}._make_goals('single') gave {len(goals)} goals")
-        sim = self.sim
-        settle = sim.substeps(self.goal_settle) if self.goal_settle > 0 else 0
-        self.goals = [
-            replace(g, cost=float(k) if g.cost is None else float(g.cost),
-                    image=sim.render_configuration(g.particles, self._goal_grippers(g), *self.image_shape,
-                                                   settle_substeps=0 if g.at_rest else settle))
-            for k, g in enumerate(goals)
-        ]
+        self.goals = [replace(g, cost=float(k) if g.cost is None else float(g.cost), image=self.render_goal(g))
+                      for k, g in enumerate(goals)]
         self.goal_index = 0
         self._reached = []
         self._update_goal()

@@ -4,7 +4,8 @@ last frame against the goal image, beside shifts of the goal configuration itsel
 Per seed: the expert runs the episode; its last frame's feature error to the final goal image,
 relative to the first frame's (the servos' relative error, :class:`how_policy.servo.ServoPolicyBase`),
 is the *expert's error*; the goal configuration (particles and grippers) moved by ``d`` metres in
-``directions`` horizontal directions and rendered as the env renders goal images gives the *shift
+``directions`` horizontal directions and rendered as reset renders goal images
+(:meth:`cloth_envs.env.ClothEnv.render_goal`) gives the *shift
 error* at ``d``. The *equivalent shift* is the shift whose error equals the expert's (linear
 interpolation in the mean curve). A servo that stops where its relative error is that of the expert
 is as close to the goal, in the features' eyes, as a cloth moved by the equivalent shift.
@@ -34,7 +35,7 @@ class GoalResolution:
 
     ``shift_errors[k]`` belongs to ``shifts[k]``; ``expert_metric`` is the task's own success metric
     (e.g. ``placement_distance``) at the expert's last step; ``equivalent_shift`` is NaN where the
-    expert's error lies beyond the largest shift, 0 where below the smallest one's share of 0."""
+    expert's error is above that of the largest shift."""
 
     env_id: str
     feature: str
@@ -87,29 +88,17 @@ def goal_resolution(env_id: str, seeds: Sequence[int], *, feature: str = "how+ho
         offsets = np.stack([np.cos(angles), np.sin(angles), np.zeros(directions)], axis=1)
         expert_errors, curves, metrics = [], [], []
         for seed in seeds:
-            first: dict[str, Any] = {}
-
-            def on_reset(obs: Any, info: dict, first: dict = first) -> None:
-                feat.set_background(info["background_image"])  # before any feature of this episode
-                first["image"] = obs
-
-            episode = run_episode(env, make_policy("expert", env), seed, keep_frames=True, on_reset=on_reset)
+            episode = run_episode(env, make_policy("expert", env), seed, keep_frames=True,  # frames[0]: the reset's
+                                  on_reset=lambda obs, info: feat.set_background(info["background_image"]))
             goal = u.final_goal
             s_goal = feat(goal.image).astype(np.float64)
-            start = float(np.linalg.norm(feat(first["image"]) - s_goal))
+            start = float(np.linalg.norm(feat(episode.frames[0]) - s_goal))
             if start <= 0:
                 raise RuntimeError(f"{env_id} seed {seed}: the first frame has the goal image's features")
             expert_errors.append(float(np.linalg.norm(feat(episode.frames[-1]) - s_goal)) / start)
             metrics.append(float(episode.row[metric]))
-            grippers = u._goal_grippers(goal)
-            settle = 0 if goal.at_rest or u.goal_settle <= 0 else u.sim.substeps(u.goal_settle)
-            curve = []
-            for d in shifts:
-                errs = [np.linalg.norm(feat(u.sim.render_configuration(
-                    goal.particles + d * o, grippers + d * o, *u.image_shape, settle_substeps=settle)) - s_goal) / start
-                    for o in offsets]
-                curve.append(float(np.mean(errs)))
-            curves.append(curve)
+            curves.append([float(np.mean([np.linalg.norm(feat(u.render_goal(goal, d * o)) - s_goal) / start
+                                          for o in offsets])) for d in shifts])
     finally:
         env.close()
     shift_errors = tuple(float(x) for x in np.mean(curves, axis=0))

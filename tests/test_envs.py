@@ -361,3 +361,22 @@ def test_camera_sees_the_whole_work(env_id: str) -> None:
     assert s.cloth_margin >= 1, s
     assert s.robot_margin >= 1 and s.robot_pixel_margin >= 1, s
     assert s.border_frames == 0, s
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_render_goal_reproduces_the_goal_images_and_moves_the_goal(env_id: str) -> None:
+    env = gym.make(env_id, image_size=64)
+    try:
+        u = env.unwrapped
+        env.reset(seed=3, options={"goal_mode": "sequence"} if "sequence" in u.goal_modes else None)
+        state = u.sim.get_state()
+        for goal in u.goals:  # as reset rendered them (held goals settled)
+            np.testing.assert_array_equal(u.render_goal(goal), goal.image)
+        moved = u.render_goal(u.final_goal, [0.05, 0.0, 0.0])
+        assert np.abs(moved.astype(int) - u.final_goal.image).sum() > 0
+        np.testing.assert_array_equal(u.sim.get_state(), state)  # the episode is left as it was
+        for bad in ([0.1, 0.0], [np.nan, 0.0, 0.0], "up"):
+            with pytest.raises(ValueError, match="offset must be 3 finite numbers"):
+                u.render_goal(u.final_goal, bad)
+    finally:
+        env.close()
