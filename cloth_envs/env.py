@@ -35,6 +35,7 @@ from cloth_envs.validation import (check_bool, check_choice, check_image_size_ar
                                    check_nonnegative, check_positive)
 
 OBS_MODES = ("rgb", "rgb_goal", "state")
+CONDITION_STREAM = 0x636F6E64  # spawn key of the episode-condition generator ("cond")
 SIM_OPTIONS = ("vertex_radius", "self_collision", "self_collision_mode", "contact_margin", "solver_tolerance",
                "solver_iterations")
 
@@ -89,6 +90,9 @@ class ClothEnv(gym.Env, EzPickle):
     :param randomize_physics: draw stiffness, damping, mass and friction per episode.
     :param physics_ranges: the ranges for ``randomize_physics`` (default :class:`Randomization`).
     :param randomize_visuals: vary cloth colour, light direction and camera position per episode.
+        Both draw from a generator of their own (spawned from the reset seed), so that a seed's
+        start and goal are the same with or without them: a default and a randomized condition
+        run the same episodes (paired comparisons).
     :param max_step: metres a gripper moves per step at action 1.
     :param frame_skip: physics steps per control step.
     :param timestep: physics timestep, seconds (control rate = 1 / (timestep * frame_skip)).
@@ -125,7 +129,7 @@ class ClothEnv(gym.Env, EzPickle):
     #: back; a task adds its own (``_episode_state_attrs = ClothEnv._episode_state_attrs + (...)``).
     _episode_state_attrs: ClassVar[tuple[str, ...]] = (
         "_p0", "goals", "goal_index", "_reached", "goal_mode", "_last_good_state", "elapsed_steps",
-        "_np_random_seed", "background_image",
+        "_np_random_seed", "background_image", "_condition_rng",
     )
 
     def __init__(
@@ -201,6 +205,7 @@ class ClothEnv(gym.Env, EzPickle):
         self.elapsed_steps = 0
         self._last_good_state: np.ndarray | None = None
         self._p0 = 0.0
+        self._condition_rng: np.random.Generator | None = None  # material and visuals draws (reset)
         #: The episode's scene without the cloth and grippers (as the reset info's ``background_image``).
         self.background_image: np.ndarray | None = None
 
@@ -323,6 +328,17 @@ class ClothEnv(gym.Env, EzPickle):
             grippers[self._other_idx] = goal.other_grippers
         return grippers
 
+    def _spawn_condition_rng(self) -> np.random.Generator:
+        """The generator of the episode conditions (``randomize_physics``, ``randomize_visuals``): a
+        child of ``np_random``'s seed sequence, so the task's own draws (start, goal, person) are
+        those of the seed whether or not the conditions are randomized. (They used to come from
+        ``np_random`` before the task's: with ``randomize_visuals=True`` seed 500 of ClothPlace-v0
+        had another target pose.) Unseeded resets continue it, as they continue ``np_random``."""
+        seq = getattr(self.np_random.bit_generator, "seed_seq", None)
+        if not isinstance(seq, np.random.SeedSequence):  # a generator set by hand without one
+            seq = np.random.SeedSequence(int(self.np_random.integers(2**63)))
+        return np.random.default_rng(np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, CONDITION_STREAM)))
+
     def render_goal(self, goal: Goal, offset: np.ndarray | None = None) -> np.ndarray:
         """``goal``'s image as reset renders it (a held goal settled for ``goal_settle`` seconds),
         its whole configuration (particles and grippers) moved by ``offset`` (3,) metres if given;
@@ -373,9 +389,11 @@ class ClothEnv(gym.Env, EzPickle):
             raise ValueError(f"unknown reset options {sorted(options)}; this env takes only 'goal_mode'")
         sim = self.sim
         sim.reset()
+        if seed is not None or self._condition_rng is None:
+            self._condition_rng = self._spawn_condition_rng()
         if self.randomize_physics:
-            sim.set_material(self.physics_ranges.sample(sim.base_material, self.np_random))
-        sim.set_visuals(self.np_random, self.visual_ranges)
+            sim.set_material(self.physics_ranges.sample(sim.base_material, self._condition_rng))
+        sim.set_visuals(self._condition_rng, self.visual_ranges)
         self.elapsed_steps = 0
         self._setup_episode()
         self._start_goals(self.goal_mode)

@@ -380,3 +380,32 @@ def test_render_goal_reproduces_the_goal_images_and_moves_the_goal(env_id: str) 
                 u.render_goal(u.final_goal, bad)
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_randomized_conditions_keep_the_seeds_episode(env_id: str) -> None:
+    # randomize_visuals and randomize_physics draw from their own generator: the same seed gives the
+    # same start and goals under randomized visuals, and the task draws the same numbers under
+    # randomized physics (its start then settles on another cloth), so default and randomized rows
+    # of a sweep are paired. Unseeded resets continue both streams.
+    plain = gym.make(env_id, image_size=32).unwrapped
+    looks = gym.make(env_id, image_size=32, randomize_visuals=True).unwrapped
+    physics = gym.make(env_id, image_size=32, randomize_physics=True).unwrapped
+    try:
+        colours = set()
+        for seed in (5, None, 6):
+            for env in (plain, looks, physics):
+                env.reset(seed=seed)
+            np.testing.assert_array_equal(looks.sim.particle_positions(), plain.sim.particle_positions())
+            np.testing.assert_array_equal(looks.sim.gripper_positions(), plain.sim.gripper_positions())
+            assert len(looks.goals) == len(plain.goals)
+            for a, b in zip(looks.goals, plain.goals):
+                np.testing.assert_array_equal(a.particles, b.particles)
+            for env in (looks, physics):
+                assert env.np_random.bit_generator.state == plain.np_random.bit_generator.state
+            colours.add(tuple(looks.sim.model.flex_rgba[0]))
+            assert physics.sim.material != plain.sim.material
+        assert len(colours) == 3 and tuple(plain.sim.model.flex_rgba[0]) not in colours
+    finally:
+        for env in (plain, looks, physics):
+            env.close()
