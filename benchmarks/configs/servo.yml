@@ -37,7 +37,8 @@ methods:
       approach_error: {ClothPlace-v0: 0.6, default: null}
   # the same with a dictionary from demonstrations recorded under randomized visuals (validation
   # seeds 500-519, default / randomized visuals, without hold_converged: fold 45 / 30% -> 60 / 50%,
-  # place 30 / 30% -> 15 / 50%, flatten 65 / 55% -> 55 / 40%)
+  # place 30 / 30% -> 15 / 50%, flatten 65 / 55% -> 55 / 40%; measured before the paired draws of
+  # 2026-12-16, when the demonstrations and the randomized-visuals episodes had other starts)
   - method: how
     name: how-sequence-visdemos
     goal_mode: sequence
