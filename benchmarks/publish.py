@@ -2,7 +2,7 @@
 and regenerate the README's result tables from them (the tables are never typed by hand).
 
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
-        [--materials outputs/sweeps/materials] \
+        [--materials outputs/sweeps/materials] [--dictionary-seeds outputs/sweeps/dictionary_seeds] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
         [--readme README.md]
@@ -12,7 +12,8 @@ README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` a
 randomized visuals), ``human-speed`` (the human tasks with a faster person), ``conditions``
 (materials and randomized physics, from the conditions profile's folder), ``servo`` (the servo
 profile: single goal against the task's goal sequence, default and randomized visuals),
-``materials`` (the materials profile: default against mixed-material dictionaries), ``offline`` (the
+``materials`` (the materials profile: default against mixed-material dictionaries),
+``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times). A block whose
 source is missing is left as it is.
@@ -117,6 +118,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the servo profile's sweep folder (single goal against the goal sequence)")
     p.add_argument("--materials", type=Path, default=Path("outputs/sweeps/materials"),
                    help="the materials profile's sweep folder (default against mixed-material dictionaries)")
+    p.add_argument("--dictionary-seeds", type=Path, default=Path("outputs/sweeps/dictionary_seeds"),
+                   help="the dictionary-seeds profile's sweep folder (one servo, dictionaries of 4 seeds)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
@@ -184,6 +187,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                            "how-sequence-mixed": "HOW+HOG servo, goal sequence, mixed-material dictionary"}
         blocks["materials"] = results_table(json.loads((a.materials / "summary.json").read_text()), tasks,
                                             ("how-sequence", "how-sequence-mixed", "expert"), material_labels)
+    if (a.dictionary_seeds / "summary.json").is_file():
+        dest = a.results / a.dictionary_seeds.name
+        dest.mkdir(parents=True, exist_ok=True)
+        for name in ("summary.md", "summary.json", "plan.json"):
+            if (a.dictionary_seeds / name).is_file():
+                shutil.copy2(a.dictionary_seeds / name, dest / name)
+        summary = json.loads((a.dictionary_seeds / "summary.json").read_text())
+        methods = sorted({k.split("|")[1] for k in summary["per_cell"]})
+        blocks["dictionary-seeds"] = results_table(
+            summary, tasks, methods, {m: f"HOW+HOG servo, goal sequence, dictionary seed {m.rsplit('dict', 1)[-1]}"
+                                      for m in methods})
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             for ext in (".json", ".csv", ".png"):

@@ -331,7 +331,8 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
     rc = publish.main(["--sweep", str(out), "--results", str(tmp_path / "results"), "--readme", str(readme),
                        "--offline", str(tmp_path / "none"), "--study", str(tmp_path / "none"),
                        "--rl", str(tmp_path / "no-rl"), "--conditions", str(tmp_path / "none"),
-                       "--servo", str(tmp_path / "none"), "--materials", str(tmp_path / "none")])
+                       "--servo", str(tmp_path / "none"), "--materials", str(tmp_path / "none"),
+                       "--dictionary-seeds", str(tmp_path / "none"), "--goal-resolution", str(tmp_path / "none")])
     text = readme.read_text()
     assert rc == 0 and "old, typed" not in text and text.startswith("intro\n") and text.endswith("end\n")
     summary = json.loads((out / "summary.json").read_text())
@@ -356,3 +357,18 @@ def test_success_strips_rerun_a_successful_row_and_check_it(tiny, tmp_path):
     with pytest.raises(RuntimeError, match="ClothFold-v0 / expert / default seed 2001: the rerun gave"):
         sweep.success_strips(plan, claimed, tmp_path, ["expert"])
     assert list((tmp_path / "strips").iterdir()) == []  # no strip of an episode that did not succeed
+
+
+def test_publish_goal_resolution_table():
+    from benchmarks import publish
+
+    row = {"camera": "wide", "env_id": "ClothPlace-v0", "expert_error": 0.35, "shift_errors": [0.2, 0.4],
+           "equivalent_shift": 0.0175, "expert_metric_name": "placement_distance", "expert_metric": 0.021}
+    rec = {"format": "cloth_servo_suite.goal_resolution/1",
+           "settings": {"camera": "wide", "seeds": "500-519", "shifts": [0.01, 0.02]}, "rows": [row]}
+    beyond = {**rec, "rows": [{**row, "camera": "main", "equivalent_shift": float("nan")}]}
+    text = publish.goal_resolution_table([rec, beyond])
+    assert "| wide | ClothPlace-v0 | 0.350 | 0.200 | 0.400 | 1.8 cm | placement_distance 0.021 |" in text
+    assert "| main | ClothPlace-v0 | 0.350 | 0.200 | 0.400 | beyond |" in text and "seeds 500-519" in text
+    with pytest.raises(ValueError, match="different shifts"):
+        publish.goal_resolution_table([rec, {**rec, "settings": {**rec["settings"], "shifts": [0.01]}}])
