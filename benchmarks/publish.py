@@ -172,9 +172,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
                         "how-sequence-visdemos": "HOW+HOG servo, goal sequence, randomized-visuals demos",
                         "how-sequence-wide": "HOW+HOG servo, goal sequence, wide camera, 60 demos",
+                        **{f"how-sequence-dict{k}": f"HOW+HOG servo, goal sequence, dictionary seed {k}" for k in (1, 2, 3)},
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
-                                        ("how-sequence", "how-sequence-visdemos", "how-sequence-wide", "how-single",
+                                        ("how-sequence", "how-sequence-dict1", "how-sequence-dict2", "how-sequence-dict3",
+                                         "how-sequence-visdemos", "how-sequence-wide", "how-single",
                                          "interaction-sequence", "broyden-sequence", "random", "expert"),
                                         servo_labels)
     if (a.materials / "summary.json").is_file():

@@ -2,7 +2,7 @@
 # The robot-only tasks, the dictionary servo with one goal (single) and with the task's goal sequence
 # (goals from the task geometry, switched on the paper's i* rule plus the convergence rule), the L+ and
 # Broyden servos on the same goal list, the scripted expert and random motion; default and randomized
-# visuals; held-out seeds 2000-2019. 3 tasks x 8 methods x 2 conditions x 20 seeds = 960 episodes.
+# visuals; held-out seeds 2000-2019. 3 tasks x 11 methods x 2 conditions x 20 seeds = 1,320 episodes.
 name: servo
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 2000-2019
@@ -35,6 +35,23 @@ methods:
       stall_speed: {ClothFlatten-v0: 1.0, ClothPlace-v0: 0.5, ClothFold-v0: 1.0}
       hold_converged: {ClothFold-v0: true, default: false}
       approach_error: {ClothPlace-v0: 0.6, default: null}
+  # the same with dictionaries that differ only in their random seed (word-pair sampling and K-means;
+  # 0 above): how much of the row is the dictionary's draw (validation: benchmarks/configs/dictionary_seeds.yml)
+  - method: how
+    name: how-sequence-dict1
+    goal_mode: sequence
+    params: *sequence
+    dictionary: {seed: 1}
+  - method: how
+    name: how-sequence-dict2
+    goal_mode: sequence
+    params: *sequence
+    dictionary: {seed: 2}
+  - method: how
+    name: how-sequence-dict3
+    goal_mode: sequence
+    params: *sequence
+    dictionary: {seed: 3}
   # the same with a dictionary from demonstrations recorded under randomized visuals (validation
   # seeds 500-519, default / randomized visuals, without hold_converged: fold 45 / 30% -> 60 / 50%,
   # place 30 / 30% -> 15 / 50%, flatten 65 / 55% -> 55 / 40%; measured before the paired draws of
