@@ -101,6 +101,14 @@ def goal_resolution_table(records: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _copy_present(src: Path, names: Sequence[str], dest: Path) -> None:
+    """Copy those of the files ``names`` in ``src`` that exist into ``dest`` (made if missing)."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        if (src / name).is_file():
+            shutil.copy2(src / name, dest / name)
+
+
 def replace_block(text: str, name: str, body: str) -> str:
     pattern = re.compile(rf"(<!-- results:{re.escape(name)} -->\n)(.*?)(<!-- /results:{re.escape(name)} -->)", re.S)
     if not pattern.search(text):
@@ -142,10 +150,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if summary_path.is_file():
         dest = a.results / a.sweep.name
         (dest / "strips").mkdir(parents=True, exist_ok=True)
-        for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png",
-                     "learning_curves.png"):
-            if (a.sweep / name).is_file():
-                shutil.copy2(a.sweep / name, dest / name)
+        _copy_present(a.sweep, ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png",
+                                "learning_curves.png"), dest)
         for strip in sorted((a.sweep / "strips").glob("*.png")):
             if strip.stem.rsplit("-", 1)[-1] in STRIP_METHODS:
                 shutil.copy2(strip, dest / "strips" / strip.name)
@@ -154,19 +160,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         blocks["visuals"] = results_table(summary, tasks, order, labels, ["visuals"])
         blocks["human-speed"] = results_table(summary, cloth_envs.task_ids("human"), order, labels, ["fast-human"])
     if (a.conditions / "summary.json").is_file():
-        dest = a.results / a.conditions.name
-        dest.mkdir(parents=True, exist_ok=True)
-        for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"):
-            if (a.conditions / name).is_file():
-                shutil.copy2(a.conditions / name, dest / name)
+        _copy_present(a.conditions, ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"),
+                      a.results / a.conditions.name)
         blocks["conditions"] = results_table(json.loads((a.conditions / "summary.json").read_text()), tasks,
                                              order, labels)
     if (a.servo / "summary.json").is_file():
         dest = a.results / a.servo.name
         (dest / "strips").mkdir(parents=True, exist_ok=True)
-        for name in ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"):
-            if (a.servo / name).is_file():
-                shutil.copy2(a.servo / name, dest / name)
+        _copy_present(a.servo, ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"), dest)
         for strip in sorted((a.servo / "strips").glob("*-how-sequence*.png")):  # first seed, and a success
             shutil.copy2(strip, dest / "strips" / strip.name)
         servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
@@ -180,21 +181,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                                          "interaction-sequence", "broyden-sequence", "random", "expert"),
                                         servo_labels)
     if (a.materials / "summary.json").is_file():
-        dest = a.results / a.materials.name
-        dest.mkdir(parents=True, exist_ok=True)
-        for name in ("summary.md", "summary.json", "plan.json", "bars.png"):
-            if (a.materials / name).is_file():
-                shutil.copy2(a.materials / name, dest / name)
+        _copy_present(a.materials, ("summary.md", "summary.json", "plan.json", "bars.png"), a.results / a.materials.name)
         material_labels = {**labels, "how-sequence": "HOW+HOG servo, goal sequence, default dictionary",
                            "how-sequence-mixed": "HOW+HOG servo, goal sequence, mixed-material dictionary"}
         blocks["materials"] = results_table(json.loads((a.materials / "summary.json").read_text()), tasks,
                                             ("how-sequence", "how-sequence-mixed", "expert"), material_labels)
     if (a.dictionary_seeds / "summary.json").is_file():
-        dest = a.results / a.dictionary_seeds.name
-        dest.mkdir(parents=True, exist_ok=True)
-        for name in ("summary.md", "summary.json", "plan.json"):
-            if (a.dictionary_seeds / name).is_file():
-                shutil.copy2(a.dictionary_seeds / name, dest / name)
+        _copy_present(a.dictionary_seeds, ("summary.md", "summary.json", "plan.json"), a.results / a.dictionary_seeds.name)
         summary = json.loads((a.dictionary_seeds / "summary.json").read_text())
         methods = sorted({k.split("|")[1] for k in summary["per_cell"]})
         blocks["dictionary-seeds"] = results_table(
@@ -202,19 +195,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                                       for m in methods})
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
-            for ext in (".json", ".csv", ".png"):
-                if stem.with_suffix(ext).is_file():
-                    a.results.mkdir(parents=True, exist_ok=True)
-                    shutil.copy2(stem.with_suffix(ext), a.results / (stem.name + ext))
+            _copy_present(stem.parent, [stem.name + ext for ext in (".json", ".csv", ".png")], a.results)
             rows = json.loads(stem.with_suffix(".json").read_text())["rows"]
             blocks[name] = offline_table(rows) if name == "offline" else study_table(rows)
     records = []
     for stem in a.goal_resolution:
         if stem.with_suffix(".json").is_file():
-            a.results.mkdir(parents=True, exist_ok=True)
-            for ext in (".json", ".png"):
-                if stem.with_suffix(ext).is_file():
-                    shutil.copy2(stem.with_suffix(ext), a.results / (stem.name + ext))
+            _copy_present(stem.parent, [stem.name + ext for ext in (".json", ".png")], a.results)
             records.append(json.loads(stem.with_suffix(".json").read_text()))
     if records:
         blocks["goal-resolution"] = goal_resolution_table(records)
@@ -224,11 +211,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for cfg_path in runs:
             run = cfg_path.parent
             cfg = json.loads(cfg_path.read_text())
-            dest = a.results / "rl" / cfg["algo"] / cfg["env_id"]
-            dest.mkdir(parents=True, exist_ok=True)
-            for name in ("config.json", "eval.csv"):
-                if (run / name).is_file():
-                    shutil.copy2(run / name, dest / name)
+            _copy_present(run, ("config.json", "eval.csv"), a.results / "rl" / cfg["algo"] / cfg["env_id"])
             best = "n/a"
             if (run / "eval.csv").is_file():
                 vals = [float(line.split(",")[2]) for line in (run / "eval.csv").read_text().splitlines()[1:]]
