@@ -129,8 +129,8 @@ from cloth_eval.seeds import SPLITS, parse_seeds, split_of  # noqa: E402
 CONFIG_FORMAT = "cloth_servo_suite.sweep_config/1"
 ROW_FORMAT = "cloth_servo_suite.sweep_row/1"
 DICTIONARY_CACHE_FORMAT = "cloth_servo_suite.sweep_dictionary/1"
-VERSION_PACKAGES = ("cloth-servo-suite", "mujoco", "numpy", "gymnasium", "opencv-python-headless", "scikit-learn",
-                    "scipy", "minari", "stable-baselines3", "torch")
+VERSION_PACKAGES = ("cloth-servo-suite", "mujoco", "numpy", "numba", "gymnasium", "opencv-python-headless",
+                    "scikit-learn", "scipy", "minari", "stable-baselines3", "torch")
 """Distributions whose versions go into every config hash and dictionary key (with Python's)."""
 CONDITION_KEYS = ("material", "randomize_visuals", "randomize_physics", "human_speed")
 KEY_FIELDS = ("task", "method", "condition", "seed", "config_hash")

@@ -15,7 +15,7 @@ atoms have unit norm) is available but gives exactly zero output once ``|Dᵀe|_
 
 Precomputed: atom norms, ``Dᵀ`` (float32, for the per-frame ``Dᵀe``), the Gram ``G = DᵀD``
 (float64). Per frame only ``Dᵀe`` (``N x D`` multiply-adds) and the solve on ``G`` are done. The
-default solver is an exact LARS-Lasso homotopy on the Gram written in numpy: with
+default solver is an exact LARS-Lasso homotopy on the Gram, compiled with numba: with
 ``α = rho α_max`` it follows the path from ``α_max`` and stops after about (number of active
 atoms) breakpoints, independent of the conditioning of the dictionary. ``solver="lars"`` uses
 scikit-learn's ``lars_path_gram`` for the same problem (slower, a reference).
@@ -25,11 +25,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from .validation import as_float_array
 
 _TINY = 1e-300  # positive stand-in for zero (slacks, just-added coefficients)
+_NO_INVERSE = np.zeros((0, 0))
 
 __all__ = ["LassoState", "SparseCoder", "lasso_gram_homotopy", "lasso_gram_lars"]
 
@@ -76,13 +78,16 @@ def lasso_gram_homotopy(
     i.e. ``α_eff = max(alpha, λ_K)`` with ``λ_K`` the knot where atom ``K+1`` enters. This bounds
     the work per frame (about ``max_atoms`` breakpoints).
 
-    Implementation: each atom has two "sides" (it enters with sign + when ``c_j = α``, with
-    sign - when ``c_j = -α``, ``c = q - Gβ``); their slacks are kept in one 2N vector (``inf``
-    when closed), and ``G[A, A]⁻¹`` is updated by Schur complements on each add/drop.
+    Implementation: compiled with numba (:func:`_path_kernel`); the first call in a process
+    compiles it, or loads it from numba's on-disk cache (``NUMBA_CACHE_DIR``, by default the
+    package's ``__pycache__``).
     """
-    q = np.asarray(q, dtype=np.float64)
+    G = np.ascontiguousarray(G, dtype=np.float64)
+    q = np.ascontiguousarray(q, dtype=np.float64)
     N = q.shape[0]
     alpha = float(alpha)
+    if G.shape != (N, N):
+        raise ValueError(f"G must be ({N}, {N}) for q of length {N}, got {G.shape}")
     blocked = np.zeros(N, dtype=bool) if usable is None else ~np.asarray(usable, dtype=bool)
     if start is not None and start.active.size and start.q.shape == q.shape and not start.capped:
         out = _homotopy(G, q, alpha, blocked, start, max_steps, max_atoms)
@@ -105,175 +110,327 @@ def _homotopy(
     max_steps: int | None,
     max_atoms: int | None = None,
 ) -> tuple[np.ndarray, LassoState] | None:
-    """Path from a known solution to the one at ``(q1, alpha1)``; None if it fails."""
+    """Path from a known solution (``start``; None: the cold path from ``λ = |q|_∞``) to the one
+    at ``(q1, alpha1)``; None if it fails. The path itself runs in :func:`_path_kernel`."""
     N = q1.shape[0]
-    inf = np.inf
-    cap = 32
     if start is None:
         absq = np.where(blocked, -1.0, np.abs(q1))
         j = int(np.argmax(absq))
         lam = float(absq[j])
         if not lam > alpha1:
             return np.zeros(N), LassoState(np.zeros(0, np.intp), np.zeros(0), np.zeros(0), q1.copy(), alpha1)
-        A0 = np.array([j])
+        A0 = np.array([j], dtype=np.int64)
         s0 = np.array([1.0 if q1[j] > 0 else -1.0])
         b0 = s0 * _TINY
-        q0, alpha0 = q1, lam
+        q0, alpha0, inv0 = q1, lam, _NO_INVERSE
     else:
-        A0, s0, b0 = start.active, start.signs, start.coef
-        q0, alpha0 = start.q, float(start.alpha)
+        A0 = np.ascontiguousarray(start.active, dtype=np.int64)
+        s0 = np.ascontiguousarray(start.signs, dtype=np.float64)
+        b0 = np.ascontiguousarray(start.coef, dtype=np.float64)
+        q0, alpha0 = np.ascontiguousarray(start.q, dtype=np.float64), float(start.alpha)
         if np.any(blocked[A0]):
             return None
-    k = A0.size
-    cap = max(cap, 2 * k)
-    rows = np.empty((cap, N))  # G rows of the active atoms
-    rows[:k] = G[A0]
-    Minv = np.empty((cap, cap))  # inverse of G[A, A]
-    if start is None:
+        k = A0.size
+        if start.inv is not None and start.inv.shape == (k, k):
+            inv0 = np.ascontiguousarray(start.inv, dtype=np.float64)
+        else:
+            try:
+                inv0 = np.linalg.inv(G[np.ix_(A0, A0)])
+            except np.linalg.LinAlgError:
+                return None
+    ok, A, s, coef, inv, has_inv, alpha_eff, capped = _path_kernel(
+        G, q1, float(alpha1), blocked, A0, s0, b0, q0, float(alpha0), inv0, start is None,
+        -1 if max_steps is None else int(max_steps), -1 if max_atoms is None else int(max_atoms),
+    )
+    if not ok:
+        return None
+    beta = np.zeros(N)
+    beta[A] = coef
+    return beta, LassoState(A.astype(np.intp), s, coef, q1.copy(), float(alpha_eff), inv if has_inv else None,
+                            bool(capped))
+
+
+# The path in compiled code (numba): the numpy version of the same loop spent about 28 µs per
+# breakpoint in ~35 small array calls, 0.9-1.1 ms for the 32 words of a capped solve at N = 500,
+# a third of the controller's 3 ms step; compiled, 0.15 ms (measured 2026-12-16, one thread).
+# Each side of an atom (it enters with sign + when c_j = α, with sign - when c_j = -α,
+# c = q - Gβ) has a slack in one 2N vector (inf when closed); G[A, A]⁻¹ is updated by Schur
+# complements on each add and drop.
+@numba.njit(cache=True, nogil=True)
+def _path_kernel(G, q1, alpha1, blocked, A0, s0, b0, q0, alpha0, inv0, cold, max_steps, max_atoms):
+    """The homotopy of :func:`_homotopy`, in a line parameter t from 0 (``q0, alpha0``: the start's
+    solution ``A0, s0, b0``) to 1 (``q1, alpha1``); ``cold``: ``q0 = q1``, the LARS-Lasso path.
+    Returns ``(ok, A, s, coef, inv, has_inv, alpha_eff, capped)``; ``ok`` False: the path failed."""
+    N = q1.shape[0]
+    inf = np.inf
+    tiny = 1e-300
+    k = A0.shape[0]
+    cap = max(32, 2 * k)
+    if cap > N:
+        cap = max(N, k)
+    rows = np.empty((cap, N))
+    Minv = np.empty((cap, cap))
+    for i in range(k):
+        for j in range(N):
+            rows[i, j] = G[A0[i], j]
+    if cold:
         Minv[0, 0] = 1.0 / G[A0[0], A0[0]]
-    elif start.inv is not None and start.inv.shape == (k, k):
-        Minv[:k, :k] = start.inv
     else:
-        try:
-            Minv[:k, :k] = np.linalg.inv(rows[:k][:, A0])
-        except np.linalg.LinAlgError:
-            return None
-    act = np.empty(N, dtype=np.intp)
+        for i in range(k):
+            for j in range(k):
+                Minv[i, j] = inv0[i, j]
+    act = np.empty(N, dtype=np.int64)
     sgn = np.empty(N)
     betaA = np.empty(N)
-    act[:k], sgn[:k], betaA[:k] = A0, s0, b0
-    c = q0 - b0 @ rows[:k]  # correlations at the start
-    u2 = np.concatenate([alpha0 - c, alpha0 + c])  # slack of each side; inf = closed
-    u2[np.concatenate([blocked, blocked])] = inf
-    u2[A0] = u2[A0 + N] = inf
+    for i in range(k):
+        act[i] = A0[i]
+        sgn[i] = s0[i]
+        betaA[i] = b0[i]
+    u2 = np.empty(2 * N)
+    for j in range(N):
+        c = q0[j]
+        for i in range(k):
+            c -= b0[i] * rows[i, j]
+        u2[j] = alpha0 - c
+        u2[j + N] = alpha0 + c
+        if blocked[j]:
+            u2[j] = inf
+            u2[j + N] = inf
+    for i in range(k):
+        u2[A0[i]] = inf
+        u2[A0[i] + N] = inf
     dq = q1 - q0
     dal = alpha1 - alpha0
     scale = max(alpha0, alpha1, 1e-300)
-    if start is not None and np.any(u2 < -1e-9 * scale):  # start is not optimal for its q
-        return None
-    np.maximum(u2, _TINY, out=u2)  # kept > 0 so that rate / slack is never 0/0
-    r2 = np.empty(2 * N)  # rate at which each slack shrinks
-    t2 = np.empty(2 * N)  # rate / slack = 1 / (time to reach the boundary)
-    t = 0.0  # line parameter, 0 -> 1
-    pending, pending_u = -1, 0.0
-    if max_steps is None:  # a warm start that needs more breakpoints than a cold one is dropped
-        max_steps = 8 * N + 8 if start is None else k + 4
+    empty_i = np.zeros(0, dtype=np.int64)
+    empty_f = np.zeros(0)
+    empty_m = np.zeros((0, 0))
+    if not cold:
+        for j in range(2 * N):
+            if u2[j] < -1e-9 * scale:
+                return False, empty_i, empty_f, empty_f, empty_m, False, alpha1, False
+    for j in range(2 * N):
+        if u2[j] < tiny:
+            u2[j] = tiny
+    r2 = np.empty(2 * N)
+    d = np.empty(N)
+    a = np.empty(N)
+    uvec = np.empty(N)
+    t = 0.0
+    pending = -1
+    pending_u = 0.0
+    if max_steps < 0:
+        max_steps = 8 * N + 8 if cold else k + 4
     steps = 0
     capped = False
-    cold = start is None
-    r2p, r2m = r2[:N], r2[N:]
     while True:
         steps += 1
         if steps > max_steps:
-            return None
-        # side +: slack α - c shrinks at dc/dt - dα/dt; side -: at -dc/dt - dα/dt
-        if cold:  # dq = 0: dβ_A/dt = -dα G_AA⁻¹ s_A, dc/dt = -a
-            d = Minv[:k, :k] @ sgn[:k]
-            d *= -dal
-            a = d @ rows[:k]
-            np.negative(a, out=r2p)
-            r2m[:] = a
-        else:
-            d = Minv[:k, :k] @ (dq[act[:k]] - dal * sgn[:k])  # dβ_A/dt
-            a = d @ rows[:k]  # d(Gβ)/dt; dc/dt = dq - a
-            np.subtract(dq, a, out=r2p)
-            np.negative(r2p, out=r2m)
-        r2 -= dal
-        np.divide(r2, u2, out=t2)  # largest positive ratio enters first; closed sides give 0
-        je2 = int(t2.argmax())
-        inv_enter = float(t2[je2])
-        t_enter = 1.0 / inv_enter if inv_enter > 0.0 else inf
-        bk = betaA[:k]
+            return False, empty_i, empty_f, empty_f, empty_m, False, alpha1, False
+        # d = dβ_A/dt; a = d(Gβ)/dt
+        for i in range(k):
+            acc = 0.0
+            if cold:
+                for j in range(k):
+                    acc += Minv[i, j] * sgn[j]
+                d[i] = acc * -dal
+            else:
+                for j in range(k):
+                    acc += Minv[i, j] * (dq[act[j]] - dal * sgn[j])
+                d[i] = acc
+        for j in range(N):
+            a[j] = 0.0
+        for i in range(k):
+            di = d[i]
+            for j in range(N):
+                a[j] += di * rows[i, j]
+        # slack rates: side + shrinks at (dc/dt - dα/dt), side - at (-dc/dt - dα/dt); dc/dt = dq - a
+        je2 = 0
+        best = -inf
+        for j in range(N):
+            if cold:
+                rp = -a[j] - dal
+                rm = a[j] - dal
+            else:
+                g = dq[j] - a[j]
+                rp = g - dal
+                rm = -g - dal
+            r2[j] = rp
+            r2[j + N] = rm
+        for j in range(2 * N):
+            v = r2[j] / u2[j]
+            if v > best:
+                best = v
+                je2 = j
+        t_enter = 1.0 / best if best > 0.0 else inf
+        jd = 0
+        t_drop = inf
         if k:
-            ratio = d / bk  # negative: heading to zero, at time -1/ratio
-            jd = int(ratio.argmin())
-            t_drop = -1.0 / float(ratio[jd]) if ratio[jd] < 0.0 else inf
-        else:
-            jd, t_drop = 0, inf
+            rmin = inf
+            for i in range(k):
+                ratio = d[i] / betaA[i]
+                if ratio < rmin:
+                    rmin = ratio
+                    jd = i
+            if rmin < 0.0:
+                t_drop = -1.0 / rmin
         t_rem = 1.0 - t
         tau = min(t_rem, t_enter, t_drop)
-        bk += tau * d
-        u2 -= tau * r2
-        np.maximum(u2, _TINY, out=u2)
+        for i in range(k):
+            betaA[i] += tau * d[i]
+        if pending >= 0:
+            pend_new = max(pending_u - tau * r2[pending], tiny)
+        for j in range(2 * N):
+            v = u2[j] - tau * r2[j]
+            u2[j] = v if v > tiny else tiny
         t += tau
         if pending >= 0:  # re-open the side closed at the last drop
-            u2[pending] = max(pending_u - tau * r2[pending], _TINY)
+            u2[pending] = pend_new
             pending = -1
         if tau == t_rem:
             break
         if t_drop <= t_enter:  # an active coefficient reaches zero: drop it
-            col = int(act[jd])
+            col = act[jd]
             s_old = sgn[jd]
             last = k - 1
-            if jd != last:  # move the dropped atom to the end (swap rows/cols of Minv)
-                act[[jd, last]] = act[[last, jd]]
-                sgn[[jd, last]] = sgn[[last, jd]]
-                betaA[[jd, last]] = betaA[[last, jd]]
-                rows[[jd, last]] = rows[[last, jd]]
-                Minv[[jd, last], :k] = Minv[[last, jd], :k]
-                Minv[:k, [jd, last]] = Minv[:k, [last, jd]]
-            m = Minv[:last, last].copy()
-            Minv[:last, :last] -= m[:, None] * (m / Minv[last, last])
+            if jd != last:  # move the dropped atom to the end
+                act[jd], act[last] = act[last], act[jd]
+                sgn[jd], sgn[last] = sgn[last], sgn[jd]
+                betaA[jd], betaA[last] = betaA[last], betaA[jd]
+                for j in range(N):
+                    rows[jd, j], rows[last, j] = rows[last, j], rows[jd, j]
+                for j in range(k):
+                    Minv[jd, j], Minv[last, j] = Minv[last, j], Minv[jd, j]
+                for i in range(k):
+                    Minv[i, jd], Minv[i, last] = Minv[i, last], Minv[i, jd]
+            piv = Minv[last, last]
+            for i in range(last):
+                mi = Minv[i, last]
+                for j in range(last):
+                    Minv[i, j] -= mi * (Minv[j, last] / piv)
             k = last
             al_now = alpha0 + t * dal
-            same, opp = (col, col + N) if s_old > 0 else (col + N, col)
+            if s_old > 0:
+                same, opp = col, col + N
+            else:
+                same, opp = col + N, col
             u2[opp] = 2.0 * al_now  # c_j = ±α now, so the other side has slack 2α
             u2[same] = inf  # closed for one step: it sits on the boundary
             pending, pending_u = same, 0.0
             continue
         je = je2 % N
-        if max_atoms is not None and k >= max_atoms:
-            if start is not None:
-                return None  # a capped warm path would stop at another q: use a cold start
+        if max_atoms >= 0 and k >= max_atoms:
+            if not cold:
+                return False, empty_i, empty_f, empty_f, empty_m, False, alpha1, False
             alpha1 = alpha0 + t * dal  # exact solution for this larger penalty
             capped = True
             break
         # add atom je (block inverse update via the Schur complement)
-        b = rows[:k, je]
-        uvec = Minv[:k, :k] @ b
-        schur = float(G[je, je] - b @ uvec)
-        u2[je] = u2[je + N] = inf
+        bu = 0.0
+        for i in range(k):
+            acc = 0.0
+            for j in range(k):
+                acc += Minv[i, j] * rows[j, je]
+            uvec[i] = acc
+        for i in range(k):
+            bu += rows[i, je] * uvec[i]
+        schur = G[je, je] - bu
+        u2[je] = inf
+        u2[je + N] = inf
         if not schur > 1e-10 * G[je, je]:
             continue  # dependent on the active set: skip it for good
         if k == cap:
-            cap = min(N, 2 * cap)
-            rows = np.concatenate([rows, np.empty((cap - rows.shape[0], N))])
-            M2 = np.empty((cap, cap))
+            ncap = min(N, 2 * cap)
+            rows2 = np.empty((ncap, N))
+            rows2[:k] = rows[:k]
+            rows = rows2
+            M2 = np.empty((ncap, ncap))
             M2[:k, :k] = Minv[:k, :k]
             Minv = M2
-        Minv[:k, :k] += uvec[:, None] * (uvec / schur)
-        Minv[:k, k] = -uvec / schur
-        Minv[k, :k] = -uvec / schur
+            cap = ncap
+        for i in range(k):
+            ui = uvec[i]
+            for j in range(k):
+                Minv[i, j] += ui * (uvec[j] / schur)
+        for i in range(k):
+            w = -uvec[i] / schur
+            Minv[i, k] = w
+            Minv[k, i] = w
         Minv[k, k] = 1.0 / schur
-        rows[k] = G[je]
-        act[k], sgn[k] = je, (1.0 if je2 < N else -1.0)
-        betaA[k] = sgn[k] * _TINY  # "zero" with the entering sign, so it is not dropped at once
+        for j in range(N):
+            rows[k, j] = G[je, j]
+        act[k] = je
+        sgn[k] = 1.0 if je2 < N else -1.0
+        betaA[k] = sgn[k] * tiny  # "zero" with the entering sign, so it is not dropped at once
         k += 1
     A = act[:k].copy()
     s = sgn[:k].copy()
     coef = betaA[:k].copy()
-    # polish: solve G[A, A] β = q_A - α s for the final active set and signs, with one step of
-    # iterative refinement on the maintained inverse (removes the drift of the path updates)
-    inv = Minv[:k, :k].copy() if k else None
+    # polish: solve G[A, A] β = q_A - α s with one step of iterative refinement on the inverse
+    inv = Minv[:k, :k].copy()
+    has_inv = k > 0
     if k:
-        rhs = q1[A] - alpha1 * s
-        exact = inv @ rhs
-        exact += inv @ (rhs - G[np.ix_(A, A)] @ exact)
-        if np.all(np.sign(exact) == s):
+        rhs = np.empty(k)
+        for i in range(k):
+            rhs[i] = q1[A[i]] - alpha1 * s[i]
+        exact = np.zeros(k)
+        for i in range(k):
+            acc = 0.0
+            for j in range(k):
+                acc += inv[i, j] * rhs[j]
+            exact[i] = acc
+        res = np.empty(k)
+        for i in range(k):
+            acc = rhs[i]
+            for j in range(k):
+                acc -= G[A[i], A[j]] * exact[j]
+            res[i] = acc
+        ok_sign = True
+        for i in range(k):
+            acc = 0.0
+            for j in range(k):
+                acc += inv[i, j] * res[j]
+            exact[i] += acc
+            if not ((exact[i] > 0.0 and s[i] > 0.0) or (exact[i] < 0.0 and s[i] < 0.0)):
+                ok_sign = False
+        if ok_sign:
             coef = exact
-    keep = coef != 0.0
-    if not keep.all():
-        A, s, coef, inv = A[keep], s[keep], coef[keep], None
-    if start is not None:  # verify the KKT conditions (cheap) before trusting a warm start
-        cc = q1 - coef @ rows[:k][keep] if not keep.all() else q1 - coef @ rows[:k]
-        viol = np.abs(cc)
-        viol[A] = 0.0
-        viol[blocked] = 0.0
-        if np.any(viol > alpha1 * (1 + 1e-7) + 1e-12 * scale) or np.any(np.sign(coef) != s):
-            return None
-    beta = np.zeros(N)
-    beta[A] = coef
-    return beta, LassoState(A, s, coef, q1.copy(), alpha1, inv, capped)
+    nkeep = 0
+    for i in range(k):
+        if coef[i] != 0.0:
+            nkeep += 1
+    if nkeep < k:
+        A2 = np.empty(nkeep, dtype=np.int64)
+        s2 = np.empty(nkeep)
+        c2 = np.empty(nkeep)
+        rows2 = np.empty((nkeep, N))
+        m = 0
+        for i in range(k):
+            if coef[i] != 0.0:
+                A2[m], s2[m], c2[m] = A[i], s[i], coef[i]
+                rows2[m] = rows[i]
+                m += 1
+        A, s, coef, kept_rows = A2, s2, c2, rows2
+        has_inv = False
+        inv = empty_m
+    else:
+        kept_rows = rows[:k]
+    if not cold:  # verify the KKT conditions (cheap) before trusting a warm start
+        tol = alpha1 * (1 + 1e-7) + 1e-12 * scale
+        inA = np.zeros(N, dtype=np.bool_)
+        for i in range(A.shape[0]):
+            inA[A[i]] = True
+            if not ((coef[i] > 0.0 and s[i] > 0.0) or (coef[i] < 0.0 and s[i] < 0.0)):
+                return False, empty_i, empty_f, empty_f, empty_m, False, alpha1, False
+        for j in range(N):
+            if inA[j] or blocked[j]:
+                continue
+            cc = q1[j]
+            for i in range(A.shape[0]):
+                cc -= coef[i] * kept_rows[i, j]
+            if abs(cc) > tol:
+                return False, empty_i, empty_f, empty_f, empty_m, False, alpha1, False
+    return True, A, s, coef, inv, has_inv, alpha1, capped
 
 
 def lasso_gram_lars(
@@ -301,7 +458,7 @@ class SparseCoder:
 
     ``rho`` (default 0.1): relative penalty ``α_t = rho |Dᵀe_t|_∞``, in ``(0, 1)``.
     ``alpha``: a fixed penalty instead (unscaled units, see the module docstring); has a dead zone.
-    ``solver``: ``"homotopy"`` (numpy, default) or ``"lars"`` (scikit-learn reference).
+    ``solver``: ``"homotopy"`` (compiled, default) or ``"lars"`` (scikit-learn reference).
     ``max_atoms``: at most this many nonzero coefficients (the penalty is raised to the path knot
     where one more would enter; bounds the per-frame cost). None: exact Lasso at ``α_t``.
     """

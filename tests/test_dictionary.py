@@ -209,6 +209,31 @@ def test_homotopy_solves_the_unscaled_lasso_like_sklearn():
         assert 0 < np.count_nonzero(beta) < n_atoms
 
 
+def test_homotopy_with_many_active_atoms_excluded_and_duplicated_ones():
+    # beyond 64 active atoms the compiled path grows its buffers twice (they start at 32 rows);
+    # excluded atoms never enter; an exact copy of an atom is dependent on it and is skipped
+    rng = np.random.default_rng(7)
+    S = rng.standard_normal((150, 240))
+    S[149] = S[3]
+    atoms = S / np.linalg.norm(S, axis=1, keepdims=True)
+    G = atoms @ atoms.T
+    q = atoms @ rng.standard_normal(240)
+    usable = np.ones(150, dtype=bool)
+    usable[[0, 10, 20]] = False
+    alpha = 1e-3 * np.abs(q).max()
+    beta = lasso_gram_homotopy(G, q, alpha, usable=usable)
+    assert np.count_nonzero(beta) > 64
+    assert np.all(beta[~usable] == 0.0) and (beta[3] == 0.0 or beta[149] == 0.0)
+    ref = lasso_gram_lars(G, q, alpha, usable=usable)
+
+    def merged(b):  # the two copies' coefficients are one (the split between them is not unique)
+        return np.r_[b[:3], b[3] + b[149], b[4:149]]
+
+    np.testing.assert_allclose(merged(beta), merged(ref), atol=1e-7)
+    with pytest.raises(ValueError, match=r"G must be \(150, 150\)"):
+        lasso_gram_homotopy(G[:5, :5], q, alpha)
+
+
 def test_warm_start_gives_the_same_solution():
     rng = np.random.default_rng(3)
     S = rng.standard_normal((80, 50))
