@@ -84,7 +84,8 @@ is written to ``<out>/cache/dictionaries/<task>-<feature>-<key>.npz``, where ``k
 :func:`dictionary_key`, a SHA-256 of the task, seeds, feature, n_pairs, n_words, seed,
 fit_frames, demonstration length, noise, file formats and package versions. A file with the key
 is reused (checked on load); the demonstrations are cached by their own, smaller key, so a new
-``n_words`` does not re-collect them. Only dictionaries of cells with rows left are built.
+``n_words`` does not re-collect them. Only dictionaries of cells with rows left are built: first
+every demonstration dataset they read, each once (across the workers), then the dictionaries.
 
 Backends. ``local`` (default): a ``concurrent.futures.ProcessPoolExecutor`` of ``workers``
 processes started with the ``spawn`` context (a process that rendered must not fork); each worker
@@ -838,30 +839,55 @@ def _dictionary_ok(path: Path, key: str) -> bool:
         return False
 
 
+def _settings(payload: Mapping[str, Any]) -> DictionarySettings:
+    return DictionarySettings(**{**payload["settings"], "seeds": tuple(payload["settings"]["seeds"]),
+                                 "materials": tuple(payload["settings"].get("materials", ()))})
+
+
+def demonstration_units(payload: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The demonstration datasets a :class:`DictionaryJob` (as its ``payload()``) reads: one per
+    material (one in all without materials), each as the payload of :func:`collect_demonstrations`."""
+    s = _settings(payload)
+    return [{"task": payload["task"], "settings": payload["settings"], "dataset_root": payload["dataset_root"],
+             "material": material,
+             "dataset_id": payload["dataset_id"] if material is None else payload["dataset_id"][:-3] + f"-{material}-v0"}
+            for material in s.materials or (None,)]
+
+
+def collect_demonstrations(unit: Mapping[str, Any], with_goal_images: bool = False):
+    """Load one demonstration dataset of :func:`demonstration_units`, recording it first if it is
+    missing or was left half-written by a killed sweep; returns ``(trajectories, meta)``."""
+    from cloth_eval.datasets import collect, load_trajectories, resolve_dataset
+
+    s, root, material = _settings(unit), Path(unit["dataset_root"]), unit["material"]
+    try:
+        return load_trajectories(resolve_dataset(unit["dataset_id"], root), with_goal_images=with_goal_images)
+    except (FileNotFoundError, ValueError, OSError, KeyError):
+        data = collect(unit["task"], s.seeds, "expert", root, unit["dataset_id"], noise=s.noise, max_steps=s.max_steps,
+                       overwrite=True, ref_seeds=(), progress=False,
+                       env_kwargs={**({} if material is None else {"material": material}),
+                                   **s.demo_env_kwargs()} or None)
+        return load_trajectories(data, with_goal_images=with_goal_images)
+
+
+def _record_demonstrations(unit: Mapping[str, Any]) -> str:
+    """:func:`collect_demonstrations` as a backend task (the trajectories stay in the worker)."""
+    collect_demonstrations(unit)
+    return str(unit["dataset_id"])
+
+
 def build_dictionary(payload: Mapping[str, Any]) -> str:
     """Build (or reuse) one :class:`DictionaryJob` (as its ``payload()``); returns the file's path."""
-    from cloth_eval.datasets import collect, load_trajectories, resolve_dataset
     from cloth_eval.dictionaries import build_from_trajectories, combine_training_data
     from cloth_eval.episodes import single_thread
 
     path, key = Path(payload["path"]), payload["key"]
     if _dictionary_ok(path, key):
         return str(path)
-    s = DictionarySettings(**{**payload["settings"], "seeds": tuple(payload["settings"]["seeds"]),
-                              "materials": tuple(payload["settings"].get("materials", ()))})
-    root = Path(payload["dataset_root"])
+    s = _settings(payload)
     mixed = bool(s.materials)
-    loaded = []
-    for material in s.materials or (None,):  # one dataset per material, the trajectories mixed
-        dataset_id = payload["dataset_id"] if material is None else payload["dataset_id"][:-3] + f"-{material}-v0"
-        try:
-            loaded.append(load_trajectories(resolve_dataset(dataset_id, root), with_goal_images=mixed))
-        except (FileNotFoundError, ValueError, OSError, KeyError):  # missing, or left half-written by a killed sweep
-            data = collect(payload["task"], s.seeds, "expert", root, dataset_id, noise=s.noise, max_steps=s.max_steps,
-                           overwrite=True, ref_seeds=(), progress=False,
-                           env_kwargs={**({} if material is None else {"material": material}),
-                                       **s.demo_env_kwargs()} or None)
-            loaded.append(load_trajectories(data, with_goal_images=mixed))
+    # one dataset per material, the trajectories mixed
+    loaded = [collect_demonstrations(unit, with_goal_images=mixed) for unit in demonstration_units(payload)]
     trajs, meta = combine_training_data(loaded, mixed_env_kwargs=mixed)
     with single_thread(), warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
@@ -1130,7 +1156,19 @@ def run_sweep(config: SweepConfig, out: str | os.PathLike, *, backend: str = "lo
                 jobs = [j for j in jobs if not _dictionary_ok(Path(j.path), j.key)]
                 broken: dict[str, str] = {}
                 if jobs:
-                    log(f"building {len(jobs)} dictionary(ies) under {out / 'cache'}")
+                    # the demonstrations first, each dataset once: dictionaries that share one (other
+                    # seeds or word counts of the same demonstrations) would otherwise record it in two
+                    # workers at once, and both fail (Minari refuses the second id; the first loses its file)
+                    units = list({u["dataset_id"]: u for j in jobs for u in demonstration_units(j.payload())}.values())
+                    log(f"recording or checking {len(units)} demonstration dataset(s), then building {len(jobs)} "
+                        f"dictionary(ies) under {out / 'cache'}")
+                    for i, _, exc in tqdm(be.imap(_record_demonstrations, units), total=len(units),
+                                          desc="demonstrations", disable=not progress):
+                        if exc is not None:
+                            short, tb = _error_text(exc)
+                            failures.append({"task": units[i]["task"], "what": "demonstrations",
+                                             "dataset_id": units[i]["dataset_id"], "error": short, "traceback": tb})
+                            log(f"FAILED demonstrations {units[i]['dataset_id']}: {short}")
                     for i, _, exc in tqdm(be.imap(build_dictionary, [j.payload() for j in jobs]), total=len(jobs),
                                           desc="dictionaries", disable=not progress):
                         if exc is not None:

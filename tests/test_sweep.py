@@ -268,6 +268,24 @@ def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
     assert built[0].stat().st_mtime_ns == mtime
 
 
+def test_dictionaries_sharing_demonstrations_build_in_two_workers(tmp_path):
+    # two dictionary seeds read the same demonstrations; built in parallel, both workers used to
+    # record that dataset at once and both dictionaries failed (Minari: "already exists")
+    cfg = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000],
+           "methods": [{"method": "how", "name": f"d{k}", "params": {"gain": 2.0}, "dictionary": {"seed": k}}
+                       for k in (0, 1)],
+           "dictionary": {"seeds": [0], "max_steps": 4, "n_pairs": 30, "n_words": 6, "fit_frames": 4}}
+    plan = sweep.make_plan(sweep.parse_config(cfg), tmp_path)
+    jobs = [c.dictionary.payload() for c in plan.cells]
+    assert jobs[0]["key"] != jobs[1]["key"]
+    assert [u["dataset_id"] for u in sweep.demonstration_units(jobs[0])] == \
+        [u["dataset_id"] for u in sweep.demonstration_units(jobs[1])]
+    res = sweep.run_sweep(sweep.parse_config(cfg), tmp_path, workers=2, progress=False, log=lambda m: None)
+    assert res.complete and not res.failures and len(res.rows) == 2
+    assert len(list((tmp_path / "cache" / "dictionaries").glob("*.npz"))) == 2
+    assert len([d for d in (tmp_path / "cache" / "datasets" / "sweep").iterdir() if d.is_dir()]) == 1
+
+
 def test_mixed_material_dictionary_is_built_from_one_dataset_per_material_and_visuals(tmp_path):
     from how_policy.dictionary import VisualFeedbackDictionary
 
