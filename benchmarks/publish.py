@@ -174,9 +174,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "how-sequence-visdemos": "HOW+HOG servo, goal sequence, randomized-visuals demos",
                         "how-sequence-wide": "HOW+HOG servo, goal sequence, wide camera, 60 demos",
                         **{f"how-sequence-dict{k}": f"HOW+HOG servo, goal sequence, dictionary seed {k}" for k in (1, 2, 3)},
+                        "how-sequence-dicts0-3": "HOW+HOG servo, goal sequence, dictionary seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
-                                        ("how-sequence", "how-sequence-dict1", "how-sequence-dict2", "how-sequence-dict3",
+                                        ("how-sequence-dicts0-3", "how-sequence", "how-sequence-dict1", "how-sequence-dict2",
+                                         "how-sequence-dict3",
                                          "how-sequence-visdemos", "how-sequence-wide", "how-single",
                                          "interaction-sequence", "broyden-sequence", "random", "expert"),
                                         servo_labels)
@@ -192,6 +194,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         methods = sorted({k.split("|")[1] for k in summary["per_cell"]})
         blocks["dictionary-seeds"] = results_table(
             summary, tasks, methods, {m: f"HOW+HOG servo, goal sequence, dictionary seed {m.rsplit('dict', 1)[-1]}"
+                                      if "dicts" not in m else "HOW+HOG servo, goal sequence, dictionary seeds 0-3 pooled"
                                       for m in methods})
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():

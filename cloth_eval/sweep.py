@@ -46,6 +46,7 @@ Config (YAML; every key but ``tasks``, ``seeds`` and ``methods`` is optional)::
     report:
       bootstrap_reps: 2000              # stratified-bootstrap resamples of the intervals
       seed: 0
+      pools: {}                         # name: [label, ...], a row of those methods' rows together
 
 Relative paths (``model``, ``dictionary``) are read from the current directory. A method needing a
 run folder (``ppo``, ``sac``) that does not exist is skipped with a message; so is a condition
@@ -147,7 +148,7 @@ _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera")
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
               "randomize_visuals")
 _DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
-_REPORT_KEYS = ("bootstrap_reps", "seed")
+_REPORT_KEYS = ("bootstrap_reps", "seed", "pools")
 
 
 # --------------------------------------------------------------------------------------------
@@ -200,8 +201,12 @@ class DictionarySettings:
 
 @dataclass(frozen=True)
 class ReportSettings:
+    """``pools``: ``(name, (label, ...))`` pairs; a pool's rows are its methods' rows taken together
+    (e.g. one servo with dictionaries of several random seeds), reported as one more row."""
+
     bootstrap_reps: int = 2000
     seed: int = 0
+    pools: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -474,6 +479,25 @@ def _method(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySetti
                        camera=camera)
 
 
+def _pools(data: Any, labels: Sequence[str]) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    if not isinstance(data, Mapping):
+        raise _fail("report.pools", data, "expected a mapping of pool name -> list of method labels")
+    out = []
+    for name, members in data.items():
+        where = f"report.pools.{name}"
+        name = _name(where, name)
+        if name in labels:
+            raise _fail(where, name, "a pool's name must differ from every method label")
+        if not isinstance(members, Sequence) or isinstance(members, str) or len(members) < 2 \
+                or len(set(members)) != len(members):
+            raise _fail(where, members, "expected a list of two or more different method labels")
+        unknown = [m for m in members if m not in labels]
+        if unknown:
+            raise _fail(where, unknown, f"not method labels of this config; choose from {list(labels)}")
+        out.append((name, tuple(members)))
+    return tuple(out)
+
+
 def parse_config(data: Any, name: str = "sweep", source: str | None = None) -> SweepConfig:
     """Validate a config mapping (the YAML's content); ValueError naming the key, the value and
     what is allowed."""
@@ -490,8 +514,6 @@ def parse_config(data: Any, name: str = "sweep", source: str | None = None) -> S
     max_steps = _int("max_steps", d.get("max_steps"), 1, none=True)
     dictionary = _dictionary("dictionary", d.get("dictionary"), DictionarySettings())
     rep = _check_keys("report", d.get("report") or {}, _REPORT_KEYS)
-    report = ReportSettings(bootstrap_reps=_int("report.bootstrap_reps", rep.get("bootstrap_reps", 2000), 10),
-                            seed=_int("report.seed", rep.get("seed", 0), 0))
     raw_conditions = d.get("conditions") or [{"name": "default"}]
     if not isinstance(raw_conditions, Sequence) or isinstance(raw_conditions, str):
         raise _fail("conditions", raw_conditions, "expected a list of mappings")
@@ -506,6 +528,9 @@ def parse_config(data: Any, name: str = "sweep", source: str | None = None) -> S
     labels = [m.label for m in methods]
     if len(set(labels)) != len(labels):
         raise _fail("methods", labels, "method labels must be unique: give entries of the same method a `name`")
+    report = ReportSettings(bootstrap_reps=_int("report.bootstrap_reps", rep.get("bootstrap_reps", 2000), 10),
+                            seed=_int("report.seed", rep.get("seed", 0), 0),
+                            pools=_pools(rep.get("pools") or {}, labels))
     return SweepConfig(name=name, tasks=tasks, seeds=seeds, methods=methods, conditions=conditions,
                        seed_split=split, max_steps=max_steps, dictionary=dictionary, report=report, source=source)
 
@@ -1291,12 +1316,26 @@ def summary_numbers(plan: Plan, rows: Sequence[Mapping[str, Any]]) -> dict[str, 
         extra[f"{task}|{label}|{cond}"] = {"mean_return": float(np.mean([r["return"] for r in rs])),
                                            "latency_median_ms": float(np.median(lat)) if lat else None,
                                            "unstable": int(sum(bool(r["sim_unstable"]) for r in rs))}
+    n_seeds = len(plan.seeds)
+    pooled = {}  # a pool's cell: its members' rows together, once every member has all its seeds
+    for pool, members in rep.pools:
+        for task, cond in dict.fromkeys((c.task, c.condition) for c in plan.cells if c.label in members):
+            cols = [groups.get((task, m, cond)) for m in members]
+            if all(rs is not None and len(rs) == n_seeds for rs in cols):
+                rs = [r for col in cols for r in col]
+                k = f"{task}|{pool}|{cond}"
+                per_cell_scores[k] = np.array([[r["normalized_performance"], float(r["is_success"])] for r in rs],
+                                              np.float64)[:, None, :]
+                lat = [r["latency_median_ms"] for r in rs if r.get("latency_median_ms") is not None]
+                extra[k] = {"mean_return": float(np.mean([r["return"] for r in rs])),
+                            "latency_median_ms": float(np.median(lat)) if lat else None,
+                            "unstable": int(sum(bool(r["sim_unstable"]) for r in rs)), "pool_of": list(members)}
+                pooled[(task, cond)] = pooled.get((task, cond), []) + [pool]
     per_cell = _intervals(per_cell_scores, rep.bootstrap_reps, rep.seed)
     for k in per_cell:
         per_cell[k].update(extra[k])
     # all tasks: a (seeds x tasks) matrix per (method, condition), over the tasks where it is complete
     agg_scores, notes = {}, {}
-    n_seeds = len(plan.seeds)
     for label in dict.fromkeys(c.label for c in plan.cells):
         for cond in dict.fromkeys(c.condition for c in plan.cells):
             cols = [groups[(c.task, label, cond)] for c in plan.cells if c.label == label and c.condition == cond]
@@ -1310,7 +1349,7 @@ def summary_numbers(plan: Plan, rows: Sequence[Mapping[str, Any]]) -> dict[str, 
                     [np.array([[r["normalized_performance"], float(r["is_success"])] for r in rs]) for rs in full],
                     axis=1)
     return {"per_cell": per_cell, "all_tasks": _intervals(agg_scores, rep.bootstrap_reps, rep.seed),
-            "all_tasks_notes": notes, "scores": {k: v[..., 0] for k, v in agg_scores.items()}}
+            "all_tasks_notes": notes, "scores": {k: v[..., 0] for k, v in agg_scores.items()}, "pooled": pooled}
 
 
 def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.PathLike | None = None) -> Path:
@@ -1334,16 +1373,20 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
         lines += ["Skipped:", ""] + [f"* {m}" for m in plan.skipped] + [""]
     head = ("| method | condition | episodes | success | mean norm. perf. | IQM | mean return | latency (median ms) |\n"
             "|---|---|---|---|---|---|---|---|")
+    pool_members = dict(cfg.report.pools)
     for task in cfg.tasks:
         lines += [f"## {task}", "", head]
-        for c in (c for c in plan.cells if c.task == task):
-            s = nums["per_cell"].get(f"{task}|{c.label}|{c.condition}")
+        pooled = [(p, cond) for (t, cond), ps in nums["pooled"].items() if t == task for p in ps]
+        for label, cond in [(c.label, c.condition) for c in plan.cells if c.task == task] + pooled:
+            s = nums["per_cell"].get(f"{task}|{label}|{cond}")
             if s is None:
-                lines.append(f"| {c.label} | {c.condition} | 0 | no rows yet | | | | |")
+                lines.append(f"| {label} | {cond} | 0 | no rows yet | | | | |")
                 continue
+            if label in pool_members:
+                label = f"{label} (pooled: {', '.join(pool_members[label])})"
             lat = f"{s['latency_median_ms']:.2f}" if s["latency_median_ms"] is not None else "n/a"
             n = f"{s['n']} ({s['unstable']} unstable)" if s["unstable"] else str(s["n"])
-            lines.append(f"| {c.label} | {c.condition} | {n} | {_fmt_ci(s['success'], s['success_ci'], True)} | "
+            lines.append(f"| {label} | {cond} | {n} | {_fmt_ci(s['success'], s['success_ci'], True)} | "
                          f"{_fmt_ci(s['mean'], s['mean_ci'])} | {_fmt_ci(s['iqm'], s['iqm_ci'])} | "
                          f"{s['mean_return']:+.2f} | {lat} |")
         lines.append("")

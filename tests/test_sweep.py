@@ -18,6 +18,7 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import yaml  # noqa: E402
 
@@ -69,6 +70,10 @@ def tiny(tmp_path_factory):
     ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
     ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide'\]"),
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
+    ({"report": {"pools": {"both": ["expert", "magic"]}}},
+     r"report\.pools\.both: got \['magic'\]; not method labels of this config; choose from \['expert', 'zero'\]"),
+    ({"report": {"pools": {"zero": ["expert", "zero"]}}}, r"report\.pools\.zero: got 'zero'; a pool's name must differ"),
+    ({"report": {"pools": {"one": ["expert"]}}}, r"report\.pools\.one: got \['expert'\]; expected a list of two or more"),
 ])
 def test_config_errors_name_the_key_and_value(change, message):
     with pytest.raises(ValueError, match=message):
@@ -131,6 +136,22 @@ def _session_pids(sid: int) -> list[int]:
             if int(fields[3]) == sid and fields[0] != "Z":
                 pids.append(int(d.name))
     return pids
+
+
+def test_a_pool_reports_its_methods_rows_together(tiny, tmp_path):
+    out, res = tiny
+    plan = sweep.make_plan(sweep.parse_config({**TINY, "report": {**TINY["report"], "pools": {"both": ["expert", "zero"]}}}),
+                           out)
+    rows = lines_of(out / sweep.ROWS_FILE)
+    nums = sweep.summary_numbers(plan, sweep.current_rows(plan, rows))
+    for t in TASKS:
+        pooled, parts = nums["per_cell"][f"{t}|both|default"], [[r for r in rows if r["task"] == t and r["method"] == m]
+                                                                 for m in ("expert", "zero")]
+        assert pooled["n"] == 4 and pooled["pool_of"] == ["expert", "zero"]
+        assert pooled["success"] == pytest.approx(np.mean([r["is_success"] for p in parts for r in p]))
+        assert pooled["mean"] == pytest.approx(np.mean([r["normalized_performance"] for p in parts for r in p]))
+    md = sweep.write_summary(plan, rows, tmp_path).read_text()
+    assert len(re.findall(r"^\| both \(pooled: expert, zero\) \| default \| 4 \| \d+% ", md, re.M)) == 2
 
 
 def test_killed_cli_sweep_resumes_without_lost_or_repeated_rows(tmp_path):

@@ -93,3 +93,7 @@ dictionary:
 report:
   bootstrap_reps: 2000
   seed: 0
+  # the goal-sequence servo over its four dictionaries (80 episodes a task): a row less tied to one
+  # dictionary's draw; its interval resamples the episodes, so it holds the dictionaries as sampled
+  pools:
+    how-sequence-dicts0-3: [how-sequence, how-sequence-dict1, how-sequence-dict2, how-sequence-dict3]
