@@ -1307,29 +1307,26 @@ def summary_numbers(plan: Plan, rows: Sequence[Mapping[str, Any]]) -> dict[str, 
     groups = _group(plan, rows)
     per_cell_scores = {}
     extra = {}
-    for (task, label, cond), rs in groups.items():
-        if not rs:
-            continue
-        x = np.array([[r["normalized_performance"], float(r["is_success"])] for r in rs], np.float64)[:, None, :]
-        per_cell_scores[f"{task}|{label}|{cond}"] = x
+
+    def add(key: str, rs: Sequence[Mapping[str, Any]]) -> None:
+        per_cell_scores[key] = np.array([[r["normalized_performance"], float(r["is_success"])] for r in rs],
+                                        np.float64)[:, None, :]
         lat = [r["latency_median_ms"] for r in rs if r.get("latency_median_ms") is not None]
-        extra[f"{task}|{label}|{cond}"] = {"mean_return": float(np.mean([r["return"] for r in rs])),
-                                           "latency_median_ms": float(np.median(lat)) if lat else None,
-                                           "unstable": int(sum(bool(r["sim_unstable"]) for r in rs))}
+        extra[key] = {"mean_return": float(np.mean([r["return"] for r in rs])),
+                      "latency_median_ms": float(np.median(lat)) if lat else None,
+                      "unstable": int(sum(bool(r["sim_unstable"]) for r in rs))}
+
+    for (task, label, cond), rs in groups.items():
+        if rs:
+            add(f"{task}|{label}|{cond}", rs)
     n_seeds = len(plan.seeds)
     pooled = {}  # a pool's cell: its members' rows together, once every member has all its seeds
     for pool, members in rep.pools:
         for task, cond in dict.fromkeys((c.task, c.condition) for c in plan.cells if c.label in members):
             cols = [groups.get((task, m, cond)) for m in members]
             if all(rs is not None and len(rs) == n_seeds for rs in cols):
-                rs = [r for col in cols for r in col]
-                k = f"{task}|{pool}|{cond}"
-                per_cell_scores[k] = np.array([[r["normalized_performance"], float(r["is_success"])] for r in rs],
-                                              np.float64)[:, None, :]
-                lat = [r["latency_median_ms"] for r in rs if r.get("latency_median_ms") is not None]
-                extra[k] = {"mean_return": float(np.mean([r["return"] for r in rs])),
-                            "latency_median_ms": float(np.median(lat)) if lat else None,
-                            "unstable": int(sum(bool(r["sim_unstable"]) for r in rs)), "pool_of": list(members)}
+                add(f"{task}|{pool}|{cond}", [r for col in cols for r in col])
+                extra[f"{task}|{pool}|{cond}"]["pool_of"] = list(members)
                 pooled[(task, cond)] = pooled.get((task, cond), []) + [pool]
     per_cell = _intervals(per_cell_scores, rep.bootstrap_reps, rep.seed)
     for k in per_cell:
