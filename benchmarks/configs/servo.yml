@@ -2,7 +2,7 @@
 # The robot-only tasks, the dictionary servo with one goal (single) and with the task's goal sequence
 # (goals from the task geometry, switched on the paper's i* rule plus the convergence rule), the L+ and
 # Broyden servos on the same goal list, the scripted expert and random motion; default and randomized
-# visuals; held-out seeds 2000-2019. 3 tasks x 11 methods x 2 conditions x 20 seeds = 1,320 episodes.
+# visuals; held-out seeds 2000-2019. 3 tasks x 15 methods x 2 conditions x 20 seeds = 1,800 episodes.
 name: servo
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 2000-2019
@@ -52,6 +52,30 @@ methods:
     goal_mode: sequence
     params: *sequence
     dictionary: {seed: 3}
+  # the same with 500 words from 15000 pairs (the same 20 demonstrations), dictionary seeds 0-3. Validation
+  # seeds 500-559, pooled over the four dictionaries (240 episodes a task), against 300 words from 5000
+  # pairs: fold 45.0% -> 53.8% (seeds 520-559 alone, which an earlier 20-seed check on 500-519 had not
+  # seen: 43.8% -> 52.5%), flatten 51.2% -> 44.2%, place 19.6% -> 21.2%
+  - method: how
+    name: how-sequence-w500-dict0
+    goal_mode: sequence
+    params: *sequence
+    dictionary: {seed: 0, n_pairs: 15000, n_words: 500}
+  - method: how
+    name: how-sequence-w500-dict1
+    goal_mode: sequence
+    params: *sequence
+    dictionary: {seed: 1, n_pairs: 15000, n_words: 500}
+  - method: how
+    name: how-sequence-w500-dict2
+    goal_mode: sequence
+    params: *sequence
+    dictionary: {seed: 2, n_pairs: 15000, n_words: 500}
+  - method: how
+    name: how-sequence-w500-dict3
+    goal_mode: sequence
+    params: *sequence
+    dictionary: {seed: 3, n_pairs: 15000, n_words: 500}
   # the same with a dictionary from demonstrations recorded under randomized visuals (validation
   # seeds 500-519, default / randomized visuals, without hold_converged: fold 45 / 30% -> 60 / 50%,
   # place 30 / 30% -> 15 / 50%, flatten 65 / 55% -> 55 / 40%; measured before the paired draws of
@@ -97,3 +121,5 @@ report:
   # dictionary's draw; its interval resamples the episodes, so it holds the dictionaries as sampled
   pools:
     how-sequence-dicts0-3: [how-sequence, how-sequence-dict1, how-sequence-dict2, how-sequence-dict3]
+    how-sequence-w500-dicts0-3: [how-sequence-w500-dict0, how-sequence-w500-dict1, how-sequence-w500-dict2,
+                                 how-sequence-w500-dict3]
