@@ -34,6 +34,9 @@ STRIP_METHODS = ("how", "expert", "ppo")
 """Methods whose episode strips are copied (the others stay in the sweep's folder)."""
 
 
+POOLED_SEEDS_LABEL = "HOW+HOG servo, goal sequence, dictionary seeds 0-3 pooled"  # the profiles' report.pools
+
+
 def _ci(v: float, ci: Sequence[float], pct: bool = False) -> str:
     if pct:
         return f"{100 * v:.0f}% [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]"
@@ -174,7 +177,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "how-sequence-visdemos": "HOW+HOG servo, goal sequence, randomized-visuals demos",
                         "how-sequence-wide": "HOW+HOG servo, goal sequence, wide camera, 60 demos",
                         **{f"how-sequence-dict{k}": f"HOW+HOG servo, goal sequence, dictionary seed {k}" for k in (1, 2, 3)},
-                        "how-sequence-dicts0-3": "HOW+HOG servo, goal sequence, dictionary seeds 0-3 pooled",
+                        "how-sequence-dicts0-3": POOLED_SEEDS_LABEL,
                         "how-sequence-w500-dicts0-3": "HOW+HOG servo, goal sequence, 500 words, dictionary seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
@@ -193,10 +196,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         _copy_present(a.dictionary_seeds, ("summary.md", "summary.json", "plan.json"), a.results / a.dictionary_seeds.name)
         summary = json.loads((a.dictionary_seeds / "summary.json").read_text())
         methods = sorted({k.split("|")[1] for k in summary["per_cell"]})
-        blocks["dictionary-seeds"] = results_table(
-            summary, tasks, methods, {m: f"HOW+HOG servo, goal sequence, dictionary seed {m.rsplit('dict', 1)[-1]}"
-                                      if "dicts" not in m else "HOW+HOG servo, goal sequence, dictionary seeds 0-3 pooled"
-                                      for m in methods})
+        seed_labels = {m: f"HOW+HOG servo, goal sequence, dictionary seed {m.rsplit('dict', 1)[-1]}" for m in methods}
+        blocks["dictionary-seeds"] = results_table(summary, tasks, methods,
+                                                   {**seed_labels, "how-sequence-dicts0-3": POOLED_SEEDS_LABEL})
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             _copy_present(stem.parent, [stem.name + ext for ext in (".json", ".csv", ".png")], a.results)
