@@ -163,7 +163,7 @@ def _path_kernel(G, q1, alpha1, blocked, A0, s0, b0, q0, alpha0, inv0, cold, max
     Returns ``(ok, A, s, coef, inv, has_inv, alpha_eff, capped)``; ``ok`` False: the path failed."""
     N = q1.shape[0]
     inf = np.inf
-    tiny = 1e-300
+    tiny = _TINY  # a compile-time constant in numba
     k = A0.shape[0]
     cap = max(32, 2 * k)
     if cap > N:
