@@ -28,8 +28,10 @@ Config (YAML; every key but ``tasks``, ``seeds`` and ``methods`` is optional)::
         goal_mode: null                 # the env's goal mode (null: the task's own); may be per task
         params:                         # the method's parameters (make_policy); a mapping of task
           gain: {ClothFold-v0: 2.0, ClothPlace-v0: 0.5, default: 1.0}   # ids (+ "default") is per task
-        dictionary: {n_words: 64}       # servos only: overrides of the `dictionary` section below
-        camera: null                    # the camera of this method's envs and dictionary demos ("wide")
+        dictionary: {n_words: 64}       # servos only: overrides of the `dictionary` section below; may
+                                        # be per task: {ClothPlace-v0: {seeds: 0-59}, default: {}}
+        camera: null                    # the camera of this method's envs and dictionary demos ("wide");
+                                        # may be per task: {ClothPlace-v0: wide, default: null}
       - method: ppo
         params: {model: "outputs/rl/ppo/{task}/seed0"}  # "{task}" is replaced by the task id
     dictionary:                         # how the servos' dictionaries are built (unless params.dictionary
@@ -212,15 +214,23 @@ class ReportSettings:
 @dataclass(frozen=True)
 class MethodEntry:
     """One method of the sweep. ``params`` and ``goal_mode`` may hold per-task mappings
-    (:func:`per_task`); ``dictionary`` (servos only) overrides the sweep's dictionary settings;
-    ``camera`` is the camera of the method's envs and of its dictionary's demonstrations."""
+    (:func:`per_task`); ``dictionary`` (servos only) is the method's own dictionary settings, one
+    for every task or a ``{task: settings}`` mapping (a task without an entry: the sweep's);
+    ``camera`` is the camera of the method's envs and of its dictionary's demonstrations, one
+    for every task or a ``{task: camera}`` mapping (None: the env's default)."""
 
     label: str
     method: str
     params: Mapping[str, Any] = field(default_factory=dict)
     goal_mode: Any = None
-    dictionary: DictionarySettings | None = None
-    camera: str | None = None
+    dictionary: DictionarySettings | Mapping[str, DictionarySettings] | None = None
+    camera: str | Mapping[str, str | None] | None = None
+
+    def camera_for(self, task: str) -> str | None:
+        return self.camera.get(task) if isinstance(self.camera, Mapping) else self.camera
+
+    def dictionary_for(self, task: str) -> DictionarySettings | None:
+        return self.dictionary.get(task) if isinstance(self.dictionary, Mapping) else self.dictionary
 
 
 @dataclass(frozen=True)
@@ -458,7 +468,7 @@ def _method(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySetti
         modes = cloth_envs.TASKS[t].goal_modes
         if gm is not None and gm not in modes:
             raise _fail(f"{where}.goal_mode", gm, f"{t} supports the goal modes {list(modes)}")
-    own_dict = None
+    own = d.get("dictionary")
     if "dictionary" in d:
         if method not in SERVO_METHODS:
             raise ValueError(f"config {where}.dictionary: only the servo methods {list(SERVO_METHODS)} use "
@@ -466,17 +476,35 @@ def _method(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySetti
         if "dictionary" in params:
             raise ValueError(f"config {where}: give params.dictionary (a file) or a dictionary section "
                              "(build settings), not both")
-        own_dict = _dictionary(f"{where}.dictionary", d["dictionary"], dictionary)
+    dict_per_task = _is_per_task(own) and bool(own) and not any(k in _DICT_KEYS for k in own)
+    if dict_per_task:
+        _check_per_task(f"{where}.dictionary", own, tasks)
     camera = d.get("camera")
-    if camera is not None:
-        from cloth_envs.simulator import CAMERAS
+    _check_per_task(f"{where}.camera", camera, tasks)
+    from cloth_envs.simulator import CAMERAS
 
-        if camera not in CAMERAS:
-            raise _fail(f"{where}.camera", camera, f"choose one of {list(CAMERAS)}")
-        if method in SERVO_METHODS:  # the dictionary sees what the servo sees
-            own_dict = replace(own_dict or dictionary, camera=camera)
+    for t in tasks:
+        cam = per_task(camera, t)
+        if cam is not None and cam not in CAMERAS:
+            raise _fail(f"{where}.camera", cam, f"choose one of {list(CAMERAS)}")
+    cameras = {t: per_task(camera, t) for t in tasks} if _is_per_task(camera) else camera
+    own_dicts: dict[str, DictionarySettings | None] = {}
+    for t in tasks:  # resolved per task: the dictionary sees what the servo sees
+        section = per_task(own, t) if dict_per_task else own
+        where_t = f"{where}.dictionary" + (f".{t if t in own else 'default'}" if dict_per_task else "")
+        settings = _dictionary(where_t, section, dictionary) if "dictionary" in d else None
+        cam = per_task(camera, t)
+        if cam is not None and method in SERVO_METHODS:
+            settings = replace(settings or dictionary, camera=cam)
+        own_dicts[t] = settings
+    if not any(v is not None for v in own_dicts.values()):
+        own_dict = None
+    elif dict_per_task or _is_per_task(camera):
+        own_dict = own_dicts
+    else:
+        own_dict = next(iter(own_dicts.values()))
     return MethodEntry(label=label, method=method, params=dict(params), goal_mode=goal_mode, dictionary=own_dict,
-                       camera=camera)
+                       camera=cameras)
 
 
 def _pools(data: Any, labels: Sequence[str]) -> tuple[tuple[str, tuple[str, ...]], ...]:
@@ -697,7 +725,7 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                                          f"{str(p)!r} is not a file")
                     hashed["dictionary"] = {"sha256": file_sha256(p)}
                 else:
-                    s = entry.dictionary or config.dictionary
+                    s = entry.dictionary_for(task) or config.dictionary
                     key = dictionary_key(task, s, versions)
                     short = default_dataset_id(task, "expert", s.seeds).split("/")[1].split("-")[0]
                     job_dict = DictionaryJob(
@@ -719,7 +747,8 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                 if not cond.applies_to(task):
                     skipped.append(f"condition {cond.name!r} on {task}: human_speed applies to human tasks only")
                     continue
-                env_kwargs = {**method_env, **({"camera": entry.camera} if entry.camera else {}), **cond.env_kwargs()}
+                camera = entry.camera_for(task)
+                env_kwargs = {**method_env, **({"camera": camera} if camera else {}), **cond.env_kwargs()}
                 h = digest({"format": ROW_FORMAT, "task": task, "method": entry.method, "params": hashed,
                             "goal_mode": goal_mode, "env_kwargs": env_kwargs, "max_steps": config.max_steps,
                             "versions": versions})[:16]

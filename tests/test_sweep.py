@@ -340,6 +340,33 @@ def test_a_method_camera_reaches_its_envs_and_its_dictionary_demonstrations(tmp_
     assert wide.dataset_id != main.dataset_id and wide.key != main.key
 
 
+def test_a_method_camera_and_dictionary_may_be_per_task(tmp_path):
+    cfg = {**TINY, "tasks": ["ClothPlace-v0", "ClothFold-v0"],
+           "methods": [{"method": "how", "name": "mixed", "camera": {"ClothPlace-v0": "wide", "default": None},
+                        "dictionary": {"ClothPlace-v0": {"n_words": 9}, "default": {}}},
+                       {"method": "how", "name": "plain"},
+                       {"method": "expert", "camera": {"ClothPlace-v0": "wide", "default": None}}]}
+    plan = sweep.make_plan(sweep.parse_config(cfg), tmp_path)
+    cells = {(c.task, c.label): c for c in plan.cells}
+    place, fold = cells[("ClothPlace-v0", "mixed")], cells[("ClothFold-v0", "mixed")]
+    assert place.job["env_kwargs"]["camera"] == "wide" and "camera" not in fold.job["env_kwargs"]
+    assert place.dictionary.settings.camera == "wide" and place.dictionary.settings.n_words == 9
+    assert fold.dictionary.settings.camera is None
+    assert fold.dictionary.key == cells[("ClothFold-v0", "plain")].dictionary.key  # the sweep's own settings
+    assert place.dictionary.key != cells[("ClothPlace-v0", "plain")].dictionary.key
+    assert cells[("ClothPlace-v0", "expert")].job["env_kwargs"]["camera"] == "wide"
+    assert cells[("ClothPlace-v0", "expert")].dictionary is None
+    bad = {**cfg, "methods": [{"method": "how", "camera": {"ClothPlace-v0": "side", "default": None}}]}
+    with pytest.raises(ValueError, match=r"methods\[0\]\.camera: got 'side'"):
+        sweep.parse_config(bad)
+    missing = {**cfg, "methods": [{"method": "how", "dictionary": {"ClothPlace-v0": {"n_words": 9}}}]}
+    with pytest.raises(ValueError, match=r"methods\[0\]\.dictionary.*no value for task\(s\) \['ClothFold-v0'\]"):
+        sweep.parse_config(missing)
+    wrong = {**cfg, "methods": [{"method": "how", "dictionary": {"ClothPlace-v0": {"n_word": 9}, "default": {}}}]}
+    with pytest.raises(ValueError, match=r"methods\[0\]\.dictionary\.ClothPlace-v0"):
+        sweep.parse_config(wrong)
+
+
 def test_rl_methods_need_a_run_folder_and_get_learning_curves(tmp_path):
     run = tmp_path / "rl" / "ppo" / "ClothFold-v0" / "seed0"
     run.mkdir(parents=True)
