@@ -119,14 +119,7 @@ class _JacobianServo(ServoPolicyBase):
         goal_images: Sequence[np.ndarray] | np.ndarray | None,
         goal_costs: Sequence[float] | np.ndarray | None,
         reach_tol: float,
-        saturation: str,
-        stall_window: int,
-        stall_progress: float,
-        stall_speed: float,
-        hold_converged: bool,
-        approach_error: float | None,
-        approach_speed: float,
-        approach_rise: float | None,
+        **servo_settings: Any,
     ) -> None:
         if words is None and jacobian is None:
             raise ValueError("give words (a dictionary or (delta_s, delta_r)) or a jacobian")
@@ -167,14 +160,7 @@ class _JacobianServo(ServoPolicyBase):
             goal_images=goal_images,
             goal_costs=goal_costs,
             reach_tol=reach_tol,
-            saturation=saturation,
-            stall_window=stall_window,
-            stall_progress=stall_progress,
-            stall_speed=stall_speed,
-            hold_converged=hold_converged,
-            approach_error=approach_error,
-            approach_speed=approach_speed,
-            approach_rise=approach_rise,
+            **servo_settings,
         )
 
     @property
@@ -193,7 +179,8 @@ class InteractionMatrixServo(_JacobianServo):
     ``words``: a :class:`VisualFeedbackDictionary` or ``(delta_s, delta_r)``; ``jacobian``: use
     this ``L`` (D x n_dof, or k x n_dof in the projected space) instead of fitting one.
     ``n_components``: PCA projection size (None: full feature space). ``damping``: relative
-    Levenberg damping of the pseudo-inverse (0: plain pseudo-inverse).
+    Levenberg damping of the pseudo-inverse (0: plain pseudo-inverse). The other arguments and
+    ``servo_settings`` (goal handling and saturation) are :class:`ServoPolicyBase`'s.
     """
 
     def __init__(
@@ -212,24 +199,12 @@ class InteractionMatrixServo(_JacobianServo):
         n_components: int | None = None,
         ridge: float = 0.0,
         damping: float = 0.0,
-        saturation: str = "scale",
-        stall_window: int = 5,
-        stall_progress: float = 0.05,
-        stall_speed: float = 1.0,
-        hold_converged: bool = False,
-        approach_error: float | None = None,
-        approach_speed: float = 0.2,
-        approach_rise: float | None = 0.03,
+        **servo_settings: Any,
     ) -> None:
         super().__init__(
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
-            goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
-            stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
-            hold_converged=hold_converged,
-            approach_error=approach_error,
-            approach_speed=approach_speed,
-            approach_rise=approach_rise,
+            goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, **servo_settings,
         )
         self.interaction_matrix = self.jacobian0
         self._pinv = _damped_pinv(self.jacobian0, self.damping)  # (n_dof, k)
@@ -245,7 +220,8 @@ class BroydenServo(_JacobianServo):
     corrected each step with rate ``gamma`` from ``Δz = P(s_t - s_{t-1})`` and the displacement
     commanded at the previous step (``action * max_step``; steps with ``|Δr| < min_step`` are
     skipped). ``Ĵ`` and the memory are reset where ``episode_start`` is true.
-    ``n_components`` defaults to 32 (PCA of the words), ``damping`` to 1e-3 (relative).
+    ``n_components`` defaults to 32 (PCA of the words), ``damping`` to 1e-3 (relative). The other
+    arguments and ``servo_settings`` (goal handling and saturation) are :class:`ServoPolicyBase`'s.
     """
 
     def __init__(
@@ -266,26 +242,14 @@ class BroydenServo(_JacobianServo):
         ridge: float = 0.0,
         damping: float = 1e-3,
         min_step: float = 1e-9,
-        saturation: str = "scale",
-        stall_window: int = 5,
-        stall_progress: float = 0.05,
-        stall_speed: float = 1.0,
-        hold_converged: bool = False,
-        approach_error: float | None = None,
-        approach_speed: float = 0.2,
-        approach_rise: float | None = 0.03,
+        **servo_settings: Any,
     ) -> None:
         if not (np.isfinite(gamma) and 0 < gamma <= 1):
             raise ValueError(f"gamma must be in (0, 1], got {gamma}")
         super().__init__(
             words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
             gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
-            goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, saturation=saturation,
-            stall_window=stall_window, stall_progress=stall_progress, stall_speed=stall_speed,
-            hold_converged=hold_converged,
-            approach_error=approach_error,
-            approach_speed=approach_speed,
-            approach_rise=approach_rise,
+            goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, **servo_settings,
         )
         self.gamma = float(gamma)
         self.min_step = float(min_step)

@@ -36,13 +36,14 @@ class DictionaryServoPolicy(ServoPolicyBase):
         exactly zero velocity once ``|Dᵀe|_∞ <= α`` (a dead zone near the goal).
     max_step: metres (env units) per step for action 1.0; scalar or per-DOF array.
     control_rate: control steps per second.
-    goal_mode, goal_images, goal_costs, reach_tol, stall_window, stall_progress, stall_speed,
-        hold_converged, approach_error, approach_speed, approach_rise: see :class:`ServoPolicyBase`.
+    goal_mode, goal_images, goal_costs, reach_tol: see :class:`ServoPolicyBase`.
+    servo_settings: the keyword-only goal-handling and action settings of :class:`ServoPolicyBase`
+        (``saturation``, ``stall_window``, ``stall_progress``, ``stall_speed``, ``hold_converged``,
+        ``approach_error``, ``approach_speed``, ``approach_rise``), passed on unchanged.
     max_atoms: at most this many words per solve (the penalty is raised to the path knot where one
         more would enter); bounds the per-step latency. None: the exact Lasso at ``α_t``.
     warm_start: reuse each env's previous Lasso solution as the start of the next solve (only
         speed changes; the solution is exact either way).
-    saturation: ``"scale"`` (keep the direction) or ``"clip"`` (per component).
     """
 
     def __init__(
@@ -62,14 +63,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
         solver: str = "homotopy",
         max_atoms: int | None = 32,
         warm_start: bool = True,
-        saturation: str = "scale",
-        stall_window: int = 5,
-        stall_progress: float = 0.05,
-        stall_speed: float = 1.0,
-        hold_converged: bool = False,
-        approach_error: float | None = None,
-        approach_speed: float = 0.2,
-        approach_rise: float | None = 0.03,
+        **servo_settings: Any,
     ) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
             raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
@@ -92,14 +86,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
             goal_images=goal_images,
             goal_costs=goal_costs,
             reach_tol=reach_tol,
-            saturation=saturation,
-            stall_window=stall_window,
-            stall_progress=stall_progress,
-            stall_speed=stall_speed,
-            hold_converged=hold_converged,
-            approach_error=approach_error,
-            approach_speed=approach_speed,
-            approach_rise=approach_rise,
+            **servo_settings,
         )
 
     @property
