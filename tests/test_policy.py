@@ -180,8 +180,10 @@ def test_predict_shapes_layouts_and_dict_observations(feat, vfd):
     batch = np.stack([img, render(-r), img])
     a_b, _ = pol.predict(batch, episode_start=np.ones(3, bool))
     assert a_b.shape == (3, NDOF) and a_b.dtype == np.float32
-    np.testing.assert_allclose(a_b[0], a_img, atol=1e-6)
-    np.testing.assert_allclose(a_b[2], a_img, atol=1e-6)
+    # a batch codes its errors through other BLAS kernels (matrix-matrix, not matrix-vector): on an
+    # AMD EPYC its actions differed from the single image's by 1.2e-6 (3e-6 relative), over atol 1e-6 alone
+    np.testing.assert_allclose(a_b[0], a_img, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(a_b[2], a_img, rtol=1e-5, atol=1e-6)
     a_bchw, _ = pol.predict(np.transpose(batch, (0, 3, 1, 2)))
     np.testing.assert_allclose(a_bchw, a_b, atol=1e-6)
     a_bd, _ = pol.predict({"image": batch, "goal_image": np.stack([gimg] * 3)})
