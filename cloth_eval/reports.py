@@ -103,6 +103,23 @@ def package_versions(names: Iterable[str]) -> dict[str, str | None]:
     return versions
 
 
+def blas_kernels() -> str:
+    """numpy's BLAS as loaded: library, version and the kernel set chosen for this CPU (threadpoolctl),
+    e.g. ``"openblas 0.3.31.188.0 Haswell"``. The servos' closed loops depend on it: rounding differs
+    between kernel sets, and the loop amplifies it (the servo profile's rows on an AMD EPYC with the
+    Haswell kernels were other episodes than on the machine of the earlier tables, whose env images
+    are bit for bit the same)."""
+    from threadpoolctl import threadpool_info
+
+    import numpy as np
+
+    root = str(Path(np.__file__).resolve().parent.parent)
+    libs = [i for i in threadpool_info() if i.get("user_api") == "blas"]
+    own = [i for i in libs if str(i.get("filepath", "")).startswith(root) and "numpy" in str(i.get("filepath", ""))]
+    info = (own or libs or [{}])[0]
+    return " ".join(str(info[k]) for k in ("internal_api", "version", "architecture") if info.get(k)) or "unknown"
+
+
 def git_revision(cwd: str | os.PathLike | None = None) -> str | None:
     """``git describe --always --dirty`` of the checkout (default: this package's), or None outside git."""
     cwd = cwd or Path(__file__).resolve().parent

@@ -61,7 +61,8 @@ by ``(task, method, condition, seed, config_hash)`` and carries return, success,
 performance, steps, wall time, the controller's median ``predict`` latency (``latency_median_ms``,
 the first step, which also computes the goal features, apart), the task metrics, the parameters
 as hashed (a dictionary or model by its hash, not its path), the env kwargs, package versions,
-the git revision, a format version and its own SHA-256. A restarted sweep reads
+numpy's BLAS kernel set (``blas``, :func:`cloth_eval.reports.blas_kernels`: not hashed, but
+``summary.md`` flags rows of more than one), the git revision, a format version and its own SHA-256. A restarted sweep reads
 the file, skips every key it holds and runs the rest, so a killed sweep loses at most the episodes
 that were running. A half-written last line (the process died inside ``write``) is cut off and its
 episode runs again; a damaged line elsewhere, or a row whose checksum fails, stops the sweep with
@@ -126,7 +127,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from cloth_eval.reports import file_sha256, git_revision, json_default, write_json  # noqa: E402
+from cloth_eval.reports import blas_kernels, file_sha256, git_revision, json_default, write_json  # noqa: E402
 from cloth_eval.reports import package_versions as _package_versions  # noqa: E402
 from cloth_eval.seeds import SPLITS, parse_seeds, split_of  # noqa: E402
 
@@ -1016,6 +1017,7 @@ def run_row(payload: Mapping[str, Any]) -> dict[str, Any]:
         "latency_median_ms": round(float(np.median(steady)) * 1e3, 4) if steady.size else None,
         "latency_first_ms": round(float(times[0]) * 1e3, 4) if times.size else None,
         "versions": cell["versions"],
+        "blas": blas_kernels(),  # not in the config hash: a resume on another CPU mixes kernels (summary says so)
     }
 
 
@@ -1378,6 +1380,16 @@ def summary_numbers(plan: Plan, rows: Sequence[Mapping[str, Any]]) -> dict[str, 
             "all_tasks_notes": notes, "scores": {k: v[..., 0] for k, v in agg_scores.items()}, "pooled": pooled}
 
 
+def blas_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
+    """How many rows each BLAS kernel set (:func:`cloth_eval.reports.blas_kernels`) produced; rows
+    written before rows recorded it count as ``"unrecorded"``."""
+    counts: dict[str, int] = {}
+    for r in rows:
+        k = str(r.get("blas") or "unrecorded")
+        counts[k] = counts.get(k, 0) + 1
+    return dict(sorted(counts.items()))
+
+
 def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.PathLike | None = None) -> Path:
     """``summary.md``, ``summary.json`` and the PNG plots of the plan's current rows (others ignored)."""
     out = Path(out or plan.out)
@@ -1395,6 +1407,10 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
              "Normalized performance (1 = the goal reached) and success over the seeds, with 95% stratified-bootstrap "
              f"intervals (rliable, {cfg.report.bootstrap_reps} resamples); IQM: interquartile mean; episodes with a "
              "simulation instability are counted as unstable (and kept in the statistics).", ""]
+    kernels = blas_counts(cur)
+    lines += [f"BLAS of the rows: {', '.join(f'{k} ({n})' for k, n in kernels.items()) or 'no rows yet'}."
+              + (" **The rows come from more than one BLAS kernel set: the servos' rows are not comparable "
+                 "across them** (rounding differs, and a closed loop amplifies it)." if len(kernels) > 1 else ""), ""]
     if plan.skipped:
         lines += ["Skipped:", ""] + [f"* {m}" for m in plan.skipped] + [""]
     head = ("| method | condition | episodes | success | mean norm. perf. | IQM | mean return | latency (median ms) |\n"
@@ -1441,7 +1457,7 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
     write_json(out / "summary.json", {"format": CONFIG_FORMAT, "config": cfg.name, "rows": len(cur),
                                       "rows_expected": plan.rows_expected, "ignored_rows": ignored,
                                       "per_cell": nums["per_cell"], "all_tasks": nums["all_tasks"],
-                                      "skipped": list(plan.skipped)})
+                                      "blas": kernels, "skipped": list(plan.skipped)})
     path = out / "summary.md"
     tmp = path.with_suffix(".md.tmp")
     tmp.write_text("\n".join(lines) + "\n")

@@ -23,6 +23,7 @@ import pytest  # noqa: E402
 import yaml  # noqa: E402
 
 from cloth_eval import sweep  # noqa: E402
+from cloth_eval.reports import blas_kernels  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ["ClothFold-v0", "ClothPlace-v0"]
@@ -103,6 +104,7 @@ def test_tiny_sweep_rows_and_summary(tiny):
         assert r["versions"]["mujoco"] == "4.0.1" and "git_revision" in r and r["latency_median_ms"] >= 0
         assert r["row_sha256"] == sweep.digest({k: v for k, v in r.items() if k != "row_sha256"})
         assert isinstance(r["is_success"], bool) and "normalized_performance" in r
+        assert r["blas"] == blas_kernels() and r["blas"] != "unknown"
     # one hash per (task, method); the two tasks' cells differ
     assert len({(r["task"], r["method"], r["config_hash"]) for r in rows}) == 4
     assert len({r["config_hash"] for r in rows}) == 4
@@ -120,6 +122,15 @@ def test_tiny_sweep_rows_and_summary(tiny):
     numbers = json.loads((out / "summary.json").read_text())
     cell = numbers["per_cell"]["ClothFold-v0|zero|default"]
     assert cell["n"] == 2 and cell["mean_ci"][0] <= cell["mean"] <= cell["mean_ci"][1]
+    assert numbers["blas"] == {blas_kernels(): 8} and f"BLAS of the rows: {blas_kernels()} (8)." in md
+    assert "more than one BLAS kernel set" not in md
+    # rows of another kernel set (a resume on another CPU) are counted apart and flagged
+    mixed = sweep.blas_counts([*rows[:2], {**rows[2], "blas": "openblas 0.3.31 SkylakeX"}, {"seed": 1}])
+    assert mixed == {blas_kernels(): 2, "openblas 0.3.31 SkylakeX": 1, "unrecorded": 1}
+    plan = sweep.make_plan(sweep.parse_config(TINY), out)
+    (out / "mixed").mkdir()
+    sweep.write_summary(plan, [*rows[:-1], {**rows[-1], "blas": "openblas 0.3.31 SkylakeX"}], out / "mixed")
+    assert "more than one BLAS kernel set" in (out / "mixed" / "summary.md").read_text()
     # a second run finds every row and runs nothing
     again = sweep.run_sweep(sweep.parse_config(TINY), out, workers=0, progress=False, log=lambda m: None)
     assert again.ran == 0 and len(lines_of(out / sweep.ROWS_FILE)) == 8
