@@ -179,9 +179,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                         **{f"how-sequence-dict{k}": f"HOW+HOG servo, goal sequence, dictionary seed {k}" for k in (1, 2, 3)},
                         "how-sequence-dicts0-3": POOLED_SEEDS_LABEL,
                         "how-sequence-w500-dicts0-3": "HOW+HOG servo, goal sequence, 500 words, dictionary seeds 0-3 pooled",
+                        "how-sequence-tasks-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera and dictionary "
+                                                       "(flatten, place: wide camera, 60 demos, 500 words; fold: main "
+                                                       "camera, 500 words), dictionary seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
-                                        ("how-sequence-dicts0-3", "how-sequence-w500-dicts0-3", "how-sequence",
+                                        ("how-sequence-tasks-dicts0-3", "how-sequence-dicts0-3",
+                                         "how-sequence-w500-dicts0-3", "how-sequence",
                                          "how-sequence-dict1", "how-sequence-dict2", "how-sequence-dict3",
                                          "how-sequence-visdemos", "how-sequence-wide", "how-single",
                                          "interaction-sequence", "broyden-sequence", "random", "expert"),

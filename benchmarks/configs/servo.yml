@@ -2,7 +2,7 @@
 # The robot-only tasks, the dictionary servo with one goal (single) and with the task's goal sequence
 # (goals from the task geometry, switched on the paper's i* rule plus the convergence rule), the L+ and
 # Broyden servos on the same goal list, the scripted expert and random motion; default and randomized
-# visuals; held-out seeds 2000-2019. 3 tasks x 15 methods x 2 conditions x 20 seeds = 1,800 episodes.
+# visuals; held-out seeds 2000-2019. 3 tasks x 19 methods x 2 conditions x 20 seeds = 2,280 episodes.
 name: servo
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 2000-2019
@@ -99,6 +99,40 @@ methods:
       seeds: 0-59
       n_pairs: 15000
       n_words: 500
+  # the goal-sequence servo with each task's camera and dictionary chosen on validation seeds 500-559
+  # (success with dictionary seeds 0 / 1 unless noted): flatten and place through the wide camera with
+  # 60 demos and 500 words (flatten 60.0 / 61.7%, against 58.3 / 46.7% through the main camera with 300
+  # words; place 50.0 / 45.0%, against 10.0 / 11.7%), fold through the main camera with 500 words from
+  # 15000 pairs (pooled over dictionary seeds 0-3: 53.8%, against 45.0% with 300 words; the wide camera
+  # scored 15% against 60% on 500-519). Dictionary seeds 0-3, pooled below.
+  - &tasks
+    method: how
+    name: how-sequence-tasks-dict0
+    goal_mode: sequence
+    params: *sequence
+    camera: {ClothFold-v0: null, default: wide}
+    dictionary:
+      ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 0, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500}
+  - <<: *tasks
+    name: how-sequence-tasks-dict1
+    dictionary:
+      ClothFlatten-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 1, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500}
+  - <<: *tasks
+    name: how-sequence-tasks-dict2
+    dictionary:
+      ClothFlatten-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 2, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500}
+  - <<: *tasks
+    name: how-sequence-tasks-dict3
+    dictionary:
+      ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
   - method: interaction
     name: interaction-sequence
     goal_mode: sequence
@@ -123,3 +157,5 @@ report:
     how-sequence-dicts0-3: [how-sequence, how-sequence-dict1, how-sequence-dict2, how-sequence-dict3]
     how-sequence-w500-dicts0-3: [how-sequence-w500-dict0, how-sequence-w500-dict1, how-sequence-w500-dict2,
                                  how-sequence-w500-dict3]
+    how-sequence-tasks-dicts0-3: [how-sequence-tasks-dict0, how-sequence-tasks-dict1, how-sequence-tasks-dict2,
+                                  how-sequence-tasks-dict3]
