@@ -62,10 +62,10 @@ performance, steps, wall time, the controller's median ``predict`` latency (``la
 the first step, which also computes the goal features, apart), the task metrics, the parameters
 as hashed (a dictionary or model by its hash, not its path), the env kwargs, package versions,
 numpy's BLAS kernel set (``blas``, :func:`cloth_eval.reports.blas_kernels`: not hashed, but
-``summary.md`` flags rows of more than one), the git revision, a format version and its own SHA-256. A restarted sweep reads
-the file, skips every key it holds and runs the rest, so a killed sweep loses at most the episodes
-that were running. A half-written last line (the process died inside ``write``) is cut off and its
-episode runs again; a damaged line elsewhere, or a row whose checksum fails, stops the sweep with
+``summary.md`` flags rows of more than one), the git revision, a format version and its own
+SHA-256. A restarted sweep reads the file, skips every key it holds and runs the rest, so a
+killed sweep loses at most the episodes that were running. A half-written last line (the process
+died inside ``write``) is cut off and its episode runs again; a damaged line elsewhere, or a row whose checksum fails, stops the sweep with
 the line number. Episodes that raise are not written (they run again on the next start); they are
 listed in ``<out>/failures.jsonl`` and make the sweep exit non-zero.
 
