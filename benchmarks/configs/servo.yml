@@ -104,8 +104,9 @@ methods:
   # differ from the earlier machine's, see the README): flatten and place through the wide camera with
   # 60 demos and 500 words (flatten 60.0 / 61.7%, against 58.3 / 46.7% through the main camera with 300
   # words; place 50.0 / 45.0%, against 10.0 / 11.7%), fold through the main camera with 500 words from
-  # 15000 pairs (the earlier machine, pooled over dictionary seeds 0-3: 53.8%, against 45.0% with 300
-  # words; the wide camera scored 15% against 60% on 500-519). Dictionary seeds 0-3, pooled below.
+  # 15000 pairs (pooled over dictionary seeds 0-3, 240 episodes: 52.5% against 49.2% with 300 words;
+  # the earlier machine 53.8% against 45.0%; the wide camera scored 15% against 60% on 500-519 there).
+  # Dictionary seeds 0-3, pooled below.
   - &tasks
     method: how
     name: how-sequence-tasks-dict0
