@@ -4,6 +4,7 @@ revision, latency statistics, a stopwatch."""
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import json
 import os
@@ -103,19 +104,18 @@ def package_versions(names: Iterable[str]) -> dict[str, str | None]:
     return versions
 
 
+@functools.cache
 def blas_kernels() -> str:
     """numpy's BLAS as loaded: library, version and the kernel set chosen for this CPU (threadpoolctl),
     e.g. ``"openblas 0.3.31.188.0 Haswell"``: one of the CPU-dependent parts of a servo's arithmetic
     (OpenCV's and numba's code paths depend on the CPU as well), whose rounding a closed loop amplifies.
     The servo profile's rows on an AMD EPYC with the Haswell kernels were other episodes than on the
-    machine of the earlier tables, although the env images are bit for bit the same on both."""
+    machine of the earlier tables, although the env images are bit for bit the same on both. Read
+    once per process (every sweep row records it)."""
     from threadpoolctl import threadpool_info
 
-    import numpy as np
-
-    root = str(Path(np.__file__).resolve().parent.parent)
     libs = [i for i in threadpool_info() if i.get("user_api") == "blas"]
-    own = [i for i in libs if str(i.get("filepath", "")).startswith(root) and "numpy" in str(i.get("filepath", ""))]
+    own = [i for i in libs if "numpy" in str(i.get("filepath", ""))]  # numpy.libs/, not scipy.libs/
     info = (own or libs or [{}])[0]
     return " ".join(str(info[k]) for k in ("internal_api", "version", "architecture") if info.get(k)) or "unknown"
 
