@@ -484,17 +484,17 @@ def _method(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySetti
     _check_per_task(f"{where}.camera", camera, tasks)
     from cloth_envs.simulator import CAMERAS
 
-    for t in tasks:
-        cam = per_task(camera, t)
+    task_cameras = {t: per_task(camera, t) for t in tasks}
+    for cam in task_cameras.values():
         if cam is not None and cam not in CAMERAS:
             raise _fail(f"{where}.camera", cam, f"choose one of {list(CAMERAS)}")
-    cameras = {t: per_task(camera, t) for t in tasks} if _is_per_task(camera) else camera
+    cameras = task_cameras if _is_per_task(camera) else camera
     own_dicts: dict[str, DictionarySettings | None] = {}
     for t in tasks:  # resolved per task: the dictionary sees what the servo sees
         section = per_task(own, t) if dict_per_task else own
         where_t = f"{where}.dictionary" + (f".{t if t in own else 'default'}" if dict_per_task else "")
         settings = _dictionary(where_t, section, dictionary) if "dictionary" in d else None
-        cam = per_task(camera, t)
+        cam = task_cameras[t]
         if cam is not None and method in SERVO_METHODS:
             settings = replace(settings or dictionary, camera=cam)
         own_dicts[t] = settings
