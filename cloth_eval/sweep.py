@@ -149,7 +149,7 @@ ROWS_FILE = "rows.jsonl"
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera")
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
-              "randomize_visuals")
+              "randomize_visuals", "pairs")
 _DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
 _REPORT_KEYS = ("bootstrap_reps", "seed", "pools")
 
@@ -183,7 +183,9 @@ class DictionarySettings:
     once per material preset and the dictionary is built from all of them (empty: the task's own
     material). ``randomize_visuals``: the demonstrations are recorded with randomized visuals (cloth
     colour, light, camera jitter drawn per seed). ``camera``: the camera of the demonstrations
-    (``None``: the env's default; set from the method's ``camera``)."""
+    (``None``: the env's default; set from the method's ``camera``). ``pairs``: which frames make a
+    word sample (``how_policy.dictionary.PAIRINGS``: ``"random"``, the paper's Algorithm 2, or
+    ``"final"``, each frame with its demonstration's last frame)."""
 
     seeds: tuple[int, ...] = tuple(range(20))
     feature: str = "how+hog"
@@ -196,6 +198,7 @@ class DictionarySettings:
     materials: tuple[str, ...] = ()
     randomize_visuals: bool = False
     camera: str | None = None
+    pairs: str = "random"
 
     def demo_env_kwargs(self) -> dict[str, Any]:
         """The env kwargs of the demonstrations beyond the material (only those set)."""
@@ -413,6 +416,12 @@ def _dictionary(where: str, data: Any, base: DictionarySettings) -> DictionarySe
         if not isinstance(d["randomize_visuals"], bool):
             raise _fail(f"{where}.randomize_visuals", d["randomize_visuals"], "expected true or false")
         out = replace(out, randomize_visuals=d["randomize_visuals"])
+    if "pairs" in d:
+        from how_policy.dictionary import PAIRINGS
+
+        if d["pairs"] not in PAIRINGS:
+            raise _fail(f"{where}.pairs", d["pairs"], f"choose one of {list(PAIRINGS)}")
+        out = replace(out, pairs=d["pairs"])
     return out
 
 
@@ -607,8 +616,9 @@ def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | 
 def dictionary_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | None = None) -> str:
     """The content hash that names a built dictionary: its demonstrations (:func:`dataset_key`),
     feature (name and every default parameter: a default's change, such as the segmentation becoming
-    background subtraction, builds a new dictionary), n_pairs, n_words, seed, fit_frames, the dictionary
-    file format and package versions."""
+    background subtraction, builds a new dictionary), n_pairs, n_words, seed, fit_frames, the pairing
+    (only when not the default "random", so that earlier keys stay valid), the dictionary file format
+    and package versions."""
     from how_policy.dictionary import FORMAT_VERSION
     from how_policy.features import make_feature
 
@@ -616,7 +626,8 @@ def dictionary_key(task: str, s: DictionarySettings, versions: Mapping[str, Any]
     return digest({"format": DICTIONARY_CACHE_FORMAT, "dataset": dataset_key(task, s, versions),
                    "feature": s.feature, "feature_params": make_feature(s.feature).config()["params"],
                    "n_pairs": s.n_pairs, "n_words": s.n_words, "seed": s.seed,
-                   "fit_frames": s.fit_frames, "dictionary_format": FORMAT_VERSION, "versions": versions})
+                   "fit_frames": s.fit_frames, **({"pairs": s.pairs} if s.pairs != "random" else {}),
+                   "dictionary_format": FORMAT_VERSION, "versions": versions})
 
 
 # --------------------------------------------------------------------------------------------
@@ -947,7 +958,7 @@ def build_dictionary(payload: Mapping[str, Any]) -> str:
     with single_thread(), warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
         vfd, _, _ = build_from_trajectories(trajs, meta, s.feature, n_pairs=s.n_pairs, n_words=s.n_words,
-                                            seed=s.seed, fit_frames=s.fit_frames, progress=False)
+                                            seed=s.seed, fit_frames=s.fit_frames, pairs=s.pairs, progress=False)
     vfd.meta["sweep_dictionary_key"] = key
     path.parent.mkdir(parents=True, exist_ok=True)
     vfd.save(path)  # a temporary file, then a rename

@@ -6,7 +6,10 @@ it, sampled from recorded trajectories::
     Δs = (s(I_p) - s(I_q)) / ((p - q) / C_fr),   Δr = (r_p - r_q) / ((p - q) / C_fr)
 
 for random frame pairs ``p != q`` of one trajectory (``C_fr`` the frame rate, so both are per
-second). K-means on the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps,
+second): ``pairs="random"``, the paper's Algorithm 2. With ``pairs="final"`` every sample pairs a
+frame with its trajectory's last frame (``q = T - 1``, ``p`` uniform over the others), so that a
+word is ``(s - s*, r - r*)`` toward the state the demonstration ends in, the paper's definition of a
+word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*``). K-means on the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps,
 for each cluster, the sampled word nearest its centre (members of different clusters are
 distinct samples, so no word is repeated).
 
@@ -33,10 +36,11 @@ import numpy as np
 
 from .validation import as_float_array, canonical_json, feature_config_of
 
-__all__ = ["FORMAT_VERSION", "VisualFeedbackDictionary", "build_dictionary", "sample_word_pairs"]
+__all__ = ["FORMAT_VERSION", "PAIRINGS", "VisualFeedbackDictionary", "build_dictionary", "sample_word_pairs"]
 
 # 2: the checksum covers the header too (version 1 covered the arrays only).
 FORMAT_VERSION = 2
+PAIRINGS = ("random", "final")  # how build_dictionary pairs frames into samples (module doc)
 _KIND = "how_policy.VisualFeedbackDictionary"
 _HEADER_TYPES: dict[str, tuple[type, str]] = {
     "kind": (str, "a string"),
@@ -269,16 +273,23 @@ class VisualFeedbackDictionary:
 
 
 def sample_word_pairs(
-    lengths: Sequence[int], n_pairs: int, rng: np.random.Generator
+    lengths: Sequence[int], n_pairs: int, rng: np.random.Generator, pairs: str = "random"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``n_pairs`` random frame pairs ``(k, p, q)`` with ``p != q`` inside trajectory ``k``,
-    uniform over all such ordered pairs."""
+    """``n_pairs`` frame pairs ``(k, p, q)`` with ``p != q`` inside trajectory ``k``.
+
+    ``pairs="random"``: uniform over all such ordered pairs. ``pairs="final"``: ``q`` is the last
+    frame of trajectory ``k`` and ``p`` uniform over its other frames (trajectories weighted by
+    their number of other frames)."""
+    if pairs not in PAIRINGS:
+        raise ValueError(f"pairs must be one of {PAIRINGS}, got {pairs!r}")
     T = np.asarray(lengths, dtype=np.int64)
-    w = (T * (T - 1)).astype(np.float64)
+    w = (T * (T - 1) if pairs == "random" else T - 1).astype(np.float64)
     if w.sum() <= 0:
         raise ValueError("need at least one trajectory with 2 or more frames")
     k = rng.choice(T.size, size=n_pairs, p=w / w.sum())
     Tk = T[k]
+    if pairs == "final":
+        return k, rng.integers(0, Tk - 1), Tk - 1
     p = rng.integers(0, Tk)
     q = rng.integers(0, Tk - 1)
     q = q + (q >= p)  # uniform over the other frames
@@ -295,9 +306,11 @@ def build_dictionary(
     feature_config: dict | None = None,
     *,
     kmeans_n_init: int = 1,
+    pairs: str = "random",
 ) -> VisualFeedbackDictionary:
     """Algorithm 2: sample ``n_pairs`` words from trajectories, cluster Δs with K-means into
-    ``n_words`` centres and keep the sampled word nearest each centre.
+    ``n_words`` centres and keep the sampled word nearest each centre. ``pairs``: which frames are
+    paired (:data:`PAIRINGS`, see the module doc).
 
     ``features[k]`` (T_k, D) are ``s(I_t)``, ``configs[k]`` (T_k, n_dof) are ``r_t`` for the same
     frames, ``frame_rate`` is ``C_fr`` (frames per second). K-means is seeded from ``rng``.
@@ -327,10 +340,12 @@ def build_dictionary(
     n_pairs, n_words = int(n_pairs), int(n_words)
     if not (np.isfinite(frame_rate) and frame_rate > 0):
         raise ValueError(f"frame_rate must be positive, got {frame_rate}")
+    if pairs not in PAIRINGS:
+        raise ValueError(f"pairs must be one of {PAIRINGS}, got {pairs!r}")
     fcfg = {} if feature_config is None else dict(feature_config)
     canonical_json(fcfg)
 
-    k, p, q = sample_word_pairs([f.shape[0] for f in feats], n_pairs, rng)
+    k, p, q = sample_word_pairs([f.shape[0] for f in feats], n_pairs, rng, pairs)
     dt = (p - q) / float(frame_rate)
     ds = np.empty((n_pairs, D), dtype=np.float32)
     dr = np.empty((n_pairs, n_dof), dtype=np.float64)
@@ -359,6 +374,7 @@ def build_dictionary(
         idx = np.arange(n_pairs)
     meta = {
         "algorithm": "jia2018_alg2",
+        **({"pairs": pairs} if pairs != "random" else {}),  # absent in files from before the option
         "n_pairs": n_samples,
         "n_words_requested": n_words,
         "n_words": int(idx.size),

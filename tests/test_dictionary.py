@@ -73,6 +73,31 @@ def test_pairs_stay_inside_one_trajectory_and_differ():
     assert abs(np.mean(k == 1) - 20 / 26) < 0.05  # uniform over ordered pairs: 20 vs 6
 
 
+def test_final_pairs_pair_every_frame_with_its_trajectorys_last():
+    rng = np.random.default_rng(0)
+    lengths = np.array([1, 5, 3])
+    k, p, q = sample_word_pairs(lengths, 3000, rng, pairs="final")
+    assert np.all(k != 0) and np.all(q == lengths[k] - 1) and np.all(p < q)
+    assert abs(np.mean(k == 1) - 4 / 6) < 0.05  # weighted by the other frames: 4 vs 2
+    assert set(p[k == 1]) == {0, 1, 2, 3}
+    # words are (s - s_T, r - r_T) per second: on linear data Δs = A Δr still holds, and every word's
+    # configuration change points at the trajectory's end (Δr = (r_p - r_T) / ((p - T + 1) / C_fr))
+    A = rng.standard_normal((D, NDOF))
+    feats, confs = linear_trajectories(rng, A, n_traj=1, T=12)
+    vfd = build_dictionary(feats, confs, n_pairs=11, n_words=11, frame_rate=10.0, rng=np.random.default_rng(1),
+                           pairs="final")
+    np.testing.assert_allclose(vfd.delta_s, vfd.delta_r.astype(np.float64) @ A.T, rtol=1e-3, atol=1e-3)
+    expected = np.array([(confs[0][t] - confs[0][-1]) / ((t - 11) / 10.0) for t in range(11)])
+    got = vfd.delta_r.astype(np.float64)
+    assert all(np.min(np.abs(expected - w).max(axis=1)) < 1e-5 for w in got)
+    assert vfd.meta["pairs"] == "final"
+    assert "pairs" not in small_dictionary().meta  # the default leaves the header of earlier files as it was
+    with pytest.raises(ValueError, match="pairs must be one of"):
+        sample_word_pairs(lengths, 10, rng, pairs="last")
+    with pytest.raises(ValueError, match="pairs must be one of"):
+        build_dictionary(feats, confs, 11, 11, 10.0, rng, pairs="nearest")
+
+
 def test_build_rejects_bad_input():
     rng = np.random.default_rng(0)
     f = [np.zeros((10, 4), np.float32)]

@@ -69,6 +69,7 @@ def tiny(tmp_path_factory):
     ({"dictionary": {"materials": ["towel", "rubber"]}},
      r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
     ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
+    ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs: got 'last'; choose one of \['random', 'final'\]"),
     ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide'\]"),
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
     ({"report": {"pools": {"both": ["expert", "magic"]}}},
@@ -268,8 +269,10 @@ def test_dictionary_key_is_a_content_hash():
                sweep.dictionary_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=40, n_words=9), v),
                sweep.dictionary_key("ClothFold-v0", s, {**v, "numpy": "0.0"}),
                sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, materials=("towel", "stretchable")), v),
-               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, randomize_visuals=True), v)]
-    assert len({k, *changed}) == 7
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, randomize_visuals=True), v),
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, pairs="final"), v)]
+    assert len({k, *changed}) == 8
+    assert sweep.parse_config({**TINY, "dictionary": {"pairs": "final"}}).dictionary.pairs == "final"
     # the demonstrations do not depend on the dictionary's own settings
     assert sweep.dataset_key("ClothFold-v0", s, v) == \
         sweep.dataset_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=99, n_words=3), v)
