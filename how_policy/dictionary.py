@@ -9,9 +9,10 @@ for random frame pairs ``p != q`` of one trajectory (``C_fr`` the frame rate, so
 second): ``pairs="random"``, the paper's Algorithm 2. With ``pairs="final"`` every sample pairs a
 frame with its trajectory's last frame (``q = T - 1``, ``p`` uniform over the others), so that a
 word is ``(s - s*, r - r*)`` toward the state the demonstration ends in, the paper's definition of a
-word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*``). K-means on the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps,
-for each cluster, the sampled word nearest its centre (members of different clusters are
-distinct samples, so no word is repeated).
+word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*``). K-means on
+the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps, for each cluster,
+the sampled word nearest its centre (members of different clusters are distinct samples, so no
+word is repeated).
 
 File format (``save``/``load``): one ``.npz`` with arrays ``delta_s`` (N, D) float32,
 ``delta_r`` (N, n_dof) float32 and ``header``, a 0-d unicode array holding JSON with

@@ -2,7 +2,7 @@
 # The robot-only tasks, the dictionary servo with one goal (single) and with the task's goal sequence
 # (goals from the task geometry, switched on the paper's i* rule plus the convergence rule), the L+ and
 # Broyden servos on the same goal list, the scripted expert and random motion; default and randomized
-# visuals; held-out seeds 2000-2019. 3 tasks x 19 methods x 2 conditions x 20 seeds = 2,280 episodes.
+# visuals; held-out seeds 2000-2019. 3 tasks x 23 methods x 2 conditions x 20 seeds = 2,760 episodes.
 name: servo
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 2000-2019
@@ -135,6 +135,42 @@ methods:
       ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
       ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500}
       ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
+  # the same with words that pair each frame with its demonstration's last frame (dictionary `pairs:
+  # final`: a word is (s - s*, r - r*) toward where the demonstration ends, the paper's definition of
+  # a word; random pairs above) for flatten and place; fold keeps random pairs. Validation seeds
+  # 500-559 on 2026-12-17 (AMD EPYC), success with dictionary seeds 0 / 1 / 2 / 3 (pooled): place
+  # 55.0 / 63.3 / 56.7 / 60.0% (58.8%) against 50.0 / 45.0 / 38.3 / 46.7% (45.0%) with random pairs;
+  # flatten 68.3 / 76.7 / 81.7 / 73.3% (75.0%) against 60.0 / 61.7 / 63.3 / 43.3% (57.1%); fold
+  # (main camera, 500 words) 40.0 / 38.3% against 56.7 / 48.3% with seeds 0 / 1. Place without the
+  # final approach: 60.0 / 63.3 / 60.0 / 56.7% (60.0%), within noise of it, so the settings stay.
+  - &final
+    method: how
+    name: how-sequence-final-dict0
+    goal_mode: sequence
+    params: *sequence
+    camera: {ClothFold-v0: null, default: wide}
+    dictionary:
+      ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 0, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+  - <<: *final
+    name: how-sequence-final-dict1
+    dictionary:
+      ClothFlatten-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 1, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+  - <<: *final
+    name: how-sequence-final-dict2
+    dictionary:
+      ClothFlatten-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 2, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+  - <<: *final
+    name: how-sequence-final-dict3
+    dictionary:
+      ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500}
+      ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
   - method: interaction
     name: interaction-sequence
     goal_mode: sequence
@@ -161,3 +197,5 @@ report:
                                  how-sequence-w500-dict3]
     how-sequence-tasks-dicts0-3: [how-sequence-tasks-dict0, how-sequence-tasks-dict1, how-sequence-tasks-dict2,
                                   how-sequence-tasks-dict3]
+    how-sequence-final-dicts0-3: [how-sequence-final-dict0, how-sequence-final-dict1, how-sequence-final-dict2,
+                                  how-sequence-final-dict3]
