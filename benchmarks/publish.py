@@ -182,12 +182,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "how-sequence-tasks-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera and dictionary "
                                                        "(flatten, place: wide camera, 60 demos, 500 words; fold: main "
                                                        "camera, 500 words), dictionary seeds 0-3 pooled",
-                        "how-sequence-final-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera and dictionary, "
-                                                       "flatten's and place's words paired with the demonstration's "
-                                                       "last frame, dictionary seeds 0-3 pooled",
+                        "how-sequence-pairs-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera, dictionary and "
+                                                       "word pairing (flatten, place: final; fold: next), dictionary "
+                                                       "seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
-                                        ("how-sequence-final-dicts0-3", "how-sequence-tasks-dicts0-3",
+                                        ("how-sequence-pairs-dicts0-3", "how-sequence-tasks-dicts0-3",
                                          "how-sequence-dicts0-3",
                                          "how-sequence-w500-dicts0-3", "how-sequence",
                                          "how-sequence-dict1", "how-sequence-dict2", "how-sequence-dict3",

@@ -184,8 +184,9 @@ class DictionarySettings:
     material). ``randomize_visuals``: the demonstrations are recorded with randomized visuals (cloth
     colour, light, camera jitter drawn per seed). ``camera``: the camera of the demonstrations
     (``None``: the env's default; set from the method's ``camera``). ``pairs``: which frames make a
-    word sample (``how_policy.dictionary.PAIRINGS``: ``"random"``, the paper's Algorithm 2, or
-    ``"final"``, each frame with its demonstration's last frame)."""
+    word sample (``how_policy.dictionary.PAIRINGS``: ``"random"``, the paper's Algorithm 2,
+    ``"final"``, each frame with its demonstration's last frame, or ``"next"``, with the next frame
+    where the demonstration passes a goal of the task's sequence)."""
 
     seeds: tuple[int, ...] = tuple(range(20))
     feature: str = "how+hog"

@@ -9,7 +9,10 @@ for random frame pairs ``p != q`` of one trajectory (``C_fr`` the frame rate, so
 second): ``pairs="random"``, the paper's Algorithm 2. With ``pairs="final"`` every sample pairs a
 frame with its trajectory's last frame (``q = T - 1``, ``p`` uniform over the others), so that a
 word is ``(s - s*, r - r*)`` toward the state the demonstration ends in, the paper's definition of a
-word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*``). K-means on
+word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*``). With
+``pairs="next"`` ``q`` is the first of the trajectory's ``anchors`` (goal frames, increasing, the
+last frame last) after ``p``: a word then points at the next goal of a goal sequence, as the servo is
+asked to move (``"final"`` is ``"next"`` with the last frame as the only anchor, the same draws). K-means on
 the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps, for each cluster,
 the sampled word nearest its centre (members of different clusters are distinct samples, so no
 word is repeated).
@@ -41,7 +44,7 @@ __all__ = ["FORMAT_VERSION", "PAIRINGS", "VisualFeedbackDictionary", "build_dict
 
 # 2: the checksum covers the header too (version 1 covered the arrays only).
 FORMAT_VERSION = 2
-PAIRINGS = ("random", "final")  # how build_dictionary pairs frames into samples (module doc)
+PAIRINGS = ("random", "final", "next")  # how build_dictionary pairs frames into samples (module doc)
 _KIND = "how_policy.VisualFeedbackDictionary"
 _HEADER_TYPES: dict[str, tuple[type, str]] = {
     "kind": (str, "a string"),
@@ -274,27 +277,60 @@ class VisualFeedbackDictionary:
 
 
 def sample_word_pairs(
-    lengths: Sequence[int], n_pairs: int, rng: np.random.Generator, pairs: str = "random"
+    lengths: Sequence[int], n_pairs: int, rng: np.random.Generator, pairs: str = "random",
+    anchors: Sequence[np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``n_pairs`` frame pairs ``(k, p, q)`` with ``p != q`` inside trajectory ``k``.
 
     ``pairs="random"``: uniform over all such ordered pairs. ``pairs="final"``: ``q`` is the last
     frame of trajectory ``k`` and ``p`` uniform over its other frames (trajectories weighted by
-    their number of other frames)."""
+    their number of other frames). ``pairs="next"``: drawn as for ``"final"``, then ``q`` is the first
+    of ``anchors[k]`` after ``p`` (``anchors``: one increasing index array per trajectory, ending at
+    its last frame; see :func:`build_dictionary`)."""
     if pairs not in PAIRINGS:
         raise ValueError(f"pairs must be one of {PAIRINGS}, got {pairs!r}")
     T = np.asarray(lengths, dtype=np.int64)
+    if pairs == "next":
+        anchors = _check_anchors(anchors, T)
     w = (T * (T - 1) if pairs == "random" else T - 1).astype(np.float64)
     if w.sum() <= 0:
         raise ValueError("need at least one trajectory with 2 or more frames")
     k = rng.choice(T.size, size=n_pairs, p=w / w.sum())
     Tk = T[k]
-    if pairs == "final":
-        return k, rng.integers(0, Tk - 1), Tk - 1
+    if pairs != "random":
+        p = rng.integers(0, Tk - 1)
+        if pairs == "final":
+            return k, p, Tk - 1
+        q = np.empty_like(p)
+        for i in np.unique(k):
+            m = k == i
+            q[m] = anchors[i][np.searchsorted(anchors[i], p[m], side="right")]
+        return k, p, q
     p = rng.integers(0, Tk)
     q = rng.integers(0, Tk - 1)
     q = q + (q >= p)  # uniform over the other frames
     return k, p, q
+
+
+def _check_anchors(anchors: Sequence[np.ndarray] | None, lengths: np.ndarray) -> list[np.ndarray]:
+    """``pairs="next"``'s anchors: one strictly increasing integer array per trajectory, within
+    ``[1, T - 1]`` and ending at ``T - 1``."""
+    if anchors is None:
+        raise ValueError('pairs="next" needs anchors: one array of goal frame indices per trajectory')
+    anchors = list(anchors)
+    if len(anchors) != len(lengths):
+        raise ValueError(f"anchors: {len(anchors)} arrays for {len(lengths)} trajectories")
+    out = []
+    for i, (a, T) in enumerate(zip(anchors, lengths)):
+        arr = np.asarray(a)
+        if arr.ndim != 1 or arr.size == 0 or arr.dtype.kind not in "iu":
+            raise ValueError(f"anchors[{i}]: expected a non-empty 1-D integer array, got {a!r}")
+        arr = arr.astype(np.int64)
+        if T >= 2 and (arr[-1] != T - 1 or arr[0] < 1 or np.any(np.diff(arr) <= 0)):
+            raise ValueError(f"anchors[{i}]: expected increasing frame indices in [1, {T - 1}] ending at "
+                             f"{T - 1} (the trajectory's last frame), got {arr.tolist()}")
+        out.append(arr)
+    return out
 
 
 def build_dictionary(
@@ -308,10 +344,12 @@ def build_dictionary(
     *,
     kmeans_n_init: int = 1,
     pairs: str = "random",
+    anchors: Sequence[np.ndarray] | None = None,
 ) -> VisualFeedbackDictionary:
     """Algorithm 2: sample ``n_pairs`` words from trajectories, cluster Δs with K-means into
     ``n_words`` centres and keep the sampled word nearest each centre. ``pairs``: which frames are
-    paired (:data:`PAIRINGS`, see the module doc).
+    paired (:data:`PAIRINGS`, see the module doc); ``anchors`` (``pairs="next"`` only): per
+    trajectory, the increasing indices of its goal frames, its last frame last.
 
     ``features[k]`` (T_k, D) are ``s(I_t)``, ``configs[k]`` (T_k, n_dof) are ``r_t`` for the same
     frames, ``frame_rate`` is ``C_fr`` (frames per second). K-means is seeded from ``rng``.
@@ -343,10 +381,16 @@ def build_dictionary(
         raise ValueError(f"frame_rate must be positive, got {frame_rate}")
     if pairs not in PAIRINGS:
         raise ValueError(f"pairs must be one of {PAIRINGS}, got {pairs!r}")
+    if (anchors is not None) != (pairs == "next"):
+        raise ValueError(f'anchors are for pairs="next" only (got pairs={pairs!r} and '
+                         f'{"no" if anchors is None else "some"} anchors)')
+    lengths = [f.shape[0] for f in feats]
+    if anchors is not None:
+        anchors = _check_anchors(anchors, np.asarray(lengths))
     fcfg = {} if feature_config is None else dict(feature_config)
     canonical_json(fcfg)
 
-    k, p, q = sample_word_pairs([f.shape[0] for f in feats], n_pairs, rng, pairs)
+    k, p, q = sample_word_pairs(lengths, n_pairs, rng, pairs, anchors)
     dt = (p - q) / float(frame_rate)
     ds = np.empty((n_pairs, D), dtype=np.float32)
     dr = np.empty((n_pairs, n_dof), dtype=np.float64)
@@ -376,6 +420,7 @@ def build_dictionary(
     meta = {
         "algorithm": "jia2018_alg2",
         **({"pairs": pairs} if pairs != "random" else {}),  # absent in files from before the option
+        **({"anchors": [a.tolist() for a in anchors]} if anchors is not None else {}),
         "n_pairs": n_samples,
         "n_words_requested": n_words,
         "n_words": int(idx.size),

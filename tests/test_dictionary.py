@@ -98,6 +98,33 @@ def test_final_pairs_pair_every_frame_with_its_trajectorys_last():
         build_dictionary(feats, confs, 11, 11, 10.0, rng, pairs="nearest")
 
 
+def test_next_pairs_pair_every_frame_with_its_next_anchor():
+    lengths = np.array([10, 6])
+    anchors = [np.array([3, 7, 9]), np.array([5])]
+    k, p, q = sample_word_pairs(lengths, 4000, np.random.default_rng(0), pairs="next", anchors=anchors)
+    for i in (0, 1):
+        a = anchors[i]
+        assert np.array_equal(q[k == i], a[np.searchsorted(a, p[k == i], side="right")])
+    assert np.all(p < q) and set(zip(p[k == 0], q[k == 0])) == {(t, 3 if t < 3 else 7 if t < 7 else 9) for t in range(9)}
+    # the last frame as the only anchor draws exactly what "final" draws
+    final = sample_word_pairs(lengths, 50, np.random.default_rng(4), pairs="final")
+    nxt = sample_word_pairs(lengths, 50, np.random.default_rng(4), pairs="next", anchors=[[9], [5]])
+    assert all(np.array_equal(x, y) for x, y in zip(final, nxt))
+    rng = np.random.default_rng(1)
+    feats, confs = linear_trajectories(rng, rng.standard_normal((D, NDOF)), n_traj=2, T=10)
+    vfd = build_dictionary(feats, confs, 30, 10, 10.0, rng, pairs="next", anchors=[[4, 9], [9]])
+    assert vfd.meta["pairs"] == "next" and vfd.meta["anchors"] == [[4, 9], [9]]
+    for bad, message in (([[4, 8], [9]], r"anchors\[0\]: expected increasing frame indices in \[1, 9\] ending at 9"),
+                         ([[0, 9], [9]], r"anchors\[0\]"), ([[9]], "1 arrays for 2 trajectories"),
+                         ([[9], [1.5]], r"anchors\[1\]: expected a non-empty 1-D integer array")):
+        with pytest.raises(ValueError, match=message):
+            build_dictionary(feats, confs, 30, 10, 10.0, rng, pairs="next", anchors=bad)
+    with pytest.raises(ValueError, match='needs anchors'):
+        sample_word_pairs([10], 5, rng, pairs="next")
+    with pytest.raises(ValueError, match='anchors are for pairs="next" only'):
+        build_dictionary(feats, confs, 30, 10, 10.0, rng, pairs="final", anchors=[[9], [9]])
+
+
 def test_build_rejects_bad_input():
     rng = np.random.default_rng(0)
     f = [np.zeros((10, 4), np.float32)]

@@ -268,3 +268,37 @@ def test_goal_resolution_equivalent_shift_interpolates():
     assert _equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.3) == pytest.approx(0.015)
     assert _equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.1) == pytest.approx(0.005)
     assert np.isnan(_equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.5))
+
+
+def test_next_goal_pairs_anchor_words_at_the_demonstrations_goal_frames(tmp_path):
+    # a whole expert demonstration of the fold (lifted, upright, over, folded): each goal's frame is
+    # where the recorded grippers pass nearest that goal's r*, in order, then the last frame
+    from cloth_eval.dictionaries import goal_frames
+    from how_policy.dictionary import VisualFeedbackDictionary
+
+    path = collect(ENV, [0], "expert", tmp_path, "cloth/t-next-v0", ref_seeds=(), progress=False)
+    trajs, meta = load_trajectories(path)
+    (frames,) = goal_frames(trajs, meta)
+    T = len(trajs[0])
+    env = make_env(ENV, goal_mode="sequence")
+    env.reset(seed=0)
+    goals = env.unwrapped.goals
+    env.close()
+    assert frames.tolist() == sorted(set(frames.tolist())) and len(frames) == len(goals) and frames[-1] == T - 1
+    start = 1
+    for i, goal in zip(frames[:-1], goals[:-1]):  # nearest r* among the frames after the previous goal's
+        d = np.linalg.norm(trajs[0].configs - goal.robot_grippers.ravel(), axis=1)
+        assert start <= i < T - 1 and d[i] == d[start:T - 1].min() and d[i] < 0.1  # the noisy expert passes by
+        start = i + 1
+    out = tmp_path / "next.npz"
+    assert build_dictionary.main(["--dataset", str(path), "--n-pairs", "60", "--n-words", "60", "--fit-frames", "4",
+                                  "--pairs", "next", "--out", str(out), "--quiet"]) == 0
+    vfd = VisualFeedbackDictionary.load(out)
+    assert vfd.meta["pairs"] == "next" and vfd.meta["anchors"] == [frames.tolist()]
+    # every word pairs a frame p with the first goal frame q after it: Δr = (r_p - r_q) / ((p - q) / C_fr)
+    r, prev, candidates = trajs[0].configs, 0, []
+    for q in frames:
+        candidates += [(r[p] - r[q]) / ((p - q) / 10.0) for p in range(prev, q)]
+        prev = q
+    candidates = np.array(candidates)
+    assert all(np.abs(candidates - w).max(axis=1).min() < 1e-5 for w in vfd.delta_r.astype(np.float64))

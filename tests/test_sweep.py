@@ -69,7 +69,7 @@ def tiny(tmp_path_factory):
     ({"dictionary": {"materials": ["towel", "rubber"]}},
      r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
     ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
-    ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs: got 'last'; choose one of \['random', 'final'\]"),
+    ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs: got 'last'; choose one of \['random', 'final', 'next'\]"),
     ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide'\]"),
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
     ({"report": {"pools": {"both": ["expert", "magic"]}}},

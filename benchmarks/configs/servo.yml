@@ -135,41 +135,46 @@ methods:
       ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
       ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500}
       ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
-  # the same with words that pair each frame with its demonstration's last frame (dictionary `pairs:
-  # final`: a word is (s - s*, r - r*) toward where the demonstration ends, the paper's definition of
-  # a word; random pairs above) for flatten and place; fold keeps random pairs. Validation seeds
-  # 500-559 on 2026-12-17 (AMD EPYC), success with dictionary seeds 0 / 1 / 2 / 3 (pooled): place
-  # 55.0 / 63.3 / 56.7 / 60.0% (58.8%) against 50.0 / 45.0 / 38.3 / 46.7% (45.0%) with random pairs;
-  # flatten 68.3 / 76.7 / 81.7 / 73.3% (75.0%) against 60.0 / 61.7 / 63.3 / 43.3% (57.1%); fold
-  # (main camera, 500 words) 40.0 / 38.3% against 56.7 / 48.3% with seeds 0 / 1. Place without the
-  # final approach: 60.0 / 63.3 / 60.0 / 56.7% (60.0%), within noise of it, so the settings stay.
-  - &final
+  # the same with each task's word pairing (dictionary `pairs`; random pairs above): flatten and place
+  # pair each frame with its demonstration's last frame (`final`: a word is (s - s*, r - r*) toward
+  # where the demonstration ends, the paper's definition of a word), fold with the next frame where its
+  # demonstration passes a goal of the sequence (`next`: lifted, upright, over, folded). Validation seeds
+  # 500-559 on 2026-12-17 (AMD EPYC), success with dictionary seeds 0 / 1 / 2 / 3 (pooled):
+  #   place   random 50.0 / 45.0 / 38.3 / 46.7% (45.0%), final 55.0 / 63.3 / 56.7 / 60.0% (58.8%),
+  #           next 25.0 / 8.3% (seeds 0 / 1)
+  #   flatten random 60.0 / 61.7 / 63.3 / 43.3% (57.1%), final 68.3 / 76.7 / 81.7 / 73.3% (75.0%),
+  #           next 38.3 / 30.0%
+  #   fold    random 56.7 / 48.3% (52.5% over seeds 0-3, measured the day before), final 40.0 / 38.3%,
+  #           next 65.0 / 73.3 / 75.0 / 58.3% (67.9%), half random and half final 53.3 / 58.3%
+  # Place without the final approach (final pairs): 60.0 / 63.3 / 60.0 / 56.7% (60.0%), within noise
+  # of it, so the settings stay.
+  - &pairs
     method: how
-    name: how-sequence-final-dict0
+    name: how-sequence-pairs-dict0
     goal_mode: sequence
     params: *sequence
     camera: {ClothFold-v0: null, default: wide}
     dictionary:
       ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 0, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 0, n_pairs: 15000, n_words: 500, pairs: next}
       ClothPlace-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-  - <<: *final
-    name: how-sequence-final-dict1
+  - <<: *pairs
+    name: how-sequence-pairs-dict1
     dictionary:
       ClothFlatten-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 1, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 1, n_pairs: 15000, n_words: 500, pairs: next}
       ClothPlace-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-  - <<: *final
-    name: how-sequence-final-dict2
+  - <<: *pairs
+    name: how-sequence-pairs-dict2
     dictionary:
       ClothFlatten-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 2, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 2, n_pairs: 15000, n_words: 500, pairs: next}
       ClothPlace-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-  - <<: *final
-    name: how-sequence-final-dict3
+  - <<: *pairs
+    name: how-sequence-pairs-dict3
     dictionary:
       ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500}
+      ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500, pairs: next}
       ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
   - method: interaction
     name: interaction-sequence
@@ -197,5 +202,5 @@ report:
                                  how-sequence-w500-dict3]
     how-sequence-tasks-dicts0-3: [how-sequence-tasks-dict0, how-sequence-tasks-dict1, how-sequence-tasks-dict2,
                                   how-sequence-tasks-dict3]
-    how-sequence-final-dicts0-3: [how-sequence-final-dict0, how-sequence-final-dict1, how-sequence-final-dict2,
-                                  how-sequence-final-dict3]
+    how-sequence-pairs-dicts0-3: [how-sequence-pairs-dict0, how-sequence-pairs-dict1, how-sequence-pairs-dict2,
+                                  how-sequence-pairs-dict3]
