@@ -144,7 +144,7 @@ methods:
   #           next 25.0 / 8.3% (seeds 0 / 1)
   #   flatten random 60.0 / 61.7 / 63.3 / 43.3% (57.1%), final 68.3 / 76.7 / 81.7 / 73.3% (75.0%),
   #           next 38.3 / 30.0%
-  #   fold    random 56.7 / 48.3% (52.5% over seeds 0-3, measured the day before), final 40.0 / 38.3%,
+  #   fold    random 56.7 / 48.3% (52.5% over seeds 0-3 in the session before), final 40.0 / 38.3%,
   #           next 65.0 / 73.3 / 75.0 / 58.3% (67.9%), half random and half final 53.3 / 58.3%
   # Place without the final approach (final pairs): 60.0 / 63.3 / 60.0 / 56.7% (60.0%), within noise
   # of it, so the settings stay.
