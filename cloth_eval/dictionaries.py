@@ -125,8 +125,9 @@ def goal_frames(trajs: Sequence[Trajectory], meta: dict) -> list[np.ndarray]:
     """Per trajectory, the frames where its demonstration passes the task's goal sequence: for each
     goal but the last, in order, the frame after the previous one whose configuration is nearest the
     goal's r* (the env reset with the trajectory's seed, the dataset's env arguments and
-    ``goal_mode="sequence"``), then the last frame for the final goal. A task without a goal sequence
-    has the last frame only. These are ``pairs="next"``'s anchors (``how_policy.dictionary``)."""
+    ``goal_mode="sequence"``; of datasets combined with mixed env arguments, the first one's, as in
+    ``meta``), then the last frame for the final goal. A task without a goal sequence has the last
+    frame only. These are ``pairs="next"``'s anchors (``how_policy.dictionary``)."""
     import cloth_envs
     from cloth_eval.episodes import make_env, task_name
 

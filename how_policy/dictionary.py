@@ -12,10 +12,11 @@ word is ``(s - s*, r - r*)`` toward the state the demonstration ends in, the pap
 word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*``). With
 ``pairs="next"`` ``q`` is the first of the trajectory's ``anchors`` (goal frames, increasing, the
 last frame last) after ``p``: a word then points at the next goal of a goal sequence, as the servo is
-asked to move (``"final"`` is ``"next"`` with the last frame as the only anchor, the same draws). K-means on
-the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps, for each cluster,
-the sampled word nearest its centre (members of different clusters are distinct samples, so no
-word is repeated).
+asked to move (``"final"`` is ``"next"`` with the last frame as the only anchor: the same draws).
+K-means on the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps, for each
+cluster, the sampled word nearest its centre (members of different clusters are distinct samples,
+so no word is repeated; with ``"final"`` or ``"next"`` a trajectory of T frames has only T - 1
+distinct samples, so some samples repeat).
 
 File format (``save``/``load``): one ``.npz`` with arrays ``delta_s`` (N, D) float32,
 ``delta_r`` (N, n_dof) float32 and ``header``, a 0-d unicode array holding JSON with
@@ -381,11 +382,10 @@ def build_dictionary(
         raise ValueError(f"frame_rate must be positive, got {frame_rate}")
     if pairs not in PAIRINGS:
         raise ValueError(f"pairs must be one of {PAIRINGS}, got {pairs!r}")
-    if (anchors is not None) != (pairs == "next"):
-        raise ValueError(f'anchors are for pairs="next" only (got pairs={pairs!r} and '
-                         f'{"no" if anchors is None else "some"} anchors)')
+    if anchors is not None and pairs != "next":
+        raise ValueError(f'anchors are for pairs="next" only, got pairs={pairs!r}')
     lengths = [f.shape[0] for f in feats]
-    if anchors is not None:
+    if pairs == "next":
         anchors = _check_anchors(anchors, np.asarray(lengths))
     fcfg = {} if feature_config is None else dict(feature_config)
     canonical_json(fcfg)

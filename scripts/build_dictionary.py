@@ -25,8 +25,8 @@ from pathlib import Path
 from typing import Sequence
 
 from cloth_eval.dictionaries import build_from_trajectories, load_training_data
-from how_policy.dictionary import PAIRINGS
 from cloth_eval.episodes import single_thread
+from how_policy.dictionary import PAIRINGS
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -121,6 +121,8 @@ def test_next_pairs_pair_every_frame_with_its_next_anchor():
             build_dictionary(feats, confs, 30, 10, 10.0, rng, pairs="next", anchors=bad)
     with pytest.raises(ValueError, match='needs anchors'):
         sample_word_pairs([10], 5, rng, pairs="next")
+    with pytest.raises(ValueError, match='needs anchors'):
+        build_dictionary(feats, confs, 30, 10, 10.0, rng, pairs="next")
     with pytest.raises(ValueError, match='anchors are for pairs="next" only'):
         build_dictionary(feats, confs, 30, 10, 10.0, rng, pairs="final", anchors=[[9], [9]])
 
