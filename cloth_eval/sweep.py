@@ -65,8 +65,8 @@ numpy's BLAS kernel set (``blas``, :func:`cloth_eval.reports.blas_kernels`: not 
 ``summary.md`` flags rows of more than one), the git revision, a format version and its own
 SHA-256. A restarted sweep reads the file, skips every key it holds and runs the rest, so a
 killed sweep loses at most the episodes that were running. A half-written last line (the process
-died inside ``write``) is cut off and its episode runs again; a damaged line elsewhere, or a row whose checksum fails, stops the sweep with
-the line number. Episodes that raise are not written (they run again on the next start); they are
+died inside ``write``) is cut off and its episode runs again; a damaged line elsewhere, or a row
+whose checksum fails, stops the sweep with the line number. Episodes that raise are not written (they run again on the next start); they are
 listed in ``<out>/failures.jsonl`` and make the sweep exit non-zero.
 
 Config hashing. ``config_hash`` is computed per cell (task, method entry, condition) from
@@ -118,6 +118,7 @@ import threading
 import time
 import traceback
 import warnings
+from collections import Counter
 from dataclasses import dataclass, field, replace
 from datetime import datetime, timezone
 from pathlib import Path
@@ -1395,11 +1396,7 @@ def summary_numbers(plan: Plan, rows: Sequence[Mapping[str, Any]]) -> dict[str, 
 def blas_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
     """How many rows each BLAS kernel set (:func:`cloth_eval.reports.blas_kernels`) produced; rows
     written before rows recorded it count as ``"unrecorded"``."""
-    counts: dict[str, int] = {}
-    for r in rows:
-        k = str(r.get("blas") or "unrecorded")
-        counts[k] = counts.get(k, 0) + 1
-    return dict(sorted(counts.items()))
+    return dict(sorted(Counter(str(r.get("blas") or "unrecorded") for r in rows).items()))
 
 
 def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.PathLike | None = None) -> Path:

@@ -290,6 +290,8 @@ def sample_word_pairs(
     its last frame; see :func:`build_dictionary`)."""
     if pairs not in PAIRINGS:
         raise ValueError(f"pairs must be one of {PAIRINGS}, got {pairs!r}")
+    if anchors is not None and pairs != "next":
+        raise ValueError(f'anchors are for pairs="next" only, got pairs={pairs!r}')
     T = np.asarray(lengths, dtype=np.int64)
     if pairs == "next":
         anchors = _check_anchors(anchors, T)
@@ -380,17 +382,10 @@ def build_dictionary(
     n_pairs, n_words = int(n_pairs), int(n_words)
     if not (np.isfinite(frame_rate) and frame_rate > 0):
         raise ValueError(f"frame_rate must be positive, got {frame_rate}")
-    if pairs not in PAIRINGS:
-        raise ValueError(f"pairs must be one of {PAIRINGS}, got {pairs!r}")
-    if anchors is not None and pairs != "next":
-        raise ValueError(f'anchors are for pairs="next" only, got pairs={pairs!r}')
-    lengths = [f.shape[0] for f in feats]
-    if pairs == "next":
-        anchors = _check_anchors(anchors, np.asarray(lengths))
     fcfg = {} if feature_config is None else dict(feature_config)
     canonical_json(fcfg)
 
-    k, p, q = sample_word_pairs(lengths, n_pairs, rng, pairs, anchors)
+    k, p, q = sample_word_pairs([f.shape[0] for f in feats], n_pairs, rng, pairs, anchors)  # checks pairs, anchors
     dt = (p - q) / float(frame_rate)
     ds = np.empty((n_pairs, D), dtype=np.float32)
     dr = np.empty((n_pairs, n_dof), dtype=np.float64)
@@ -420,7 +415,7 @@ def build_dictionary(
     meta = {
         "algorithm": "jia2018_alg2",
         **({"pairs": pairs} if pairs != "random" else {}),  # absent in files from before the option
-        **({"anchors": [a.tolist() for a in anchors]} if anchors is not None else {}),
+        **({"anchors": [np.asarray(a, np.int64).tolist() for a in anchors]} if anchors is not None else {}),
         "n_pairs": n_samples,
         "n_words_requested": n_words,
         "n_words": int(idx.size),
