@@ -47,6 +47,22 @@ def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...],
                               lift=env.sim.workspace.high[2])
 
 
+LAY_DOWN_STAGES = ("lifted", "carried")
+"""The intermediate goals :func:`lay_down_goals` can put before the final one, in this order."""
+
+
+def check_lay_down_stages(name: str, value: Any) -> tuple[str, ...]:
+    """``value`` as a tuple of :data:`LAY_DOWN_STAGES` names in their order (none repeated), else a
+    ``ValueError`` naming ``name``."""
+    if isinstance(value, str) or not isinstance(value, (tuple, list)):
+        raise ValueError(f"{name} must be a list of stage names from {list(LAY_DOWN_STAGES)}, got {value!r}")
+    stages = tuple(value)
+    if any(s not in LAY_DOWN_STAGES for s in stages) or list(stages) != [s for s in LAY_DOWN_STAGES if s in stages]:
+        raise ValueError(f"{name} must name stages from {list(LAY_DOWN_STAGES)}, each at most once and in that "
+                         f"order, got {value!r}")
+    return stages
+
+
 def lay_down_goals(env: Any, held: tuple[str, ...], far: tuple[str, ...], final: Goal,
                    tolerance: float, stages: tuple[str, ...] = ("lifted", "carried")) -> list[Goal]:
     """Intermediate goals of a lay-down, from the geometry of a cloth hanging from its held edge:

@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.env import ClothEnv
-from cloth_envs.experts import lay_down_goals, lay_down_to_goal
+from cloth_envs.experts import check_lay_down_stages, lay_down_goals, lay_down_to_goal
 from cloth_envs.goals import Goal
 from cloth_envs.metrics import mean_distance
 from cloth_envs.tasks.flatten import FAR, HELD, LIFT_TOLERANCE
@@ -40,6 +40,12 @@ class ClothPlaceEnv(ClothEnv):
     :param success_threshold: placement distance counted as success, metres.
     :param target_range: half-range of the target centre on the table, metres.
     :param yaw_range: half-range of start and target rotation, radians.
+    :param intermediate_goals: the goals of ``goal_mode="sequence"`` before ``placed``, from
+        ``("lifted", "carried")`` in that order. ``("carried",)`` (as ClothFlatten-v0's sequence)
+        leaves out the lift straight up: the cloth already hangs at reset, and a servo that lifts
+        first and then carries spends about 15 of its 100 steps on it (the dictionary servo of the
+        servo profile reached the last goal at steps 33-58 with the lift, 12-48 without, on
+        validation seeds 500-539).
     Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
@@ -47,19 +53,22 @@ class ClothPlaceEnv(ClothEnv):
     _episode_state_attrs = ClothEnv._episode_state_attrs + ("target_pose", "_target")
 
     def __init__(self, success_threshold: float = 0.035, target_range: float = 0.12,
-                 yaw_range: float = 0.6, **kwargs: Any) -> None:
+                 yaw_range: float = 0.6, intermediate_goals: tuple[str, ...] = ("lifted", "carried"),
+                 **kwargs: Any) -> None:
         success_threshold = check_positive("success_threshold", success_threshold)
         # The target is redrawn until it lies > 8 cm from the start: below a half-range of
         # 0.08 / (2 sqrt 2) = 0.028 m reset looped forever. Measured share of accepted draws: 3e-5 at
         # 0.03, 0.15 at 0.05, 0.74 at the default 0.12. 0.3 keeps the cloth on the 0.9 m workspace.
         target_range = check_interval("target_range", target_range, 0.05, 0.3)
         yaw_range = check_nonnegative("yaw_range", yaw_range)
+        intermediate_goals = check_lay_down_stages("intermediate_goals", intermediate_goals)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, target_range=target_range,
-                          yaw_range=yaw_range, **kwargs)
+                          yaw_range=yaw_range, intermediate_goals=intermediate_goals, **kwargs)
         self.success_threshold = success_threshold
         self.target_range = target_range
         self.yaw_range = yaw_range
+        self.intermediate_goals = intermediate_goals
         self.target_pose = np.zeros(3)
 
     def _setup_episode(self) -> None:
@@ -82,7 +91,8 @@ class ClothPlaceEnv(ClothEnv):
     def _make_goals(self, mode: str) -> list[Goal]:
         final = Goal("placed", self._target, self._target[[self.sim.mesh.keypoints[k] for k in HELD]],
                      tolerance=self.success_threshold, at_rest=True)
-        return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE)
+        return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE,
+                                                                        stages=self.intermediate_goals)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         distance = mean_distance(self.sim.particle_positions(), self._target)
