@@ -237,7 +237,7 @@ def _rl_env_settings(params: Mapping[str, Any]) -> dict:
 
 POLICIES: dict[str, PolicySpec] = {s.name: s for s in (
     PolicySpec("how", _servo("how"), "the visual feedback dictionary servo (the paper's controller)",
-               "rgb_goal", True, _SERVO_PARAMS + ("rho", "alpha", "solver", "max_atoms", "warm_start"),
+               "rgb_goal", True, _SERVO_PARAMS + ("rho", "alpha", "solver", "max_atoms", "warm_start", "local_demos"),
                ("dictionary",)),
     PolicySpec("interaction", _servo("interaction"), "classical servo: least-squares interaction matrix L+",
                "rgb_goal", True, _SERVO_PARAMS + ("n_components", "ridge", "damping"), ("dictionary",)),

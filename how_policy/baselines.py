@@ -209,7 +209,8 @@ class InteractionMatrixServo(_JacobianServo):
         self.interaction_matrix = self.jacobian0
         self._pinv = _damped_pinv(self.jacobian0, self.damping)  # (n_dof, k)
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None) -> np.ndarray:
+    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                        final: np.ndarray | None = None) -> np.ndarray:
         return self.project(errors) @ self._pinv.T
 
 
@@ -273,7 +274,8 @@ class BroydenServo(_JacobianServo):
                     ex["pinv"] = _damped_pinv(ex["J"], self.damping)
             ex["z_now"] = z[b]
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None) -> np.ndarray:
+    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                        final: np.ndarray | None = None) -> np.ndarray:
         z = self.project(errors)
         if env_ids is None:
             return z @ self._pinv0.T

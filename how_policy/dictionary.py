@@ -18,8 +18,17 @@ cluster, the sampled word nearest its centre (members of different clusters are 
 so no word is repeated; with ``"final"`` or ``"next"`` a trajectory of T frames has only T - 1
 distinct samples, so some samples repeat).
 
+Goal-local words (``local_stride``, optional): besides the N words, the final pairs of every
+``local_stride``-th frame of every trajectory, counted back from its last (``local_delta_s`` (L, D),
+``local_delta_r`` (L, n_dof), ``local_group`` (L,), the trajectory of each), and the feature of each
+trajectory's last frame (``group_goals`` (G, D)). A servo can then code the error to a goal over the
+words of the demonstrations that ended nearest that goal (:meth:`VisualFeedbackDictionary.local_words`,
+``DictionaryServoPolicy(local_demos=...)``): the dictionary's features are laid out on image grids, so
+a small displacement at one goal shows in other cells than at another goal, and words from far goals
+do not point the way there.
+
 File format (``save``/``load``): one ``.npz`` with arrays ``delta_s`` (N, D) float32,
-``delta_r`` (N, n_dof) float32 and ``header``, a 0-d unicode array holding JSON with
+``delta_r`` (N, n_dof) float32, the four goal-local arrays if present, and ``header``, a 0-d unicode array holding JSON with
 ``format_version``, ``feature_config``, ``meta``, shapes and a SHA-256 over the arrays and every
 other header field (all of them change behaviour: a changed feature config changes the actions).
 It is read with ``allow_pickle=False``, and every header field is type-checked.
@@ -41,7 +50,8 @@ import numpy as np
 
 from .validation import as_float_array, canonical_json, feature_config_of
 
-__all__ = ["FORMAT_VERSION", "PAIRINGS", "VisualFeedbackDictionary", "build_dictionary", "sample_word_pairs"]
+__all__ = ["FORMAT_VERSION", "LOCAL_ARRAYS", "PAIRINGS", "VisualFeedbackDictionary", "build_dictionary",
+           "goal_local_words", "sample_word_pairs"]
 
 # 2: the checksum covers the header too (version 1 covered the arrays only).
 FORMAT_VERSION = 2
@@ -59,11 +69,16 @@ _HEADER_TYPES: dict[str, tuple[type, str]] = {
 }
 
 
-def _digest(delta_s: np.ndarray, delta_r: np.ndarray, header: dict) -> str:
-    """SHA-256 of the header (all fields but ``sha256``, canonical JSON) and of the arrays."""
+LOCAL_ARRAYS = ("local_delta_s", "local_delta_r", "local_group", "group_goals")
+"""The optional goal-local arrays of a dictionary file (module doc), all or none."""
+
+
+def _digest(delta_s: np.ndarray, delta_r: np.ndarray, header: dict, local: Sequence[np.ndarray] = ()) -> str:
+    """SHA-256 of the header (all fields but ``sha256``, canonical JSON) and of the arrays (the
+    goal-local ones after the words; files without them hash as before they existed)."""
     h = hashlib.sha256()
     h.update(canonical_json({k: v for k, v in header.items() if k != "sha256"}).encode())
-    for a in (delta_s, delta_r):
+    for a in (delta_s, delta_r, *local):
         a = np.ascontiguousarray(a)
         h.update(str(a.dtype).encode() + str(a.shape).encode())
         h.update(a.tobytes())
@@ -113,12 +128,17 @@ def _check_header_fields(header: dict, path: str) -> None:
 @dataclass
 class VisualFeedbackDictionary:
     """Words ``delta_s (N, D)`` / ``delta_r (N, n_dof)`` (float32, per second), the config of the
-    feature that produced them and build metadata."""
+    feature that produced them and build metadata; optionally the goal-local words
+    (``local_delta_s``, ``local_delta_r``, ``local_group``, ``group_goals``, see the module doc)."""
 
     delta_s: np.ndarray
     delta_r: np.ndarray
     feature_config: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
+    local_delta_s: np.ndarray | None = None
+    local_delta_r: np.ndarray | None = None
+    local_group: np.ndarray | None = None
+    group_goals: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.delta_s = np.ascontiguousarray(as_float_array(self.delta_s, "delta_s", ndim=2, dtype=np.float32))
@@ -135,6 +155,30 @@ class VisualFeedbackDictionary:
             raise ValueError("feature_config and meta must be dicts")
         canonical_json(self.feature_config)  # JSON-serialisable, or ValueError
         canonical_json(self.meta)
+        given = [getattr(self, k) is not None for k in LOCAL_ARRAYS]
+        if any(given) and not all(given):
+            raise ValueError(f"goal-local words need all of {list(LOCAL_ARRAYS)}, got only "
+                             f"{[k for k, g in zip(LOCAL_ARRAYS, given) if g]}")
+        if all(given):
+            ls = as_float_array(self.local_delta_s, "local_delta_s", ndim=2, dtype=np.float32)
+            lr = as_float_array(self.local_delta_r, "local_delta_r", ndim=2, dtype=np.float32)
+            gg = as_float_array(self.group_goals, "group_goals", ndim=2, dtype=np.float32)
+            grp = np.asarray(self.local_group)
+            if grp.ndim != 1 or grp.dtype.kind not in "iu":
+                raise ValueError(f"local_group must be a 1-D integer array, got {grp.dtype} {grp.shape}")
+            if ls.shape[1] != self.feature_dim or gg.shape[1] != self.feature_dim or lr.shape[1] != self.n_dof:
+                raise ValueError(f"goal-local arrays do not match the words: local_delta_s {ls.shape}, group_goals "
+                                 f"{gg.shape} (feature dim {self.feature_dim}), local_delta_r {lr.shape} "
+                                 f"(n_dof {self.n_dof})")
+            if not ls.shape[0] == lr.shape[0] == grp.shape[0] or ls.shape[0] == 0 or gg.shape[0] == 0:
+                raise ValueError(f"goal-local arrays: {ls.shape[0]} local_delta_s, {lr.shape[0]} local_delta_r, "
+                                 f"{grp.shape[0]} local_group rows, {gg.shape[0]} group_goals; need the same "
+                                 "nonzero number of words and at least one group")
+            if grp.min() < 0 or grp.max() >= gg.shape[0]:
+                raise ValueError(f"local_group must index group_goals (0..{gg.shape[0] - 1}), got "
+                                 f"{int(grp.min())}..{int(grp.max())}")
+            self.local_delta_s, self.local_delta_r = np.ascontiguousarray(ls), np.ascontiguousarray(lr)
+            self.local_group, self.group_goals = np.ascontiguousarray(grp, np.int32), np.ascontiguousarray(gg)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -148,6 +192,30 @@ class VisualFeedbackDictionary:
     @property
     def n_dof(self) -> int:
         return int(self.delta_r.shape[1])
+
+    @property
+    def n_groups(self) -> int:
+        """Demonstrations with goal-local words (0: none stored)."""
+        return 0 if self.group_goals is None else int(self.group_goals.shape[0])
+
+    def _local(self) -> tuple[np.ndarray, ...]:
+        return () if self.group_goals is None else tuple(getattr(self, k) for k in LOCAL_ARRAYS)
+
+    def local_words(self, goal_feature: np.ndarray, n_demos: int) -> tuple[np.ndarray, np.ndarray]:
+        """The goal-local words ``(Δs, Δr)`` of the ``n_demos`` demonstrations whose last frame's
+        feature is nearest (Euclidean) ``goal_feature``; ties go to the earlier demonstration."""
+        if self.group_goals is None:
+            raise ValueError("this dictionary has no goal-local words; build it with local_stride "
+                             "(build_dictionary(..., local_stride=3), scripts.build_dictionary --local-stride 3)")
+        if isinstance(n_demos, (bool, np.bool_)) or not isinstance(n_demos, (int, np.integer)) \
+                or not 1 <= n_demos <= self.n_groups:
+            raise ValueError(f"n_demos must be an integer in [1, {self.n_groups}] (the dictionary's "
+                             f"demonstrations), got {n_demos!r}")
+        g = as_float_array(goal_feature, "goal_feature", shape=(self.feature_dim,), dtype=np.float32)
+        dist = np.linalg.norm(self.group_goals.astype(np.float64) - g.astype(np.float64)[None], axis=1)
+        near = np.argsort(dist, kind="stable")[:int(n_demos)]
+        m = np.isin(self.local_group, near)
+        return self.local_delta_s[m], self.local_delta_r[m]
 
     # ------------------------------------------------------------------ checks
     def check_feature(self, feature_or_config: Any) -> None:
@@ -191,7 +259,10 @@ class VisualFeedbackDictionary:
             "feature_config": self.feature_config,
             "meta": self.meta,
         }
-        header["sha256"] = _digest(self.delta_s, self.delta_r, header)
+        if self.group_goals is not None:
+            header["n_local_words"] = int(self.local_delta_s.shape[0])
+            header["n_groups"] = self.n_groups
+        header["sha256"] = _digest(self.delta_s, self.delta_r, header, self._local())
         return header
 
     def save(self, path: str | os.PathLike) -> None:
@@ -200,7 +271,8 @@ class VisualFeedbackDictionary:
         path = os.fspath(path)
         tmp = path + ".tmp"
         with open(tmp, "wb") as fh:
-            np.savez(fh, delta_s=self.delta_s, delta_r=self.delta_r, header=np.array(header))
+            np.savez(fh, delta_s=self.delta_s, delta_r=self.delta_r, header=np.array(header),
+                     **{k: a for k, a in zip(LOCAL_ARRAYS, self._local())})
         os.replace(tmp, path)
 
     @classmethod
@@ -232,6 +304,7 @@ class VisualFeedbackDictionary:
                 header_arr = z["header"]
                 delta_s = z["delta_s"]
                 delta_r = z["delta_r"]
+                local = tuple(z[k] for k in LOCAL_ARRAYS if k in keys)
         except ValueError as exc:
             if "missing key" in str(exc):
                 raise
@@ -266,9 +339,29 @@ class VisualFeedbackDictionary:
                 f"{path}: inconsistent shapes: delta_s {delta_s.shape} (header {want_s}), "
                 f"delta_r {delta_r.shape} (header {want_r})"
             )
-        if _digest(delta_s, delta_r, header) != header["sha256"]:
+        has_local = "n_groups" in header
+        if len(local) != (len(LOCAL_ARRAYS) if has_local else 0):
+            raise ValueError(f"{path}: the goal-local arrays {list(LOCAL_ARRAYS)} must all be present with a header "
+                             f"'n_groups' and absent without it; found {len(local)} of them "
+                             f"({'with' if has_local else 'without'} the header field)")
+        if has_local:
+            for name, arr in zip(LOCAL_ARRAYS, local):
+                want = np.int32 if name == "local_group" else np.float32
+                if arr.dtype != want or not np.all(np.isfinite(arr)):
+                    raise ValueError(f"{path}: {name} must be finite {np.dtype(want).name}, got {arr.dtype}")
+            for name in ("n_local_words", "n_groups"):
+                if not isinstance(header.get(name), int) or isinstance(header.get(name), bool) \
+                        or (name == "n_local_words" and header[name] != local[0].shape[0]) \
+                        or (name == "n_groups" and header[name] != local[3].shape[0]):
+                    raise ValueError(f"{path}: header field {name!r} must be the integer row count of its "
+                                     f"arrays, got {header.get(name)!r}")
+        if _digest(delta_s, delta_r, header, local) != header["sha256"]:
             raise ValueError(f"{path}: checksum mismatch, the arrays or the header were modified or corrupted")
-        out = cls(delta_s, delta_r, dict(header["feature_config"]), dict(header["meta"]))
+        try:
+            out = cls(delta_s, delta_r, dict(header["feature_config"]), dict(header["meta"]),
+                      *(local if has_local else ()))
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from exc
         if feature is not None:
             try:
                 out.check_feature(feature)
@@ -336,6 +429,27 @@ def _check_anchors(anchors: Sequence[np.ndarray] | None, lengths: np.ndarray) ->
     return out
 
 
+def goal_local_words(features: Sequence[np.ndarray], configs: Sequence[np.ndarray], frame_rate: float,
+                     stride: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The goal-local arrays (:data:`LOCAL_ARRAYS`, module doc): per trajectory k of T_k frames, the
+    final pairs ``p = T_k - 1 - stride, T_k - 1 - 2 stride, ... >= 0`` with ``q = T_k - 1``, and
+    ``s_{T_k - 1}`` as the group's goal. Inputs as :func:`build_dictionary` checks them."""
+    if isinstance(stride, (bool, np.bool_)) or not isinstance(stride, (int, np.integer)) or stride < 1:
+        raise ValueError(f"local_stride must be an integer >= 1 (frames), got {stride!r}")
+    ds, dr, grp, goals = [], [], [], []
+    for k, (f, c) in enumerate(zip(features, configs)):
+        last = f.shape[0] - 1
+        p = np.arange(last - int(stride), -1, -int(stride))[::-1]
+        dt = ((p - last) / float(frame_rate))[:, None]
+        ds.append(((f[p] - f[last]) / dt.astype(np.float32)).astype(np.float32))
+        dr.append(((c[p] - c[last]) / dt).astype(np.float32))
+        grp.append(np.full(p.size, k, np.int32))
+        goals.append(f[last])
+    if not sum(g.size for g in grp):
+        raise ValueError(f"local_stride={stride}: no trajectory has more than {stride} frames, so no goal-local word")
+    return np.concatenate(ds), np.concatenate(dr), np.concatenate(grp), np.stack(goals).astype(np.float32)
+
+
 def build_dictionary(
     features: Sequence[np.ndarray],
     configs: Sequence[np.ndarray],
@@ -348,11 +462,13 @@ def build_dictionary(
     kmeans_n_init: int = 1,
     pairs: str = "random",
     anchors: Sequence[np.ndarray] | None = None,
+    local_stride: int | None = None,
 ) -> VisualFeedbackDictionary:
     """Algorithm 2: sample ``n_pairs`` words from trajectories, cluster Δs with K-means into
     ``n_words`` centres and keep the sampled word nearest each centre. ``pairs``: which frames are
     paired (:data:`PAIRINGS`, see the module doc); ``anchors`` (``pairs="next"`` only): per
-    trajectory, the increasing indices of its goal frames, its last frame last.
+    trajectory, the increasing indices of its goal frames, its last frame last. ``local_stride``:
+    also store the goal-local words of every ``local_stride``-th frame (:func:`goal_local_words`).
 
     ``features[k]`` (T_k, D) are ``s(I_t)``, ``configs[k]`` (T_k, n_dof) are ``r_t`` for the same
     frames, ``frame_rate`` is ``C_fr`` (frames per second). K-means is seeded from ``rng``.
@@ -385,6 +501,7 @@ def build_dictionary(
     fcfg = {} if feature_config is None else dict(feature_config)
     canonical_json(fcfg)
 
+    local = () if local_stride is None else goal_local_words(feats, confs, frame_rate, local_stride)
     k, p, q = sample_word_pairs([f.shape[0] for f in feats], n_pairs, rng, pairs, anchors)  # checks pairs, anchors
     dt = (p - q) / float(frame_rate)
     ds = np.empty((n_pairs, D), dtype=np.float32)
@@ -416,6 +533,7 @@ def build_dictionary(
         "algorithm": "jia2018_alg2",
         **({"pairs": pairs} if pairs != "random" else {}),  # absent in files from before the option
         **({"anchors": [np.asarray(a, np.int64).tolist() for a in anchors]} if anchors is not None else {}),
+        **({"local_stride": int(local_stride)} if local_stride is not None else {}),
         "n_pairs": n_samples,
         "n_words_requested": n_words,
         "n_words": int(idx.size),
@@ -427,4 +545,4 @@ def build_dictionary(
         "feature_dim": int(D),
         "n_dof": int(n_dof),
     }
-    return VisualFeedbackDictionary(ds[idx], dr[idx].astype(np.float32), fcfg, meta)
+    return VisualFeedbackDictionary(ds[idx], dr[idx].astype(np.float32), fcfg, meta, *local)

@@ -44,6 +44,15 @@ class DictionaryServoPolicy(ServoPolicyBase):
         more would enter); bounds the per-step latency. None: the exact Lasso at ``α_t``.
     warm_start: reuse each env's previous Lasso solution as the start of the next solve (only
         speed changes; the solution is exact either way).
+    local_demos: on a final goal (the last of a sequence; every goal of a single or set), code the
+        error over the goal-local words of the ``local_demos`` demonstrations whose last frame is
+        nearest the goal in feature space (:meth:`VisualFeedbackDictionary.local_words`; the
+        dictionary must store them, ``local_stride``) instead of over the N words; the coder is built
+        once per goal. Why: near a goal the words drawn from all demonstrations lose the direction
+        (ClothPlace-v0, wide camera, 60 demonstrations, final pairs: the cosine between the coded
+        r - r* and the true one was 0.94-0.99 at 20 cm and more but 0.13-0.26 within 10 cm, median
+        over validation seeds 500-529), because the features are laid out on image grids and each
+        demonstration ends at another pose. None: the N words everywhere.
     """
 
     def __init__(
@@ -63,10 +72,19 @@ class DictionaryServoPolicy(ServoPolicyBase):
         solver: str = "homotopy",
         max_atoms: int | None = 32,
         warm_start: bool = True,
+        local_demos: int | None = None,
         **servo_settings: Any,
     ) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
             raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
+        if local_demos is not None:
+            if dictionary.n_groups == 0:
+                raise ValueError(f"local_demos={local_demos!r} needs a dictionary with goal-local words; build it "
+                                 "with local_stride (scripts.build_dictionary --local-stride 3) or pass local_demos=None")
+            if isinstance(local_demos, (bool, np.bool_)) or not isinstance(local_demos, (int, np.integer)) \
+                    or not 1 <= local_demos <= dictionary.n_groups:
+                raise ValueError(f"local_demos must be None or an integer in [1, {dictionary.n_groups}] (the "
+                                 f"dictionary's demonstrations), got {local_demos!r}")
         if feature is not None:
             dictionary.check_feature(feature)
         self.dictionary = dictionary
@@ -75,7 +93,11 @@ class DictionaryServoPolicy(ServoPolicyBase):
         )
         self.rho = float(rho)
         self.alpha = alpha
+        self.solver = solver
+        self.max_atoms = max_atoms
         self.warm_start = bool(warm_start)
+        self.local_demos = None if local_demos is None else int(local_demos)
+        self._local_coders: dict[bytes, SparseCoder] = {}  # per goal feature, the last few
         super().__init__(
             feature,
             n_dof=dictionary.n_dof,
@@ -93,14 +115,43 @@ class DictionaryServoPolicy(ServoPolicyBase):
     def feature_dim(self) -> int:
         return self.dictionary.feature_dim
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None) -> np.ndarray:
-        if env_ids is None or not self.warm_start:
-            return self.coder.decode(errors)
-        warm = [self._envs[i].extra.get("lasso") for i in env_ids]
-        out = self.coder.decode(errors, warm)
-        for i, st in zip(env_ids, warm):
-            self._envs[i].extra["lasso"] = st
+    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                        final: np.ndarray | None = None) -> np.ndarray:
+        local = np.zeros(errors.shape[0], bool)
+        if self.local_demos is not None and goals is not None:
+            local = np.ones(errors.shape[0], bool) if final is None else np.asarray(final, bool)
+        if not local.any():
+            return self._decode(self.coder, errors, env_ids, "lasso")
+        out = np.empty((errors.shape[0], self.n_dof))
+        if not local.all():
+            out[~local] = self._decode(self.coder, errors[~local], None if env_ids is None else env_ids[~local], "lasso")
+        for b in np.flatnonzero(local):
+            ids = None if env_ids is None else env_ids[b:b + 1]
+            out[b] = self._decode(self._local_coder(goals[b]), errors[b:b + 1], ids, "lasso_local")[0]
         return out
+
+    def _decode(self, coder: SparseCoder, errors: np.ndarray, env_ids: np.ndarray | None, slot: str) -> np.ndarray:
+        if env_ids is None or not self.warm_start:
+            return coder.decode(errors)
+        warm = [self._envs[i].extra.get(slot) if self._envs[i].extra.get(slot + "_coder") is coder else None
+                for i in env_ids]
+        out = coder.decode(errors, warm)
+        for i, st in zip(env_ids, warm):
+            self._envs[i].extra[slot] = st
+            self._envs[i].extra[slot + "_coder"] = coder
+        return out
+
+    def _local_coder(self, goal: np.ndarray) -> SparseCoder:
+        """The coder over the goal-local words for one goal feature (cached; 8 goals kept)."""
+        key = np.ascontiguousarray(goal, np.float32).tobytes()
+        coder = self._local_coders.get(key)
+        if coder is None:
+            ds, dr = self.dictionary.local_words(goal, self.local_demos)
+            coder = SparseCoder(ds, dr, rho=self.rho, alpha=self.alpha, solver=self.solver, max_atoms=self.max_atoms)
+            if len(self._local_coders) >= 8:
+                self._local_coders.pop(next(iter(self._local_coders)))
+            self._local_coders[key] = coder
+        return coder
 
     def coefficients(self, features: np.ndarray, goal_features: np.ndarray) -> np.ndarray:
         """Sparse coefficients β on the original words for ``e = s - s*`` (``(N,)`` or ``(B, N)``)."""

@@ -213,8 +213,11 @@ class ServoPolicyBase:
         """Feature dimension expected by the controller (None: any)."""
         return None
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None) -> np.ndarray:
-        """Velocities ``(B, n_dof)`` for errors ``(B, D)``; ``env_ids`` None: stateless."""
+    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                        final: np.ndarray | None = None) -> np.ndarray:
+        """Velocities ``(B, n_dof)`` for errors ``(B, D)``; ``env_ids`` None: stateless. ``goals``
+        ``(B, D)``: the goal features the errors are taken to; ``final`` ``(B,)`` bool: the goal is a
+        final one (the last of a sequence, any goal of a single or set; None: all final)."""
         raise NotImplementedError
 
     def _reset_env(self, i: int, st: _EnvState) -> None:
@@ -423,7 +426,7 @@ class ServoPolicyBase:
         if s2.shape != g2.shape:
             raise ValueError(f"features {s.shape} and goal_features {g.shape} do not match")
         self._check_feature_array(s2, "features")
-        v = self.gain * -self._velocity_batch(s2 - g2, None)
+        v = self.gain * -self._velocity_batch(s2 - g2, None, np.ascontiguousarray(g2))
         return v[0] if single else v
 
     def predict_features(
@@ -492,7 +495,11 @@ class ServoPolicyBase:
             for st in self._envs[:B]:
                 st.active = 0
         self._before_step(feats, env_ids, fresh)
-        v = -self.gain * self._velocity_batch(feats - goals, env_ids)
+        final = np.ones(B, bool)
+        if goals_from_list and self.goal_mode == "sequence":
+            last = self.goal_features.shape[0] - 1
+            final = np.array([st.active == last for st in self._envs[:B]])
+        v = -self.gain * self._velocity_batch(feats - goals, env_ids, goals, final)
         cap = np.ones(B)  # the largest action component allowed (approach_speed on the final approach)
         if goals_from_list:
             for b, st in enumerate(self._envs[:B]):
