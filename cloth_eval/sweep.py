@@ -148,9 +148,9 @@ SEED_SPLITS = ("test", "validation")
 ROWS_FILE = "rows.jsonl"
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
-_METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera")
+_METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera", "env")
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
-              "randomize_visuals", "pairs")
+              "randomize_visuals", "pairs", "local_stride")
 _DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
 _REPORT_KEYS = ("bootstrap_reps", "seed", "pools")
 
@@ -187,7 +187,8 @@ class DictionarySettings:
     (``None``: the env's default; set from the method's ``camera``). ``pairs``: which frames make a
     word sample (``how_policy.dictionary.PAIRINGS``: ``"random"``, the paper's Algorithm 2,
     ``"final"``, each frame with its demonstration's last frame, or ``"next"``, with the next frame
-    where the demonstration passes a goal of the task's sequence)."""
+    where the demonstration passes a goal of the task's sequence). ``local_stride``: also store the
+    goal-local words of every ``local_stride``-th frame (for a servo's ``local_demos``; None: none)."""
 
     seeds: tuple[int, ...] = tuple(range(20))
     feature: str = "how+hog"
@@ -201,6 +202,7 @@ class DictionarySettings:
     randomize_visuals: bool = False
     camera: str | None = None
     pairs: str = "random"
+    local_stride: int | None = None
 
     def demo_env_kwargs(self) -> dict[str, Any]:
         """The env kwargs of the demonstrations beyond the material (only those set)."""
@@ -223,7 +225,9 @@ class MethodEntry:
     (:func:`per_task`); ``dictionary`` (servos only) is the method's own dictionary settings, one
     for every task or a ``{task: settings}`` mapping (a task without an entry: the sweep's);
     ``camera`` is the camera of the method's envs and of its dictionary's demonstrations, one
-    for every task or a ``{task: camera}`` mapping (None: the env's default)."""
+    for every task or a ``{task: camera}`` mapping (None: the env's default). ``env``: further
+    keyword arguments of the method's envs (not of its demonstrations), one mapping for every task
+    or a ``{task: mapping}`` one (e.g. ClothPlace-v0's ``intermediate_goals``)."""
 
     label: str
     method: str
@@ -231,6 +235,10 @@ class MethodEntry:
     goal_mode: Any = None
     dictionary: DictionarySettings | Mapping[str, DictionarySettings] | None = None
     camera: str | Mapping[str, str | None] | None = None
+    env: Mapping[str, Any] = field(default_factory=dict)
+
+    def env_for(self, task: str) -> dict[str, Any]:
+        return dict(self.env.get(task, self.env.get("default", {})) if _env_per_task(self.env) else self.env)
 
     def camera_for(self, task: str) -> str | None:
         return self.camera.get(task) if isinstance(self.camera, Mapping) else self.camera
@@ -367,6 +375,41 @@ def per_task(value: Any, task: str) -> Any:
     return value
 
 
+def _env_per_task(value: Mapping[str, Any]) -> bool:
+    import cloth_envs
+
+    return bool(value) and all(k in cloth_envs.TASKS or k == "default" for k in value)
+
+
+def _method_env(where: str, value: Any, tasks: Sequence[str]) -> dict[str, Any]:
+    """A method's ``env`` section, checked: env kwargs the task's env class takes, none that the
+    sweep sets elsewhere (``obs_mode``; ``camera``, the conditions' keys)."""
+    import inspect
+
+    import cloth_envs
+    from cloth_envs.env import ClothEnv
+
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise _fail(where, value, "expected a mapping of env keyword arguments (or of task ids to such mappings)")
+    per = _env_per_task(value)
+    for t in tasks:
+        kw = value.get(t, value.get("default", {})) if per else value
+        if not isinstance(kw, Mapping):
+            raise _fail(f"{where}.{t}" if per else where, kw, "expected a mapping of env keyword arguments")
+        module, name = cloth_envs.TASKS[t].entry_point.split(":")
+        cls = getattr(__import__(module, fromlist=[name]), name)
+        takes = {p for c in (cls, ClothEnv) for p in inspect.signature(c.__init__).parameters} - {"self", "kwargs"}
+        for k in kw:
+            if k in ("obs_mode", "camera", "goal_mode") or k in CONDITION_KEYS:
+                raise _fail(f"{where}.{k}", kw[k], f"{k!r} is set by the sweep (the method's obs mode, its "
+                            "'camera' or 'goal_mode' key, or a condition), not by a method's env section")
+            if k not in takes:
+                raise _fail(f"{where}.{k}", kw[k], f"{t} takes no env argument {k!r}; it takes {sorted(takes)}")
+    return {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in value.items()}
+
+
 def _check_per_task(where: str, value: Any, tasks: Sequence[str]) -> None:
     if not _is_per_task(value):
         return
@@ -424,6 +467,8 @@ def _dictionary(where: str, data: Any, base: DictionarySettings) -> DictionarySe
         if d["pairs"] not in PAIRINGS:
             raise _fail(f"{where}.pairs", d["pairs"], f"choose one of {list(PAIRINGS)}")
         out = replace(out, pairs=d["pairs"])
+    if "local_stride" in d:
+        out = replace(out, local_stride=_int(f"{where}.local_stride", d["local_stride"], 1, none=True))
     return out
 
 
@@ -516,7 +561,7 @@ def _method(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySetti
     else:
         own_dict = next(iter(own_dicts.values()))
     return MethodEntry(label=label, method=method, params=dict(params), goal_mode=goal_mode, dictionary=own_dict,
-                       camera=cameras)
+                       camera=cameras, env=_method_env(f"{where}.env", d.get("env"), tasks))
 
 
 def _pools(data: Any, labels: Sequence[str]) -> tuple[tuple[str, tuple[str, ...]], ...]:
@@ -619,8 +664,8 @@ def dictionary_key(task: str, s: DictionarySettings, versions: Mapping[str, Any]
     """The content hash that names a built dictionary: its demonstrations (:func:`dataset_key`),
     feature (name and every default parameter: a default's change, such as the segmentation becoming
     background subtraction, builds a new dictionary), n_pairs, n_words, seed, fit_frames, the pairing
-    (only when not the default "random", so that earlier keys stay valid), the dictionary file format
-    and package versions."""
+    (only when not the default "random", so that earlier keys stay valid), the goal-local stride (only
+    when set, likewise), the dictionary file format and package versions."""
     from how_policy.dictionary import FORMAT_VERSION
     from how_policy.features import make_feature
 
@@ -629,6 +674,7 @@ def dictionary_key(task: str, s: DictionarySettings, versions: Mapping[str, Any]
                    "feature": s.feature, "feature_params": make_feature(s.feature).config()["params"],
                    "n_pairs": s.n_pairs, "n_words": s.n_words, "seed": s.seed,
                    "fit_frames": s.fit_frames, **({"pairs": s.pairs} if s.pairs != "random" else {}),
+                   **({"local_stride": s.local_stride} if s.local_stride is not None else {}),
                    "dictionary_format": FORMAT_VERSION, "versions": versions})
 
 
@@ -762,7 +808,8 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                     skipped.append(f"condition {cond.name!r} on {task}: human_speed applies to human tasks only")
                     continue
                 camera = entry.camera_for(task)
-                env_kwargs = {**method_env, **({"camera": camera} if camera else {}), **cond.env_kwargs()}
+                env_kwargs = {**method_env, **entry.env_for(task), **({"camera": camera} if camera else {}),
+                              **cond.env_kwargs()}
                 h = digest({"format": ROW_FORMAT, "task": task, "method": entry.method, "params": hashed,
                             "goal_mode": goal_mode, "env_kwargs": env_kwargs, "max_steps": config.max_steps,
                             "versions": versions})[:16]
@@ -960,7 +1007,8 @@ def build_dictionary(payload: Mapping[str, Any]) -> str:
     with single_thread(), warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
         vfd, _, _ = build_from_trajectories(trajs, meta, s.feature, n_pairs=s.n_pairs, n_words=s.n_words,
-                                            seed=s.seed, fit_frames=s.fit_frames, pairs=s.pairs, progress=False)
+                                            seed=s.seed, fit_frames=s.fit_frames, pairs=s.pairs,
+                                            local_stride=s.local_stride, progress=False)
     vfd.meta["sweep_dictionary_key"] = key
     path.parent.mkdir(parents=True, exist_ok=True)
     vfd.save(path)  # a temporary file, then a rename
