@@ -394,6 +394,9 @@ def _method_env(where: str, value: Any, tasks: Sequence[str]) -> dict[str, Any]:
     if not isinstance(value, Mapping):
         raise _fail(where, value, "expected a mapping of env keyword arguments (or of task ids to such mappings)")
     per = _env_per_task(value)
+    missing = [t for t in tasks if per and t not in value and "default" not in value]
+    if missing:
+        raise _fail(where, value, f"no value for task(s) {missing}; add them or a 'default'")
     for t in tasks:
         kw = value.get(t, value.get("default", {})) if per else value
         if not isinstance(kw, Mapping):

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from sklearn.linear_model import Lasso
 
-from how_policy.dictionary import FORMAT_VERSION, VisualFeedbackDictionary, build_dictionary, sample_word_pairs
+from how_policy.dictionary import (FORMAT_VERSION, LOCAL_ARRAYS, VisualFeedbackDictionary, build_dictionary,
+                                   goal_local_words, sample_word_pairs)
 from how_policy.sparse import SparseCoder, lasso_gram_homotopy, lasso_gram_lars
 
 D, NDOF = 120, 6
@@ -346,3 +347,87 @@ def test_atom_rescale_is_applied_to_the_labels():
         SparseCoder(ds, dr, rho=1.5)
     with pytest.raises(ValueError, match="dimension"):
         SparseCoder(ds, dr).decode(np.zeros(41))
+
+
+# ----------------------------------------------------------------------------- goal-local words
+
+
+def test_goal_local_words_are_strided_final_pairs_grouped_by_demonstration():
+    rng = np.random.default_rng(5)
+    A = rng.standard_normal((D, NDOF))
+    feats, confs = linear_trajectories(rng, A, n_traj=3, T=11)
+    feats[2], confs[2] = feats[2][:3], confs[2][:3]  # a short demonstration: one word at stride 2
+    ds, dr, grp, goals = goal_local_words(feats, confs, 10.0, stride=2)
+    # frames 8, 6, 4, 2, 0 of a 11-frame demonstration, each with its last frame (10)
+    assert grp.tolist() == [0] * 5 + [1] * 5 + [2]
+    for k, frames in ((0, [0, 2, 4, 6, 8]), (1, [0, 2, 4, 6, 8]), (2, [0])):
+        last = feats[k].shape[0] - 1
+        dt = (np.array(frames) - last)[:, None] / 10.0
+        np.testing.assert_allclose(ds[grp == k], (feats[k][frames] - feats[k][last]) / dt, rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(dr[grp == k], (confs[k][frames] - confs[k][last]) / dt, rtol=1e-5, atol=1e-6)
+    np.testing.assert_array_equal(goals, np.stack([f[-1] for f in feats]))
+    assert ds.dtype == dr.dtype == goals.dtype == np.float32 and grp.dtype == np.int32
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="local_stride must be an integer >= 1"):
+            goal_local_words(feats, confs, 10.0, stride=bad)
+    with pytest.raises(ValueError, match="no trajectory has more than 20 frames"):
+        goal_local_words(feats, confs, 10.0, stride=20)
+
+
+def test_local_words_select_the_demonstrations_that_end_nearest_the_goal():
+    rng = np.random.default_rng(6)
+    feats, confs = linear_trajectories(rng, rng.standard_normal((D, NDOF)), n_traj=4, T=10)
+    vfd = build_dictionary(feats, confs, 200, 20, 10.0, np.random.default_rng(0), FEATURE_CFG, local_stride=1)
+    assert vfd.n_groups == 4 and vfd.meta["local_stride"] == 1 and vfd.local_delta_s.shape == (36, D)
+    plain = build_dictionary(feats, confs, 200, 20, 10.0, np.random.default_rng(0), FEATURE_CFG)
+    # the N words are the same with or without the goal-local ones
+    assert plain.n_groups == 0 and np.array_equal(plain.delta_s, vfd.delta_s)
+    goal = feats[2][-1] + 1e-3
+    ds, dr = vfd.local_words(goal, 1)
+    np.testing.assert_array_equal(ds, vfd.local_delta_s[vfd.local_group == 2])
+    np.testing.assert_array_equal(dr, vfd.local_delta_r[vfd.local_group == 2])
+    order = np.argsort(np.linalg.norm(np.stack([f[-1] for f in feats]) - goal, axis=1))
+    ds2, _ = vfd.local_words(goal, 2)
+    np.testing.assert_array_equal(ds2, vfd.local_delta_s[np.isin(vfd.local_group, order[:2])])
+    assert vfd.local_words(goal, 4)[0].shape[0] == 36
+    for bad in (0, 5, 2.0, True):
+        with pytest.raises(ValueError, match=r"n_demos must be an integer in \[1, 4\]"):
+            vfd.local_words(goal, bad)
+    with pytest.raises(ValueError, match="goal_feature"):
+        vfd.local_words(goal[:-1], 1)
+    with pytest.raises(ValueError, match="no goal-local words; build it with local_stride"):
+        plain.local_words(goal, 1)
+
+
+def test_goal_local_words_round_trip_and_are_covered_by_the_checksum(tmp_path):
+    rng = np.random.default_rng(7)
+    feats, confs = linear_trajectories(rng, rng.standard_normal((D, NDOF)), n_traj=3, T=12)
+    vfd = build_dictionary(feats, confs, 100, 10, 10.0, rng, FEATURE_CFG, local_stride=3)
+    path = tmp_path / "local.npz"
+    vfd.save(path)
+    back = VisualFeedbackDictionary.load(path, feature=FEATURE_CFG)
+    for name in LOCAL_ARRAYS:
+        assert getattr(back, name).tobytes() == getattr(vfd, name).tobytes()
+    assert back.header() == vfd.header() and back.header()["n_groups"] == 3
+    # a file without them keeps its earlier header (no local fields): its checksum is unchanged
+    assert "n_groups" not in small_dictionary().header()
+    parts = {**_parts(vfd), **{k: getattr(vfd, k) for k in LOCAL_ARRAYS}}
+    tampered = dict(parts, local_delta_r=parts["local_delta_r"] + np.float32(1.0))
+    _write_npz(tmp_path / "tampered.npz", **tampered)
+    with pytest.raises(ValueError, match="checksum"):
+        VisualFeedbackDictionary.load(tmp_path / "tampered.npz")
+    partial = {k: v for k, v in parts.items() if k != "group_goals"}
+    _write_npz(tmp_path / "partial.npz", **partial)
+    with pytest.raises(ValueError, match="must all be present"):
+        VisualFeedbackDictionary.load(tmp_path / "partial.npz")
+    _write_npz(tmp_path / "badgroup.npz", **dict(parts, local_group=parts["local_group"].astype(np.float32)))
+    with pytest.raises(ValueError, match="local_group must be finite int32"):
+        VisualFeedbackDictionary.load(tmp_path / "badgroup.npz")
+    with pytest.raises(ValueError, match="need all of"):
+        VisualFeedbackDictionary(vfd.delta_s, vfd.delta_r, local_delta_s=vfd.local_delta_s)
+    with pytest.raises(ValueError, match="local_group must index group_goals"):
+        VisualFeedbackDictionary(vfd.delta_s, vfd.delta_r, {}, {}, vfd.local_delta_s, vfd.local_delta_r,
+                                 vfd.local_group + 5, vfd.group_goals)
+    with pytest.raises(ValueError, match="do not match the words"):
+        VisualFeedbackDictionary(vfd.delta_s, vfd.delta_r, {}, {}, vfd.local_delta_s[:, :-1], vfd.local_delta_r,
+                                 vfd.local_group, vfd.group_goals)

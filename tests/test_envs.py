@@ -148,6 +148,24 @@ def test_goal_images_of_held_goals_are_settled_and_resting_goals_are_not() -> No
     assert gym.make("ClothHumanFold-v0").unwrapped.goal_settle == 0.0
 
 
+def test_place_intermediate_goals_choose_the_stages_of_its_sequence() -> None:
+    names = {}
+    for stages in (("lifted", "carried"), ("carried",), ()):
+        env = gym.make("ClothPlace-v0", goal_mode="sequence", intermediate_goals=stages)
+        _, info = env.reset(seed=3)
+        names[stages] = [g.name for g in info["goals"]]
+        final = info["goals"][-1]
+        env.close()
+        assert names[stages] == [*stages, "placed"]
+        if stages == ("carried",):  # the final goal is drawn the same whichever stages come before it
+            assert np.array_equal(final.particles, placed.particles)
+        placed = final
+    assert gym.make("ClothPlace-v0").unwrapped.intermediate_goals == ("lifted", "carried")
+    for bad in ("carried", ("carried", "lifted"), ("lifted", "lifted"), ("folded",)):
+        with pytest.raises(ValueError, match="intermediate_goals must"):
+            gym.make("ClothPlace-v0", intermediate_goals=bad)
+
+
 def test_info_contract(env_id: str) -> None:
     env = gym.make(env_id)
     env.reset(seed=0)

@@ -9,7 +9,7 @@ import pytest
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
-from how_policy.dictionary import build_dictionary
+from how_policy.dictionary import VisualFeedbackDictionary, build_dictionary
 from how_policy.policy import DictionaryServoPolicy, direction_accuracy
 
 NDOF = 6
@@ -438,3 +438,53 @@ def test_a_goal_counts_as_converged_only_once_the_servo_has_slowed_down():
     assert not pol._stalled(_EnvState(history=plateau[:5], speeds=[1.0, 0.1]))  # fewer steps than the window
     with pytest.raises(ValueError, match="stall_speed"):
         DictionaryServoPolicy(vfd, None, stall_speed=0.0)
+
+
+def test_local_demos_code_the_final_goal_over_the_words_of_the_nearest_demonstrations():
+    rng = np.random.default_rng(11)
+    A = rng.standard_normal((300, NDOF)) / np.sqrt(NDOF)
+    feats, confs = [], []
+    for _ in range(6):
+        r = np.cumsum(rng.standard_normal((40, NDOF)) * 0.02, axis=0)
+        feats.append((r @ A.T).astype(np.float32))
+        confs.append(r)
+    vfd = build_dictionary(feats, confs, 600, 120, 10.0, rng, local_stride=2)
+    s = lambda x: (A @ x).astype(np.float32)  # noqa: E731
+    goals_r = np.stack([np.full(NDOF, 0.1), confs[3][-1] + 0.01])
+    goals = np.stack([s(g) for g in goals_r])
+    pol = DictionaryServoPolicy(vfd, None, gain=1.0, goal_mode="sequence", reach_tol=0.1, local_demos=2)
+    plain = DictionaryServoPolicy(vfd, None, gain=1.0, goal_mode="sequence", reach_tol=0.1)
+    ds, dr = vfd.local_words(goals[1], 2)
+    assert ds.shape[0] < vfd.local_delta_s.shape[0]
+    only_local = DictionaryServoPolicy(VisualFeedbackDictionary(ds, dr), None, gain=1.0)
+    for p in (pol, plain):
+        p.set_goal_features(goals)
+    only_local.set_goal_features(goals[1:])
+    # on the first goal (not the last of the sequence) the N words code the error
+    r = np.zeros(NDOF)
+    a, b = (p.predict_features(s(r)[None], episode_start=[True])[0] for p in (pol, plain))
+    assert pol.active_goal(0) == 0
+    np.testing.assert_array_equal(a, b)
+    # on the last goal the goal-local words of the two demonstrations that end nearest it do
+    near0 = goals_r[0] + 0.001
+    for p in (pol, plain):
+        p.predict_features(s(near0)[None])
+    assert pol.active_goal(0) == 1 and plain.active_goal(0) == 1
+    x = goals_r[1] + 0.04 * rng.standard_normal(NDOF)
+    a, b = (p.predict_features(s(x)[None])[0] for p in (pol, plain))
+    c = only_local.predict_features(s(x)[None], episode_start=[True])[0]
+    np.testing.assert_allclose(a, c, atol=1e-6)
+    assert np.abs(a - b).max() > 1e-3
+    # velocity() takes each goal as final
+    np.testing.assert_allclose(pol.velocity(s(x), goals[1]), only_local.velocity(s(x), goals[1]), atol=1e-6)
+    # closed loop: the sequence is followed and the last goal reached
+    pol.reset()
+    x = np.zeros(NDOF)
+    for t in range(150):
+        x = x + MAX_STEP * pol.predict_features(s(x)[None], episode_start=[t == 0])[0]
+    assert pol.reached_goals(0)[:1] == [0] and np.linalg.norm(x - goals_r[1]) < 0.02
+    with pytest.raises(ValueError, match="needs a dictionary with goal-local words; build it with local_stride"):
+        DictionaryServoPolicy(build_dictionary(feats, confs, 100, 20, 10.0, rng), None, local_demos=2)
+    for bad in (0, 7, 2.5, True):
+        with pytest.raises(ValueError, match=r"local_demos must be None or an integer in \[1, 6\]"):
+            DictionaryServoPolicy(vfd, None, local_demos=bad)

@@ -71,6 +71,13 @@ def tiny(tmp_path_factory):
     ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
     ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs: got 'last'; choose one of \['random', 'final', 'next'\]"),
     ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide'\]"),
+    ({"dictionary": {"local_stride": 0}}, r"dictionary\.local_stride: got 0; expected an integer >= 1"),
+    ({"methods": [{"method": "expert", "env": {"intermediate_goal": ["carried"]}}]},
+     r"methods\[0\]\.env\.intermediate_goal: .*ClothFold-v0 takes no env argument 'intermediate_goal'"),
+    ({"methods": [{"method": "expert", "env": {"camera": "wide"}}]},
+     r"methods\[0\]\.env\.camera: .*'camera' is set by the sweep"),
+    ({"methods": [{"method": "expert", "env": {"ClothPlace-v0": ["carried"], "default": {}}}]},
+     r"methods\[0\]\.env\.ClothPlace-v0: .*expected a mapping of env keyword arguments"),
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
     ({"report": {"pools": {"both": ["expert", "magic"]}}},
      r"report\.pools\.both: got \['magic'\]; not method labels of this config; choose from \['expert', 'zero'\]"),
@@ -270,8 +277,10 @@ def test_dictionary_key_is_a_content_hash():
                sweep.dictionary_key("ClothFold-v0", s, {**v, "numpy": "0.0"}),
                sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, materials=("towel", "stretchable")), v),
                sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, randomize_visuals=True), v),
-               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, pairs="final"), v)]
-    assert len({k, *changed}) == 8
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, pairs="final"), v),
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, local_stride=3), v)]
+    assert len({k, *changed}) == 9
+    assert sweep.parse_config({**TINY, "dictionary": {"local_stride": 3}}).dictionary.local_stride == 3
     assert sweep.parse_config({**TINY, "dictionary": {"pairs": "final"}}).dictionary.pairs == "final"
     # the demonstrations do not depend on the dictionary's own settings
     assert sweep.dataset_key("ClothFold-v0", s, v) == \
@@ -379,6 +388,24 @@ def test_a_method_camera_and_dictionary_may_be_per_task(tmp_path):
     wrong = {**cfg, "methods": [{"method": "how", "dictionary": {"ClothPlace-v0": {"n_word": 9}, "default": {}}}]}
     with pytest.raises(ValueError, match=r"methods\[0\]\.dictionary\.ClothPlace-v0"):
         sweep.parse_config(wrong)
+
+
+def test_a_method_env_section_reaches_its_envs_only(tmp_path):
+    cfg = {**TINY, "tasks": ["ClothPlace-v0", "ClothFold-v0"],
+           "methods": [{"method": "how", "name": "carried", "env": {"ClothPlace-v0": {"intermediate_goals": ["carried"]},
+                                                                    "default": {}}},
+                       {"method": "how", "name": "plain"}, {"method": "expert", "env": {"frame_skip": 3}}]}
+    plan = sweep.make_plan(sweep.parse_config(cfg), tmp_path)
+    cells = {(c.task, c.label): c for c in plan.cells}
+    assert cells[("ClothPlace-v0", "carried")].job["env_kwargs"]["intermediate_goals"] == ["carried"]
+    assert "intermediate_goals" not in cells[("ClothFold-v0", "carried")].job["env_kwargs"]
+    assert all(cells[(t, "expert")].job["env_kwargs"]["frame_skip"] == 3 for t in cfg["tasks"])
+    # the env section changes the rows, not the dictionary (its demonstrations are the same)
+    carried, plain = cells[("ClothPlace-v0", "carried")], cells[("ClothPlace-v0", "plain")]
+    assert carried.dictionary.key == plain.dictionary.key and carried.config_hash != plain.config_hash
+    bad = {**cfg, "methods": [{"method": "how", "env": {"ClothPlace-v0": {"intermediate_goals": ["carried"]}}}]}
+    with pytest.raises(ValueError, match=r"methods\[0\]\.env: .*no value for task\(s\) \['ClothFold-v0'\]"):
+        sweep.parse_config(bad)
 
 
 def test_rl_methods_need_a_run_folder_and_get_learning_curves(tmp_path):
