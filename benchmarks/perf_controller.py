@@ -12,7 +12,9 @@ target; >= 1 meets it, as in every :mod:`benchmarks.records` figure).
 Image part (when ``how_policy.features`` is importable): 128x128 synthetic cloth images
 (``cloth_image`` with a 6-D configuration: centre, radius, wrinkle amplitude, colour shift), the
 ``how+hog`` feature, a 500-word dictionary (K-means of 2000 sampled pairs, as in the paper), and
-features-plus-coding ms/step through ``predict()`` against the 3 ms target.
+features-plus-coding ms/step through ``predict()`` against the 3 ms target, with the N words and
+with the goal-local words of every frame of the 6 demonstrations (``local_stride=1, local_demos=6``:
+294 words, about the 330 that ClothPlace-v0's servo codes over on its last goal).
 
 Usage::
 
@@ -141,39 +143,46 @@ def _bench_images(args, record: records.Record) -> None:
         feats.append(np.stack([feat(render(x)) for x in r]))
         confs.append(r)
     t0 = time.perf_counter()
-    vfd = build_dictionary(feats, confs, 2000, 500, 10.0, rng, feat.config())  # K-means, as in the paper
+    # K-means, as in the paper; local_stride adds the goal-local words (the N words are unchanged)
+    vfd = build_dictionary(feats, confs, 2000, 500, 10.0, rng, feat.config(), local_stride=1)
     t_build = time.perf_counter() - t0
-    pol = DictionaryServoPolicy(vfd, feat, rho=args.rho, max_atoms=args.max_atoms or None)
     goal = np.zeros(NDOF)
-    pol.set_goals([render(goal)])
-    best_total = best_feat = float("inf")
-    ks = []
-    for rep in range(args.repeats + 1):  # closed-loop episodes; the first is a warm-up
-        r = np.random.default_rng(5).uniform(-0.05, 0.05, NDOF)
-        imgs, total = [], 0.0
-        for t in range(args.steps):
-            img = render(r)
+    # the N words; the goal-local words of all 6 demos (294 words, about the 330 of ClothPlace-v0's 10 demos)
+    for local_demos in (None, 6):
+        pol = DictionaryServoPolicy(vfd, feat, rho=args.rho, max_atoms=args.max_atoms or None, local_demos=local_demos)
+        pol.set_goals([render(goal)])
+        slot = "lasso" if local_demos is None else "lasso_local"
+        best_total = best_feat = float("inf")
+        ks = []
+        for rep in range(args.repeats + 1):  # closed-loop episodes; the first is a warm-up
+            r = np.random.default_rng(5).uniform(-0.05, 0.05, NDOF)
+            imgs, total = [], 0.0
+            for t in range(args.steps):
+                img = render(r)
+                t0 = time.perf_counter()
+                a, _ = pol.predict(img, episode_start=[t == 0])
+                total += time.perf_counter() - t0
+                ks.append(pol._envs[0].extra[slot].active.size)
+                imgs.append(img)
+                r = r + 0.015 * a
             t0 = time.perf_counter()
-            a, _ = pol.predict(img, episode_start=[t == 0])
-            total += time.perf_counter() - t0
-            ks.append(pol._envs[0].extra["lasso"].active.size)
-            imgs.append(img)
-            r = r + 0.015 * a
-        t0 = time.perf_counter()
-        for img in imgs:
-            feat(img)
-        if rep:
-            best_feat = min(best_feat, (time.perf_counter() - t0) / len(imgs) * 1e3)
-            best_total = min(best_total, total / len(imgs) * 1e3)
-    print(
-        f"128x128 how+hog (D={vfd.feature_dim}), N_dic=500 (K-means of 2000 pairs, built in {t_build:.1f} s), "
-        f"median {np.median(ks):.0f} active atoms: features {best_feat:.3f} ms + coding "
-        f"{best_total - best_feat:.3f} ms = {best_total:.3f} ms/step via predict(); "
-        f"ratio {STEP_TARGET_MS:.0f} ms target / measured {STEP_TARGET_MS / best_total:.2f} (>= 1 meets it)"
-    )
-    config = dict(part="images", feature="how+hog", image="128x128", N_dic=500, D=vfd.feature_dim)
-    record.add("features_plus_coding_ms_per_step", best_total, "ms", STEP_TARGET_MS, higher_is_better=False, **config)
-    record.add("features_ms_per_step", best_feat, "ms", **config)
+            for img in imgs:
+                feat(img)
+            if rep:
+                best_feat = min(best_feat, (time.perf_counter() - t0) / len(imgs) * 1e3)
+                best_total = min(best_total, total / len(imgs) * 1e3)
+        words = (f"N_dic=500 (K-means of 2000 pairs, built in {t_build:.1f} s)" if local_demos is None else
+                 f"goal-local words of {local_demos} demos ({vfd.local_words(pol.goal_features[0], local_demos)[0].shape[0]} words)")
+        print(
+            f"128x128 how+hog (D={vfd.feature_dim}), {words}, "
+            f"median {np.median(ks):.0f} active atoms: features {best_feat:.3f} ms + coding "
+            f"{best_total - best_feat:.3f} ms = {best_total:.3f} ms/step via predict(); "
+            f"ratio {STEP_TARGET_MS:.0f} ms target / measured {STEP_TARGET_MS / best_total:.2f} (>= 1 meets it)"
+        )
+        config = dict(part="images", feature="how+hog", image="128x128", N_dic=500, D=vfd.feature_dim,
+                      **({} if local_demos is None else {"local_demos": local_demos}))
+        record.add("features_plus_coding_ms_per_step", best_total, "ms", STEP_TARGET_MS, higher_is_better=False, **config)
+        record.add("features_ms_per_step", best_feat, "ms", **config)
 
 
 def main(argv: list[str] | None = None) -> list[dict]:

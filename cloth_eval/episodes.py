@@ -164,7 +164,7 @@ def evaluate(env_id: str, method: str | None = None, seeds: Sequence[int] | str 
 
     The env is made with the observation mode the method declares (a ready policy gets
     ``obs_mode="rgb_goal"`` unless ``env_kwargs`` says otherwise). Returns ``{"env_id", "method",
-    "params", "goal_mode", "seeds", <summarize()>, "latency", "latency_first_step", "wall_s",
+    "params", "goal_mode", "env_kwargs", "seeds", <summarize()>, "latency", "latency_first_step", "wall_s",
     "per_seed"}``; latencies are the wall time of ``policy.predict``, the first step of each
     episode (which also computes the goal features) apart.
     """
@@ -202,6 +202,8 @@ def evaluate(env_id: str, method: str | None = None, seeds: Sequence[int] | str 
         "method": method or type(policy).__name__,
         "params": {k: (str(v) if not isinstance(v, (int, float, str, bool)) else v) for k, v in params.items()},
         "goal_mode": used_mode,
+        "env_kwargs": {k: (v if isinstance(v, (int, float, str, bool, list, tuple, type(None))) else str(v))
+                       for k, v in kwargs.items()},
         "seeds": seeds,
         **summarize(rows),
         "latency": latency_summary(steady),

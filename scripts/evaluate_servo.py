@@ -2,7 +2,8 @@
 the RL baselines and the reference policies.
 
     python -m scripts.evaluate_servo --env ClothFold-v0 --method how --dictionary dict.npz \
-        --seeds 2000-2019 [--gain 2 --rho 0.1] [--goal-mode single|set|sequence] [--out stem]
+        --seeds 2000-2019 [--gain 2 --rho 0.1] [--goal-mode single|set|sequence] [--out stem] \
+        [--env-kwargs '{"camera": "wide"}']
     python -m scripts.evaluate_servo --env ClothFold-v0 --method ppo --model outputs/rl/ppo/ClothFold-v0/seed0
     python -m scripts.evaluate_servo --env ClothFold-v0 --method expert     # or random, smooth-random, zero
 
@@ -23,6 +24,7 @@ computes the goal features) is reported apart.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -38,7 +40,7 @@ FLAGS = {"dictionary": "dictionary", "model": "model", "gain": "gain", "rho": "r
          "n_components": "n_components", "damping": "damping", "gamma": "gamma", "reach_tol": "reach_tol",
          "stall_window": "stall_window", "stall_progress": "stall_progress", "stall_speed": "stall_speed",
          "hold_converged": "hold_converged", "approach_error": "approach_error",
-         "approach_speed": "approach_speed", "approach_rise": "approach_rise"}
+         "approach_speed": "approach_speed", "approach_rise": "approach_rise", "local_demos": "local_demos"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -74,6 +76,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--approach-rise", type=float, default=None,
                    help="on the final approach, hold still once the relative error rises this share above "
                         "its minimum (servos; default 0.03)")
+    p.add_argument("--local-demos", type=int, default=None,
+                   help="on a final goal, code the error over the goal-local words of this many demonstrations "
+                        "that end nearest it (how; the dictionary built with --local-stride)")
+    p.add_argument("--env-kwargs", default=None, metavar="JSON",
+                   help='further env arguments as a JSON object, e.g. \'{"camera": "wide", "intermediate_goals": '
+                        '["carried"]}\'')
     p.add_argument("--max-steps", type=int, default=None)
     p.add_argument("--goal-mode", choices=("single", "set", "sequence"), default=None,
                    help="the env's goal list (default: the task's own goal mode)")
@@ -91,8 +99,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     if ignored:
         p.error(f"--method {a.method} takes no {', '.join('--' + k.replace('_', '-') for k in ignored)}")
     params: dict[str, Any] = given
+    env_kwargs = None
+    if a.env_kwargs is not None:
+        try:
+            env_kwargs = json.loads(a.env_kwargs)
+        except json.JSONDecodeError as exc:
+            p.error(f"--env-kwargs: not JSON ({exc}): {a.env_kwargs!r}")
+        if not isinstance(env_kwargs, dict):
+            p.error(f"--env-kwargs must be a JSON object of env arguments, got {a.env_kwargs!r}")
     res = evaluate(a.env, a.method, a.seeds, params=params, max_steps=a.max_steps, progress=not a.quiet,
-                   goal_mode=a.goal_mode)
+                   goal_mode=a.goal_mode, env_kwargs=env_kwargs)
     stem = Path(a.out) if a.out else DEFAULT_OUTPUTS / "eval" / f"{task_name(a.env)}-{a.method}"
     write_json(stem.with_suffix(".json"), res)
     write_csv(stem.with_suffix(".csv"), res["per_seed"])

@@ -3,6 +3,7 @@ env -> offline direction accuracy; plus the helpers it relies on."""
 
 from __future__ import annotations
 
+import json
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -216,6 +217,25 @@ def test_evaluate_cli_lists_methods_and_refuses_flags_a_method_does_not_take(cap
     with pytest.raises(SystemExit):
         evaluate_servo.main(["--method", "random", "--dictionary", "d.npz"])
     assert "takes no --dictionary" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        evaluate_servo.main(["--method", "random", "--local-demos", "5"])
+    assert "takes no --local-demos" in capsys.readouterr().err
+    for bad, message in (("{camera: wide}", "--env-kwargs: not JSON"), ('["wide"]', "must be a JSON object")):
+        with pytest.raises(SystemExit):
+            evaluate_servo.main(["--method", "random", "--env-kwargs", bad])
+        assert message in capsys.readouterr().err
+
+
+def test_evaluate_cli_env_kwargs_reach_the_env(tmp_path):
+    from scripts import evaluate_servo
+
+    out = tmp_path / "place"
+    args = ["--env", "ClothPlace-v0", "--method", "expert", "--seeds", "1000", "--max-steps", "2", "--goal-mode",
+            "sequence", "--quiet", "--out", str(out)]
+    assert evaluate_servo.main(args + ["--env-kwargs", '{"intermediate_goals": ["carried"]}']) == 0
+    assert json.loads(out.with_suffix(".json").read_text())["env_kwargs"]["intermediate_goals"] == ["carried"]
+    with pytest.raises(ValueError, match="intermediate_goals must name stages"):
+        evaluate_servo.main(args + ["--env-kwargs", '{"intermediate_goals": ["placed"]}'])
 
 
 def test_velocity_error_study(data, tmp_path):
