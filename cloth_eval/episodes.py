@@ -13,6 +13,7 @@ Which ``info`` entries are metrics has one rule, :func:`episode_metrics`: every 
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import time
 from dataclasses import dataclass, field
@@ -37,6 +38,19 @@ def gym_id(env_id: str) -> str:
     imported it. Gymnasium 1.x has no entry-point plugin discovery, so a bare id needs
     ``import cloth_envs`` in the same process."""
     return env_id if ":" in env_id else f"cloth_envs:{env_id}"
+
+
+def parse_env_kwargs(text: str | None, flag: str = "--env-kwargs") -> dict[str, Any] | None:
+    """A CLI's JSON object of env arguments (None stays None); ``ValueError`` naming ``flag`` otherwise."""
+    if text is None:
+        return None
+    try:
+        out = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{flag} must be a JSON object, got {text!r} ({err})") from None
+    if not isinstance(out, dict):
+        raise ValueError(f"{flag} must be a JSON object of env arguments, got {text!r}")
+    return out
 
 
 def make_env(env_id: str, max_steps: int | None = None, **kwargs: Any):

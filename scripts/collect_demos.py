@@ -12,11 +12,11 @@ are described in :mod:`cloth_eval.datasets`.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Sequence
 
 from cloth_eval.datasets import DEFAULT_DATASETS, collect, load_dataset
+from cloth_eval.episodes import parse_env_kwargs
 from cloth_eval.seeds import parse_seeds
 
 
@@ -37,14 +37,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--overwrite", action="store_true")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
-    env_kwargs = None
-    if a.env_kwargs is not None:
-        try:
-            env_kwargs = json.loads(a.env_kwargs)
-        except json.JSONDecodeError as err:
-            p.error(f"--env-kwargs must be a JSON object, got {a.env_kwargs!r} ({err})")
-        if not isinstance(env_kwargs, dict):
-            p.error(f"--env-kwargs must be a JSON object, got {a.env_kwargs!r}")
+    try:
+        env_kwargs = parse_env_kwargs(a.env_kwargs)
+    except ValueError as exc:
+        p.error(str(exc))
     path = collect(a.env, parse_seeds(a.seeds), a.source, a.out, a.dataset_id, noise=a.noise,
                    noise_tau=a.noise_tau, random_std=a.random_std, max_steps=a.max_steps,
                    overwrite=a.overwrite, progress=not a.quiet, env_kwargs=env_kwargs)

@@ -24,13 +24,12 @@ computes the goal features) is reported apart.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any, Sequence
 
 from cloth_eval.datasets import DEFAULT_OUTPUTS
-from cloth_eval.episodes import evaluate, format_result, task_name
+from cloth_eval.episodes import evaluate, format_result, parse_env_kwargs, task_name
 from cloth_eval.policies import POLICIES, get_spec
 from cloth_eval.reports import write_csv, write_json
 from cloth_eval.seeds import TEST_SEEDS
@@ -99,14 +98,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if ignored:
         p.error(f"--method {a.method} takes no {', '.join('--' + k.replace('_', '-') for k in ignored)}")
     params: dict[str, Any] = given
-    env_kwargs = None
-    if a.env_kwargs is not None:
-        try:
-            env_kwargs = json.loads(a.env_kwargs)
-        except json.JSONDecodeError as exc:
-            p.error(f"--env-kwargs: not JSON ({exc}): {a.env_kwargs!r}")
-        if not isinstance(env_kwargs, dict):
-            p.error(f"--env-kwargs must be a JSON object of env arguments, got {a.env_kwargs!r}")
+    try:
+        env_kwargs = parse_env_kwargs(a.env_kwargs)
+    except ValueError as exc:
+        p.error(str(exc))
     res = evaluate(a.env, a.method, a.seeds, params=params, max_steps=a.max_steps, progress=not a.quiet,
                    goal_mode=a.goal_mode, env_kwargs=env_kwargs)
     stem = Path(a.out) if a.out else DEFAULT_OUTPUTS / "eval" / f"{task_name(a.env)}-{a.method}"
