@@ -174,24 +174,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         for strip in sorted((a.servo / "strips").glob("*-how-sequence*.png")):  # first seed, and a success
             shutil.copy2(strip, dest / "strips" / strip.name)
         servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
-                        "how-sequence-visdemos": "HOW+HOG servo, goal sequence, randomized-visuals demos",
-                        "how-sequence-wide": "HOW+HOG servo, goal sequence, wide camera, 60 demos",
                         **{f"how-sequence-dict{k}": f"HOW+HOG servo, goal sequence, dictionary seed {k}" for k in (1, 2, 3)},
                         "how-sequence-dicts0-3": POOLED_SEEDS_LABEL,
-                        "how-sequence-w500-dicts0-3": "HOW+HOG servo, goal sequence, 500 words, dictionary seeds 0-3 pooled",
-                        "how-sequence-tasks-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera and dictionary "
-                                                       "(flatten, place: wide camera, 60 demos, 500 words; fold: main "
-                                                       "camera, 500 words), dictionary seeds 0-3 pooled",
                         "how-sequence-pairs-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera, dictionary and "
-                                                       "word pairing (flatten, place: final; fold: next), dictionary "
+                                                       "word pairing (flatten, place: wide camera, 60 demos, final "
+                                                       "pairs; fold: main camera, next pairs; 500 words), dictionary "
                                                        "seeds 0-3 pooled",
+                        "how-sequence-chosen-dicts0-3": "HOW+HOG servo, as the row below, fold's demos under randomized "
+                                                        "visuals, place without the lift stage and with goal-local "
+                                                        "words on its last goal, dictionary seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
-                                        ("how-sequence-pairs-dicts0-3", "how-sequence-tasks-dicts0-3",
-                                         "how-sequence-dicts0-3",
-                                         "how-sequence-w500-dicts0-3", "how-sequence",
-                                         "how-sequence-dict1", "how-sequence-dict2", "how-sequence-dict3",
-                                         "how-sequence-visdemos", "how-sequence-wide", "how-single",
+                                        ("how-sequence-chosen-dicts0-3", "how-sequence-pairs-dicts0-3",
+                                         "how-sequence-dicts0-3", "how-sequence", "how-sequence-dict1",
+                                         "how-sequence-dict2", "how-sequence-dict3", "how-single",
                                          "interaction-sequence", "broyden-sequence", "random", "expert"),
                                         servo_labels)
     if (a.materials / "summary.json").is_file():

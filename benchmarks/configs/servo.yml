@@ -2,7 +2,7 @@
 # The robot-only tasks, the dictionary servo with one goal (single) and with the task's goal sequence
 # (goals from the task geometry, switched on the paper's i* rule plus the convergence rule), the L+ and
 # Broyden servos on the same goal list, the scripted expert and random motion; default and randomized
-# visuals; held-out seeds 2000-2019. 3 tasks x 23 methods x 2 conditions x 20 seeds = 2,760 episodes.
+# visuals; held-out seeds 2000-2019. 3 tasks x 17 methods x 2 conditions x 20 seeds = 2,040 episodes.
 name: servo
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 2000-2019
@@ -52,89 +52,18 @@ methods:
     goal_mode: sequence
     params: *sequence
     dictionary: {seed: 3}
-  # the same with 500 words from 15000 pairs (the same 20 demonstrations), dictionary seeds 0-3. Validation
-  # seeds 500-559, pooled over the four dictionaries (240 episodes a task), against 300 words from 5000
-  # pairs: fold 45.0% -> 53.8% (seeds 520-559 alone, which an earlier 20-seed check on 500-519 had not
-  # seen: 43.8% -> 52.5%), flatten 51.2% -> 44.2%, place 19.6% -> 21.2%
-  - method: how
-    name: how-sequence-w500-dict0
-    goal_mode: sequence
-    params: *sequence
-    dictionary: {seed: 0, n_pairs: 15000, n_words: 500}
-  - method: how
-    name: how-sequence-w500-dict1
-    goal_mode: sequence
-    params: *sequence
-    dictionary: {seed: 1, n_pairs: 15000, n_words: 500}
-  - method: how
-    name: how-sequence-w500-dict2
-    goal_mode: sequence
-    params: *sequence
-    dictionary: {seed: 2, n_pairs: 15000, n_words: 500}
-  - method: how
-    name: how-sequence-w500-dict3
-    goal_mode: sequence
-    params: *sequence
-    dictionary: {seed: 3, n_pairs: 15000, n_words: 500}
-  # the same with a dictionary from demonstrations recorded under randomized visuals (validation
-  # seeds 500-519, default / randomized visuals, without hold_converged: fold 45 / 30% -> 60 / 50%,
-  # place 30 / 30% -> 15 / 50%, flatten 65 / 55% -> 55 / 40%; measured before the paired draws of
-  # 2026-12-16, when the demonstrations and the randomized-visuals episodes had other starts)
-  - method: how
-    name: how-sequence-visdemos
-    goal_mode: sequence
-    params: *sequence
-    dictionary:
-      randomize_visuals: true
-  # the same through the wide camera (cloth_envs' camera="wide": the whole cloth and both grippers
-  # in every expert frame), its dictionary from 60 demonstrations (seeds 0-59), 15000 pairs, 500
-  # words. Validation seeds 500-519, place: main camera 30% (20 demos) / 20% (60 demos), wide 30%
-  # (20 demos) / 50% (60 demos) / 45% (100 demos, 500 words); fold with it 15% (main: 60%).
-  - method: how
-    name: how-sequence-wide
-    camera: wide
-    goal_mode: sequence
-    params: *sequence
-    dictionary:
-      seeds: 0-59
-      n_pairs: 15000
-      n_words: 500
-  # the goal-sequence servo with each task's camera and dictionary chosen on validation seeds 500-559
-  # (success with dictionary seeds 0 / 1; measured on 2026-12-17 on an AMD EPYC, whose servo rows
-  # differ from the earlier machine's, see the README): flatten and place through the wide camera with
-  # 60 demos and 500 words (flatten 60.0 / 61.7%, against 58.3 / 46.7% through the main camera with 300
-  # words; place 50.0 / 45.0%, against 10.0 / 11.7%), fold through the main camera with 500 words from
-  # 15000 pairs (pooled over dictionary seeds 0-3, 240 episodes: 52.5% against 49.2% with 300 words;
-  # the earlier machine 53.8% against 45.0%; the wide camera scored 15% against 60% on 500-519 there).
-  # Dictionary seeds 0-3, pooled below.
-  - &tasks
-    method: how
-    name: how-sequence-tasks-dict0
-    goal_mode: sequence
-    params: *sequence
-    camera: {ClothFold-v0: null, default: wide}
-    dictionary:
-      ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500}
-      ClothFold-v0: {seed: 0, n_pairs: 15000, n_words: 500}
-      ClothPlace-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500}
-  - <<: *tasks
-    name: how-sequence-tasks-dict1
-    dictionary:
-      ClothFlatten-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500}
-      ClothFold-v0: {seed: 1, n_pairs: 15000, n_words: 500}
-      ClothPlace-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500}
-  - <<: *tasks
-    name: how-sequence-tasks-dict2
-    dictionary:
-      ClothFlatten-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500}
-      ClothFold-v0: {seed: 2, n_pairs: 15000, n_words: 500}
-      ClothPlace-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500}
-  - <<: *tasks
-    name: how-sequence-tasks-dict3
-    dictionary:
-      ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
-      ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500}
-      ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500}
+  # Rows run in this profile until 2026-12-17 and dropped since (their dictionaries are in the git
+  # history of this file; held-out seeds 2000-2019, pooled over dictionary seeds 0-3 where so named,
+  # success default / randomized visuals, flatten, place, fold): 500 words from 15000 pairs of the 20
+  # demos (pooled) 56 / 56%, 25 / 20%, 50 / 40%; demos recorded under randomized visuals 55 / 55%,
+  # 15 / 5%, 25 / 25%; the wide camera with 60 demos and 500 words 80 / 75%, 45 / 50%, 20 / 15%; each
+  # task's camera and dictionary (flatten and place wide with 60 demos, fold main, 500 words, random
+  # pairs; pooled) 69 / 68%, 39 / 41%, 50 / 40%. Validation that chose the settings below: flatten and
+  # place through the wide camera with 60 demos and 500 words (seeds 500-559, dictionary seeds 0 / 1:
+  # flatten 60.0 / 61.7% against 58.3 / 46.7% through the main camera with 300 words; place 50.0 /
+  # 45.0% against 10.0 / 11.7%), fold through the main camera with 500 words from 15000 pairs (pooled
+  # over dictionary seeds 0-3: 52.5% against 49.2% with 300 words; the wide camera 15% against 60% on
+  # 500-519).
   # the same with each task's word pairing (dictionary `pairs`; random pairs above): flatten and place
   # pair each frame with its demonstration's last frame (`final`: a word is (s - s*, r - r*) toward
   # where the demonstration ends, the paper's definition of a word), fold with the next frame where its
@@ -176,14 +105,63 @@ methods:
       ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
       ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500, pairs: next}
       ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+  # the same with the settings chosen last (flatten as above, to the last bit). Fold's dictionary from
+  # its 20 demonstrations recorded under randomized visuals (`randomize_visuals: true`; validation seeds
+  # 500-559, dictionary seeds 0 / 1, success default / randomized visuals: 70.0 / 70.0% and 65.0 /
+  # 63.3%, against 65.0 / 53.3% and 73.3 / 73.3% from the default demos: pooled 67.5 / 66.7% against
+  # 69.2 / 63.3%, the gap 0.8 points against 5.8). Place's final approach on goal-local words and
+  # without the lift stage: ClothPlace-v0's sequence is carried, placed (`env:
+  # {intermediate_goals: [carried]}`; with the lift the servo reached the last goal at steps 33-58,
+  # without it at 12-48), and on the last goal the servo codes the error over the goal-local words of
+  # the 10 demonstrations whose last frame is nearest the goal image's feature (`local_demos: 10`; the
+  # dictionary stores the final pairs of every 3rd frame, `local_stride: 3`). Validation seeds 500-559,
+  # place, success with dictionary seeds 0 / 1 / 2 / 3 (pooled), against 55.0 / 63.3 / 56.7 / 60.0%
+  # (58.8%) for the row above: without the lift 60.0 / 68.3 / 58.3 / 66.7% (63.3%); with it and the
+  # goal-local words 65.0 / 68.3 / 68.3 / 68.3% (67.5%). local_demos 5 / 10 / 15 / 20 (seed 0): 51.7 /
+  # 66.7 / 65.0 / 63.3%; only the N words of the 10 nearest demos: 60.0% (seed 0); words within 0.3 m
+  # of the goal instead of the nearest demos: 43.3%. With the true r - r* in place of the coded one
+  # the same loop reaches 87.5% (seeds 500-539): the visual estimate is what is left (the cosine of the
+  # coded and the true r - r* falls from 0.94-0.99 beyond 20 cm to 0.13-0.26 within 10 cm, N words).
+  - &local
+    <<: *pairs
+    name: how-sequence-chosen-dict0
+    params: &local_params
+      <<: *sequence
+      local_demos: {ClothPlace-v0: 10, default: null}
+    env: &carried {ClothPlace-v0: {intermediate_goals: [carried]}, default: {}}
+    dictionary:
+      ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 0, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothPlace-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
+  - <<: *local
+    name: how-sequence-chosen-dict1
+    dictionary:
+      ClothFlatten-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 1, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothPlace-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
+  - <<: *local
+    name: how-sequence-chosen-dict2
+    dictionary:
+      ClothFlatten-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 2, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothPlace-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
+  - <<: *local
+    name: how-sequence-chosen-dict3
+    dictionary:
+      ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+      ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
+  # the L+ and Broyden servos on the lead row's goal list (place: carried, placed) and settings
   - method: interaction
     name: interaction-sequence
     goal_mode: sequence
     params: *sequence
+    env: *carried
   - method: broyden
     name: broyden-sequence
     goal_mode: sequence
     params: *sequence
+    env: *carried
 dictionary:
   seeds: 0-19
   feature: how+hog
@@ -198,9 +176,7 @@ report:
   # dictionary's draw; its interval resamples the episodes, so it holds the dictionaries as sampled
   pools:
     how-sequence-dicts0-3: [how-sequence, how-sequence-dict1, how-sequence-dict2, how-sequence-dict3]
-    how-sequence-w500-dicts0-3: [how-sequence-w500-dict0, how-sequence-w500-dict1, how-sequence-w500-dict2,
-                                 how-sequence-w500-dict3]
-    how-sequence-tasks-dicts0-3: [how-sequence-tasks-dict0, how-sequence-tasks-dict1, how-sequence-tasks-dict2,
-                                  how-sequence-tasks-dict3]
     how-sequence-pairs-dicts0-3: [how-sequence-pairs-dict0, how-sequence-pairs-dict1, how-sequence-pairs-dict2,
                                   how-sequence-pairs-dict3]
+    how-sequence-chosen-dicts0-3: [how-sequence-chosen-dict0, how-sequence-chosen-dict1, how-sequence-chosen-dict2,
+                                  how-sequence-chosen-dict3]
