@@ -119,7 +119,8 @@ methods:
   # (58.8%) for the row above: without the lift 60.0 / 68.3 / 58.3 / 66.7% (63.3%); with it and the
   # goal-local words 65.0 / 68.3 / 68.3 / 68.3% (67.5%). local_demos 5 / 10 / 15 / 20 (seed 0): 51.7 /
   # 66.7 / 65.0 / 63.3%; only the N words of the 10 nearest demos: 60.0% (seed 0); words within 0.3 m
-  # of the goal instead of the nearest demos: 43.3%. With the true r - r* in place of the coded one
+  # of the goal instead of the nearest demos: 43.3%; 150 demonstrations (seeds 0-149) with local_demos
+  # 10 / 20 / 30: 63.8 / 67.5 / 69.6% (pooled over seeds 0-3), within noise of 67.5%, so 60 stay. With the true r - r* in place of the coded one
   # the same loop reaches 87.5% (seeds 500-539): the visual estimate is what is left (the cosine of the
   # coded and the true r - r* falls from 0.94-0.99 beyond 20 cm to 0.13-0.26 within 10 cm, N words).
   - &local
