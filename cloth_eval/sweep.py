@@ -226,8 +226,9 @@ class MethodEntry:
     for every task or a ``{task: settings}`` mapping (a task without an entry: the sweep's);
     ``camera`` is the camera of the method's envs and of its dictionary's demonstrations, one
     for every task or a ``{task: camera}`` mapping (None: the env's default). ``env``: further
-    keyword arguments of the method's envs (not of its demonstrations), one mapping for every task
-    or a ``{task: mapping}`` one (e.g. ClothPlace-v0's ``intermediate_goals``)."""
+    keyword arguments of the method's envs (not of its demonstrations), per task (the config's
+    section is one mapping for every task or a ``{task: mapping}`` one, e.g. ClothPlace-v0's
+    ``intermediate_goals``)."""
 
     label: str
     method: str
@@ -235,10 +236,10 @@ class MethodEntry:
     goal_mode: Any = None
     dictionary: DictionarySettings | Mapping[str, DictionarySettings] | None = None
     camera: str | Mapping[str, str | None] | None = None
-    env: Mapping[str, Any] = field(default_factory=dict)
+    env: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def env_for(self, task: str) -> dict[str, Any]:
-        return dict(self.env.get(task, self.env.get("default", {})) if _env_per_task(self.env) else self.env)
+        return dict(self.env.get(task, {}))
 
     def camera_for(self, task: str) -> str | None:
         return self.camera.get(task) if isinstance(self.camera, Mapping) else self.camera
@@ -375,30 +376,25 @@ def per_task(value: Any, task: str) -> Any:
     return value
 
 
-def _env_per_task(value: Mapping[str, Any]) -> bool:
-    import cloth_envs
-
-    return bool(value) and all(k in cloth_envs.TASKS or k == "default" for k in value)
-
-
-def _method_env(where: str, value: Any, tasks: Sequence[str]) -> dict[str, Any]:
-    """A method's ``env`` section, checked: env kwargs the task's env class takes, none that the
-    sweep sets elsewhere (``obs_mode``; ``camera``, the conditions' keys)."""
+def _method_env(where: str, value: Any, tasks: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """A method's ``env`` section, resolved per task (:func:`per_task`; a mapping is per task when
+    all its keys are task ids or ``default``) and checked: env kwargs the task's env class takes,
+    none that the sweep sets elsewhere (``obs_mode``; ``camera``, ``goal_mode``, the conditions' keys)."""
     import inspect
 
     import cloth_envs
     from cloth_envs.env import ClothEnv
 
     if value is None:
-        return {}
+        return {t: {} for t in tasks}
     if not isinstance(value, Mapping):
         raise _fail(where, value, "expected a mapping of env keyword arguments (or of task ids to such mappings)")
-    per = _env_per_task(value)
-    missing = [t for t in tasks if per and t not in value and "default" not in value]
-    if missing:
-        raise _fail(where, value, f"no value for task(s) {missing}; add them or a 'default'")
+    per = bool(value) and all(k in cloth_envs.TASKS or k == "default" for k in value)
+    if per:
+        _check_per_task(where, value, tasks)
+    out = {}
     for t in tasks:
-        kw = value.get(t, value.get("default", {})) if per else value
+        kw = per_task(value, t) if per else value
         if not isinstance(kw, Mapping):
             raise _fail(f"{where}.{t}" if per else where, kw, "expected a mapping of env keyword arguments")
         module, name = cloth_envs.TASKS[t].entry_point.split(":")
@@ -410,7 +406,8 @@ def _method_env(where: str, value: Any, tasks: Sequence[str]) -> dict[str, Any]:
                             "'camera' or 'goal_mode' key, or a condition), not by a method's env section")
             if k not in takes:
                 raise _fail(f"{where}.{k}", kw[k], f"{t} takes no env argument {k!r}; it takes {sorted(takes)}")
-    return {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in value.items()}
+        out[t] = dict(kw)
+    return out
 
 
 def _check_per_task(where: str, value: Any, tasks: Sequence[str]) -> None:

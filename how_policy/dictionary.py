@@ -429,6 +429,21 @@ def _check_anchors(anchors: Sequence[np.ndarray] | None, lengths: np.ndarray) ->
     return out
 
 
+def _pair_words(features: Sequence[np.ndarray], configs: Sequence[np.ndarray], k: np.ndarray, p: np.ndarray,
+                q: np.ndarray, frame_rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """The words of frame pairs ``(k, p, q)``: ``Δs = (s_p - s_q) / dt`` (float32) and
+    ``Δr = (r_p - r_q) / dt`` (float64), ``dt = (p - q) / C_fr``."""
+    dt = (p - q) / float(frame_rate)
+    ds = np.empty((k.size, features[0].shape[1]), dtype=np.float32)
+    dr = np.empty((k.size, configs[0].shape[1]), dtype=np.float64)
+    for i in range(len(features)):
+        m = k == i
+        if m.any():
+            ds[m] = (features[i][p[m]] - features[i][q[m]]) / dt[m, None].astype(np.float32)
+            dr[m] = (configs[i][p[m]] - configs[i][q[m]]) / dt[m, None]
+    return ds, dr
+
+
 def goal_local_words(features: Sequence[np.ndarray], configs: Sequence[np.ndarray], frame_rate: float,
                      stride: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The goal-local arrays (:data:`LOCAL_ARRAYS`, module doc): per trajectory k of T_k frames, the
@@ -436,18 +451,15 @@ def goal_local_words(features: Sequence[np.ndarray], configs: Sequence[np.ndarra
     ``s_{T_k - 1}`` as the group's goal. Inputs as :func:`build_dictionary` checks them."""
     if isinstance(stride, (bool, np.bool_)) or not isinstance(stride, (int, np.integer)) or stride < 1:
         raise ValueError(f"local_stride must be an integer >= 1 (frames), got {stride!r}")
-    ds, dr, grp, goals = [], [], [], []
-    for k, (f, c) in enumerate(zip(features, configs)):
-        last = f.shape[0] - 1
-        p = np.arange(last - int(stride), -1, -int(stride))[::-1]
-        dt = ((p - last) / float(frame_rate))[:, None]
-        ds.append(((f[p] - f[last]) / dt.astype(np.float32)).astype(np.float32))
-        dr.append(((c[p] - c[last]) / dt).astype(np.float32))
-        grp.append(np.full(p.size, k, np.int32))
-        goals.append(f[last])
-    if not sum(g.size for g in grp):
+    last = [f.shape[0] - 1 for f in features]
+    p = [np.arange(n - int(stride), -1, -int(stride))[::-1] for n in last]
+    k = np.concatenate([np.full(x.size, i, np.int64) for i, x in enumerate(p)])
+    if not k.size:
         raise ValueError(f"local_stride={stride}: no trajectory has more than {stride} frames, so no goal-local word")
-    return np.concatenate(ds), np.concatenate(dr), np.concatenate(grp), np.stack(goals).astype(np.float32)
+    q = np.concatenate([np.full(x.size, n, np.int64) for x, n in zip(p, last)])
+    ds, dr = _pair_words(features, configs, k, np.concatenate(p), q, frame_rate)
+    goals = np.stack([f[n] for f, n in zip(features, last)]).astype(np.float32)
+    return ds, dr.astype(np.float32), k.astype(np.int32), goals
 
 
 def build_dictionary(
@@ -503,14 +515,7 @@ def build_dictionary(
 
     local = () if local_stride is None else goal_local_words(feats, confs, frame_rate, local_stride)
     k, p, q = sample_word_pairs([f.shape[0] for f in feats], n_pairs, rng, pairs, anchors)  # checks pairs, anchors
-    dt = (p - q) / float(frame_rate)
-    ds = np.empty((n_pairs, D), dtype=np.float32)
-    dr = np.empty((n_pairs, n_dof), dtype=np.float64)
-    for i in range(len(feats)):
-        m = k == i
-        if m.any():
-            ds[m] = (feats[i][p[m]] - feats[i][q[m]]) / dt[m, None].astype(np.float32)
-            dr[m] = (confs[i][p[m]] - confs[i][q[m]]) / dt[m, None]
+    ds, dr = _pair_words(feats, confs, k, p, q, frame_rate)
     n_samples = n_pairs
     if n_words < n_pairs:
         from sklearn.cluster import KMeans

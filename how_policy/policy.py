@@ -8,6 +8,7 @@ sequence) and the SB3 ``predict`` interface live in :class:`how_policy.servo.Ser
 
 from __future__ import annotations
 
+import functools
 from typing import Any, Sequence
 
 import numpy as np
@@ -88,13 +89,11 @@ class DictionaryServoPolicy(ServoPolicyBase):
         if feature is not None:
             dictionary.check_feature(feature)
         self.dictionary = dictionary
-        self.coder = SparseCoder(
-            dictionary.delta_s, dictionary.delta_r, rho=rho, alpha=alpha, solver=solver, max_atoms=max_atoms
-        )
+        # the coder over the N words, and over the goal-local words of each goal (with the same settings)
+        self._new_coder = functools.partial(SparseCoder, rho=rho, alpha=alpha, solver=solver, max_atoms=max_atoms)
+        self.coder = self._new_coder(dictionary.delta_s, dictionary.delta_r)
         self.rho = float(rho)
         self.alpha = alpha
-        self.solver = solver
-        self.max_atoms = max_atoms
         self.warm_start = bool(warm_start)
         self.local_demos = None if local_demos is None else int(local_demos)
         self._local_coders: dict[bytes, SparseCoder] = {}  # per goal feature, the last few
@@ -146,8 +145,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
         key = np.ascontiguousarray(goal, np.float32).tobytes()
         coder = self._local_coders.get(key)
         if coder is None:
-            ds, dr = self.dictionary.local_words(goal, self.local_demos)
-            coder = SparseCoder(ds, dr, rho=self.rho, alpha=self.alpha, solver=self.solver, max_atoms=self.max_atoms)
+            coder = self._new_coder(*self.dictionary.local_words(goal, self.local_demos))
             if len(self._local_coders) >= 8:
                 self._local_coders.pop(next(iter(self._local_coders)))
             self._local_coders[key] = coder
