@@ -64,7 +64,7 @@ def check_lay_down_stages(name: str, value: Any) -> tuple[str, ...]:
 
 
 def lay_down_goals(env: Any, held: tuple[str, ...], far: tuple[str, ...], final: Goal,
-                   tolerance: float, stages: tuple[str, ...] = ("lifted", "carried")) -> list[Goal]:
+                   tolerance: float, stages: tuple[str, ...] = LAY_DOWN_STAGES) -> list[Goal]:
     """Intermediate goals of a lay-down, from the geometry of a cloth hanging from its held edge:
     ``lifted`` (above where it is held now, the held corners as far apart as when flat),
     ``carried`` (above the start of the lay-down beyond the goal), then ``final``."""
