@@ -180,9 +180,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                                                        "word pairing (flatten, place: wide camera, 60 demos, final "
                                                        "pairs; fold: main camera, next pairs; 500 words), dictionary "
                                                        "seeds 0-3 pooled",
-                        "how-sequence-chosen-dicts0-3": "HOW+HOG servo, as the row below, fold's demos under randomized "
-                                                        "visuals, place without the lift stage and with goal-local "
-                                                        "words on its last goal, dictionary seeds 0-3 pooled",
+                        "how-sequence-chosen-dicts0-3": "HOW+HOG servo, as the row below, fold's 100 demos under "
+                                                        "randomized visuals, place without the lift stage, with "
+                                                        "goal-local words on its last goal and a final approach at "
+                                                        "0.3, dictionary seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
                                         ("how-sequence-chosen-dicts0-3", "how-sequence-pairs-dicts0-3",

@@ -123,34 +123,52 @@ methods:
   # 10 / 20 / 30: 63.8 / 67.5 / 69.6% (pooled over seeds 0-3), within noise of 67.5%, so 60 stay. With the true r - r* in place of the coded one
   # the same loop reaches 87.5% (seeds 500-539): the visual estimate is what is left (the cosine of the
   # coded and the true r - r* falls from 0.94-0.99 beyond 20 cm to 0.13-0.26 within 10 cm, N words).
+  # Since the second session of 2026-12-17: fold's dictionary from 100 demonstrations (seeds 0-99, still
+  # under randomized visuals) and place's final approach at approach_speed 0.3. Validation seeds
+  # 500-559, success with dictionary seeds 0 / 1 / 2 / 3 (pooled), default / randomized visuals. Fold,
+  # 20 demos (the row before): 70.0 / 65.0% and 70.0 / 63.3% (seeds 0 / 1); 60 demos: 68.3 / 80.0 / 76.7
+  # / 81.7% (76.7%) and 70.0 / 76.7 / 73.3 / 73.3% (73.3%); 100 demos: 93.3 / 83.3 / 90.0 / 80.0%
+  # (86.7%) and 76.7 / 81.7 / 85.0 / 68.3% (77.9%). Place, approach_speed 0.2 (the row before): 65.0 /
+  # 68.3 / 68.3 / 68.3% (67.5%); 0.3: 68.3 / 71.7 / 70.0 / 70.0% (70.0%); 0.4: 68.3 / 70.0% (seeds 0 /
+  # 1); 0.3 with approach_error 0.5: 73.3 / 71.7 / 66.7 / 70.0% (70.4%), with 0.7: 61.7 / 68.3%. Tried
+  # there and left out (seeds 0 / 1 unless named): place's demonstrations with exploration noise 0.04
+  # (58.3 / 65.0%); place with stall_window 10 (71.7 / 65.0 / 61.7 / 60.0%, 64.6%) or 15 (50% on seed
+  # 0); 60 demonstrations whose expert, after laying the cloth down, drags it 5 cm / 0.3 rad away and
+  # back (130 steps; 60.0 / 60.0%); 100 demonstrations under randomized visuals (68.3 / 60.0%);
+  # goal-local words grouped by goal passage (place 48.3 / 58.3%, 13.3 / 13.3% when every goal of the
+  # sequence used them; fold 60.0% on seed 0); fold with goal-local words on its last goal (56.7 /
+  # 53.3%), with them only from the frames after the demonstration passed "over" (73.3 / 66.7%), with
+  # the final approach (approach_error 0.6: 65.0 / 61.7%, also with approach_rise 0: 65.0 / 61.7%),
+  # stall_window 3 (63.3 / 51.7%) or 8 (68.3% on seed 0).
   - &local
     <<: *pairs
     name: how-sequence-chosen-dict0
     params: &local_params
       <<: *sequence
       local_demos: {ClothPlace-v0: 10, default: null}
+      approach_speed: {ClothPlace-v0: 0.3, default: null}
     env: &carried {ClothPlace-v0: {intermediate_goals: [carried]}, default: {}}
     dictionary:
       ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 0, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothFold-v0: {seed: 0, seeds: 0-99, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
       ClothPlace-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
   - <<: *local
     name: how-sequence-chosen-dict1
     dictionary:
       ClothFlatten-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 1, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothFold-v0: {seed: 1, seeds: 0-99, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
       ClothPlace-v0: {seed: 1, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
   - <<: *local
     name: how-sequence-chosen-dict2
     dictionary:
       ClothFlatten-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 2, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothFold-v0: {seed: 2, seeds: 0-99, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
       ClothPlace-v0: {seed: 2, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
   - <<: *local
     name: how-sequence-chosen-dict3
     dictionary:
       ClothFlatten-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
-      ClothFold-v0: {seed: 3, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
+      ClothFold-v0: {seed: 3, seeds: 0-99, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}
       ClothPlace-v0: {seed: 3, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final, local_stride: 3}
   # the L+ and Broyden servos on the lead row's goal list (place: carried, placed) and settings
   - method: interaction
