@@ -134,7 +134,8 @@ methods:
   # there and left out (seeds 0 / 1 unless named): place's demonstrations with exploration noise 0.04
   # (58.3 / 65.0%); place with stall_window 10 (71.7 / 65.0 / 61.7 / 60.0%, 64.6%) or 15 (50% on seed
   # 0); 60 demonstrations whose expert, after laying the cloth down, drags it 5 cm / 0.3 rad away and
-  # back (130 steps; 60.0 / 60.0%); 100 demonstrations under randomized visuals (68.3 / 60.0%);
+  # back (130 steps; 60.0 / 60.0%); 100 demonstrations under randomized visuals (68.3 / 60.0%); goal
+  # images settled for 1 s instead of 0.25 (`goal_settle: 1.0`, with approach_speed 0.3: 70.0 / 71.7%);
   # goal-local words grouped by goal passage (place 48.3 / 58.3%, 13.3 / 13.3% when every goal of the
   # sequence used them; fold 60.0% on seed 0); fold with goal-local words on its last goal (56.7 /
   # 53.3%), with them only from the frames after the demonstration passed "over" (73.3 / 66.7%), with
