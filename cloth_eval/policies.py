@@ -111,6 +111,10 @@ class GoalListServo:
     takes ``env.unwrapped.background_image`` of the env the servo was built for, which is right when
     that env is the one stepped (a one-env ``DummyVecEnv``) or the visuals are not randomized (the
     background then is the same in every episode).
+
+    A servo with ``keep_separation`` gets the robot's own configuration r with every observation
+    (``"configuration"``, from ``env.unwrapped.robot_gripper_positions()`` of the env it was built
+    for: the proprioception a real robot reports, not the cloth's state).
     """
 
     def __init__(self, servo: Any, env: Any = None) -> None:
@@ -142,6 +146,14 @@ class GoalListServo:
                 feature.set_background(background)
         if self.own_goals and isinstance(observation, Mapping):
             observation = {"image": observation["image"]}
+        if getattr(self.servo, "keep_separation", False):
+            if self.env is None:
+                raise ValueError("keep_separation needs the robot's configuration: build the servo with its env "
+                                 "(make_policy(method, env, ...))")
+            if not isinstance(observation, Mapping):
+                observation = {"image": observation}
+            r = np.asarray(self.env.unwrapped.robot_gripper_positions(), np.float64).ravel()
+            observation = {**observation, "configuration": r}
         return self.servo.predict(observation, state, episode_start, deterministic)
 
     def __getattr__(self, name: str) -> Any:  # the servo's own attributes (gain, remaining_goals, ...)
@@ -212,8 +224,8 @@ class PolicySpec:
 
 
 _SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window", "stall_progress", "stall_speed",
-                 "hold_converged", "approach_error", "approach_speed", "approach_rise", "max_step", "control_rate",
-                 "saturation")
+                 "stall_drop", "hold_converged", "approach_error", "approach_speed", "approach_rise",
+                 "keep_separation", "max_step", "control_rate", "saturation")
 
 
 def _rl_build(algo: str) -> Callable[..., Any]:

@@ -73,6 +73,7 @@ class _EnvState:
     holding: bool = False  # hold_converged / approach_rise: holds still from now on
     rel: float = float("nan")  # relative error of the active goal at the last step (sequence mode)
     approach_min: float = float("inf")  # smallest relative error on the last goal left (approach_error)
+    separation: float | None = None  # keep_separation: the grippers' distance at the first step
     extra: dict = field(default_factory=dict)  # controller-specific state
 
 
@@ -128,6 +129,24 @@ class ServoPolicyBase:
       raised success from 42.5% to 55% (main camera: 22.5% to 30%); on ClothFold-v0 (55% -> 50%)
       and ClothFlatten-v0 (65%, unchanged) it did not help, so it is off by default and set per
       task (``benchmarks/configs``).
+      With ``stall_drop`` > 0 the stall rule also needs the goal's relative error to have fallen to at
+      most ``(1 - stall_drop)`` times its value at the goal's first step: features laid out on image
+      grids give a flat error while the cloth and the goal image do not overlap yet, which is not
+      convergence (ClothPlace-v0, carried goal, the loop fed the true r - r*: the relative error stayed
+      at 0.93-1.00 while the grippers closed half of the way, and all 4 of its failures on validation
+      seeds 500-559 left that goal 21-38 cm off at steps 12-20; ``stall_drop=0.2``: 60 of 60).
+      Off (0) by default and set per task (``benchmarks/configs``).
+
+    Action settings:
+
+    * ``keep_separation`` (two grippers, ``n_dof=6``): every action is corrected so that the distance
+      between the two grippers stays what it was at the first step of the episode (the length of the
+      held edge); the mean displacement is kept and only the difference is changed, then the action is
+      saturated again. It needs the robot's own configuration (``"configuration"`` in a dict
+      observation, or ``predict_features(..., configuration=...)``), never the cloth's state. Why: a
+      sum of words from demonstrations held at other edge orientations commands differential motions
+      that are not rotations of the held edge (ClothPlace-v0, validation seeds 500-559, dictionary 0:
+      the separation of 14 of the 19 failures ended 0.27-0.56 m against 0.40). Off by default.
 
     A dict observation with a ``"goal_image"`` entry gives each batch element its own single goal
     and overrides the goals set with :meth:`set_goals`.
@@ -153,6 +172,8 @@ class ServoPolicyBase:
         approach_error: float | None = None,
         approach_speed: float = 0.2,
         approach_rise: float | None = 0.03,
+        stall_drop: float = 0.0,
+        keep_separation: bool = False,
     ) -> None:
         if goal_mode not in GOAL_MODES:
             raise ValueError(f"goal_mode must be one of {GOAL_MODES}, got {goal_mode!r}")
@@ -169,6 +190,11 @@ class ServoPolicyBase:
             raise ValueError(f"stall_window must be an integer >= 0 (steps; 0: off), got {stall_window!r}")
         stall_progress = as_number("stall_progress", stall_progress, low=0.0, high=1.0, high_open=True, none=False)
         stall_speed = as_number("stall_speed", stall_speed, low=0.0, low_open=True, high=1.0, none=False)
+        stall_drop = as_number("stall_drop", stall_drop, low=0.0, high=1.0, high_open=True, none=False)
+        if not isinstance(keep_separation, (bool, np.bool_)):
+            raise ValueError(f"keep_separation must be True or False, got {keep_separation!r}")
+        if keep_separation and n_dof != 6:
+            raise ValueError(f"keep_separation keeps the distance of two 3-D grippers (n_dof=6), got n_dof={n_dof}")
         if saturation not in ("scale", "clip"):
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
         if not isinstance(hold_converged, (bool, np.bool_)):
@@ -194,6 +220,8 @@ class ServoPolicyBase:
         self.stall_window = int(stall_window)
         self.stall_progress = float(stall_progress)
         self.stall_speed = float(stall_speed)
+        self.stall_drop = float(stall_drop)
+        self.keep_separation = bool(keep_separation)
         self.hold_converged = bool(hold_converged)
         self.approach_error = approach_error
         self.approach_speed = approach_speed
@@ -400,6 +428,8 @@ class ServoPolicyBase:
             return False
         if st.speeds and st.speeds[-1] > self.stall_speed * st.speeds[0]:
             return False
+        if self.stall_drop > 0 and min(history) > (1.0 - self.stall_drop) * history[0]:
+            return False
         return min(history[-w:]) >= (1.0 - self.stall_progress) * min(history[:-w])
 
     def _obs_goal_features(self, goal_images: np.ndarray) -> np.ndarray:
@@ -434,8 +464,10 @@ class ServoPolicyBase:
         features: np.ndarray,
         goal_features: np.ndarray | None = None,
         episode_start: Any = None,
+        configuration: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Actions for feature vectors ``(D,)``/``(B, D)``; per-element goals optional."""
+        """Actions for feature vectors ``(D,)``/``(B, D)``; per-element goals optional;
+        ``configuration`` ``(n_dof,)``/``(B, n_dof)``: the robot's r (needed by ``keep_separation``)."""
         s = as_float_array(features, "features", ndim=(1, 2), dtype=np.float32)
         single = s.ndim == 1
         s2 = np.ascontiguousarray(np.atleast_2d(s))
@@ -446,8 +478,9 @@ class ServoPolicyBase:
             g2 = np.atleast_2d(g)
             if g2.shape != s2.shape:
                 raise ValueError(f"goal_features {g.shape} do not match features {s.shape}")
+        config = self._configuration(configuration, s2.shape[0])
         fresh = self._ensure_envs(s2.shape[0], episode_start)
-        act = self._step(s2, g2, fresh)
+        act = self._step(s2, g2, fresh, config)
         return act[0] if single else act
 
     def predict(
@@ -460,13 +493,14 @@ class ServoPolicyBase:
         """SB3-style ``predict``: actions ``(n_dof,)`` or ``(B, n_dof)`` float32 and ``None``.
 
         ``observation``: an image (HWC/CHW uint8), a batch (BHWC/BCHW), or a dict with
-        ``"image"`` and optionally ``"goal_image"`` (single or batched). ``state`` is ignored
+        ``"image"`` and optionally ``"goal_image"`` (single or batched) and ``"configuration"`` (the
+        robot's r, ``(n_dof,)`` or ``(B, n_dof)``; needed by ``keep_separation``). ``state`` is ignored
         (episode state is kept per batch index and reset where ``episode_start`` is true);
         the controller is deterministic.
         """
         if not isinstance(deterministic, (bool, np.bool_)):
             raise ValueError(f"deterministic must be True or False, got {deterministic!r}")
-        goal_imgs = None
+        goal_imgs = configuration = None
         if isinstance(observation, Mapping):
             if "image" not in observation:
                 raise ValueError(f"dict observation needs an 'image' key, got keys {sorted(observation)}")
@@ -477,15 +511,57 @@ class ServoPolicyBase:
                     raise ValueError(
                         f"goal_image batch {goal_imgs.shape[0]} does not match image batch {images.shape[0]}"
                     )
+            configuration = observation.get("configuration")
         else:
             images, single = as_image_batch(observation)
+        config = self._configuration(configuration, images.shape[0])
         feats = self.extract_features(images)
         fresh = self._ensure_envs(images.shape[0], episode_start)
         goals = self._obs_goal_features(goal_imgs) if goal_imgs is not None else None
-        act = self._step(feats, goals, fresh)
+        act = self._step(feats, goals, fresh, config)
         return (act[0] if single else act), None
 
-    def _step(self, feats: np.ndarray, goals: np.ndarray | None, fresh: np.ndarray) -> np.ndarray:
+    def _configuration(self, configuration: Any, batch: int) -> np.ndarray | None:
+        """The robot configurations ``(B, n_dof)`` given with an observation, checked (None if not
+        given and not needed)."""
+        if configuration is None:
+            if self.keep_separation:
+                raise ValueError("keep_separation needs the robot's configuration: pass a dict observation with "
+                                 f"'configuration' (the grippers' positions, {self.n_dof} values per env) or "
+                                 "predict_features(..., configuration=...)")
+            return None
+        r = as_float_array(configuration, "configuration", ndim=(1, 2))
+        r = np.atleast_2d(r)
+        if r.shape != (batch, self.n_dof):
+            raise ValueError(f"configuration: expected shape ({self.n_dof},) or ({batch}, {self.n_dof}), "
+                             f"got {np.shape(configuration)}")
+        return r
+
+    def _keep_separation(self, act: np.ndarray, config: np.ndarray) -> np.ndarray:
+        """Actions corrected so that each env's grippers end the step at the distance they had at its
+        first step (``keep_separation``); envs holding still are left alone."""
+        out = act.astype(np.float64)
+        ms = np.broadcast_to(np.asarray(self.max_step, np.float64), (self.n_dof,)).reshape(2, 3)
+        for b, st in enumerate(self._envs[:act.shape[0]]):
+            p = config[b].reshape(2, 3)
+            w = p[0] - p[1]
+            if st.separation is None:
+                st.separation = float(np.linalg.norm(w))
+            if st.holding or st.separation == 0.0:
+                continue
+            d = out[b].reshape(2, 3) * ms
+            mean, diff = d.mean(axis=0), d[0] - d[1]
+            after = w + diff
+            length = float(np.linalg.norm(after))
+            if length == 0.0:
+                continue
+            diff = after * (st.separation / length) - w
+            d = np.stack([mean + diff / 2, mean - diff / 2]) / ms
+            out[b] = (d / max(1.0, float(np.abs(d).max()))).ravel()
+        return out.astype(np.float32)
+
+    def _step(self, feats: np.ndarray, goals: np.ndarray | None, fresh: np.ndarray,
+              config: np.ndarray | None = None) -> np.ndarray:
         B = feats.shape[0]
         env_ids = np.arange(B)
         goals_from_list = goals is None
@@ -516,6 +592,8 @@ class ServoPolicyBase:
                     v[b] = 0.0
                 st.speeds.append(float(np.linalg.norm(v[b])))
         act = velocity_to_action(v, self.control_rate, self.max_step, self.saturation)
+        if self.keep_separation:
+            act = self._keep_separation(act, config)
         if np.any(cap < 1.0):
             peak = np.max(np.abs(act), axis=1)
             act = (act * np.minimum(1.0, cap / np.maximum(peak, 1e-30))[:, None]).astype(np.float32)

@@ -39,7 +39,8 @@ FLAGS = {"dictionary": "dictionary", "model": "model", "gain": "gain", "rho": "r
          "n_components": "n_components", "damping": "damping", "gamma": "gamma", "reach_tol": "reach_tol",
          "stall_window": "stall_window", "stall_progress": "stall_progress", "stall_speed": "stall_speed",
          "hold_converged": "hold_converged", "approach_error": "approach_error",
-         "approach_speed": "approach_speed", "approach_rise": "approach_rise", "local_demos": "local_demos"}
+         "approach_speed": "approach_speed", "approach_rise": "approach_rise", "local_demos": "local_demos",
+         "stall_drop": "stall_drop", "keep_separation": "keep_separation"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -65,6 +66,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="relative error decrease over the window that counts as progress (servos)")
     p.add_argument("--stall-speed", type=float, default=None,
                    help="share of a goal's first commanded speed below which it may count as converged (servos)")
+    p.add_argument("--stall-drop", type=float, default=None,
+                   help="share by which a goal's relative error must have fallen before it may count as "
+                        "converged (servos; default 0)")
+    p.add_argument("--keep-separation", action="store_true", default=None,
+                   help="keep the two grippers' distance at its first-step value (servos; reads the robot's "
+                        "configuration)")
     p.add_argument("--hold-converged", action="store_true", default=None,
                    help="hold still once converged on the last goal of a sequence (servos)")
     p.add_argument("--approach-error", type=float, default=None,

@@ -440,6 +440,66 @@ def test_a_goal_counts_as_converged_only_once_the_servo_has_slowed_down():
         DictionaryServoPolicy(vfd, None, stall_speed=0.0)
 
 
+def test_a_flat_error_far_from_the_goal_is_not_convergence_with_stall_drop():
+    from how_policy.servo import _EnvState
+
+    _, _, vfd = linear_problem(7)
+    flat = [1.0, 0.97, 0.95, 0.95, 0.95, 0.95, 0.95, 0.95]  # stopped falling, but hardly fell at all
+    near = [1.0, 0.7, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]  # stopped falling after a fall of one half
+    slowed = [1.0, 0.1]
+    off = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5)
+    assert off._stalled(_EnvState(history=flat, speeds=slowed)) and off._stalled(_EnvState(history=near, speeds=slowed))
+    on = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5, stall_drop=0.2)
+    assert not on._stalled(_EnvState(history=flat, speeds=slowed))
+    assert on._stalled(_EnvState(history=near, speeds=slowed))
+    for bad in (-0.1, 1.0, "x"):
+        with pytest.raises(ValueError, match=r"stall_drop must be a number in \[0, 1\)"):
+            DictionaryServoPolicy(vfd, None, stall_drop=bad)
+
+
+def test_keep_separation_holds_the_grippers_distance_and_keeps_their_mean_motion():
+    # Two 3-D grippers 0.4 apart; the dictionary servo commands whatever the words give (here the
+    # differential motion of a point servo in R^6, which changes the distance freely). With
+    # keep_separation every step ends at the first step's distance (to the share lost when a
+    # saturated action is scaled down, made up at the next step), the mean displacement of the two
+    # grippers is the uncorrected one on an unsaturated step, and the configuration must come with
+    # the observation.
+    feat = ProjFeature()
+    vfd = env_dictionary(feat)
+    start = np.array([0.2, 0.0, 0.1, -0.2, 0.0, 0.1])
+    goal = np.array([0.05, 0.1, 0.0, -0.1, -0.15, 0.05])  # 0.27 apart: the free servo closes up
+
+    def run(keep: bool):
+        pol = DictionaryServoPolicy(vfd, feat, gain=3.0, max_step=MAX_STEP, keep_separation=keep)
+        r, acts, seps = start.copy(), [], []
+        for t in range(30):
+            obs = {"image": render(r), "goal_image": render(goal), "configuration": r.copy()}
+            a, _ = pol.predict(obs, episode_start=[t == 0])
+            acts.append(a)
+            r = r + MAX_STEP * a.astype(np.float64)
+            seps.append(np.linalg.norm(r[:3] - r[3:]))
+        return np.array(acts), np.array(seps)
+
+    free, free_seps = run(False)
+    kept, kept_seps = run(True)
+    assert np.abs(kept_seps - 0.4).max() < 1e-3 < 0.03 < np.ptp(free_seps)
+    assert np.abs(kept).max() <= 1.0 and np.abs(kept).max() > 0.5
+    pol = DictionaryServoPolicy(vfd, feat, max_step=MAX_STEP, keep_separation=True)
+    pol._ensure_envs(1, [True])
+    act = np.array([[0.3, -0.2, 0.1, -0.1, 0.2, 0.0]], np.float32)  # closes the grippers up
+    out = pol._keep_separation(act, start[None])[0].astype(np.float64)
+    assert np.abs(out).max() < 1.0  # not rescaled: exact distance, the same mean motion
+    moved = start + MAX_STEP * out
+    assert np.linalg.norm(moved[:3] - moved[3:]) == pytest.approx(0.4, abs=1e-6)
+    assert np.allclose(out[:3] + out[3:], act[0, :3] + act[0, 3:], atol=1e-6)
+    with pytest.raises(ValueError, match="keep_separation needs the robot's configuration"):
+        pol.predict({"image": render(start), "goal_image": render(goal)})
+    with pytest.raises(ValueError, match=r"configuration: expected shape \(6,\) or \(1, 6\), got \(3,\)"):
+        pol.predict({"image": render(start), "goal_image": render(goal), "configuration": start[:3]})
+    with pytest.raises(ValueError, match="keep_separation must be True or False"):
+        DictionaryServoPolicy(vfd, feat, keep_separation="yes")
+
+
 def test_local_demos_code_the_final_goal_over_the_words_of_the_nearest_demonstrations():
     rng = np.random.default_rng(11)
     A = rng.standard_normal((300, NDOF)) / np.sqrt(NDOF)
