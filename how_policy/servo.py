@@ -134,8 +134,12 @@ class ServoPolicyBase:
       grids give a flat error while the cloth and the goal image do not overlap yet, which is not
       convergence (ClothPlace-v0, carried goal, the loop fed the true r - r*: the relative error stayed
       at 0.93-1.00 while the grippers closed half of the way, and all 4 of its failures on validation
-      seeds 500-559 left that goal 21-38 cm off at steps 12-20; ``stall_drop=0.2``: 60 of 60).
-      Off (0) by default and set per task (``benchmarks/configs``).
+      seeds 500-559 left that goal 21-38 cm off at steps 12-20; ``stall_drop=0.2``: 60 of 60). With
+      the coded r - r* and ``keep_separation`` it raised ClothPlace-v0's success on those seeds from
+      70.0% to 73.8% (pooled over four dictionaries; on dictionaries 0 / 1: 75.0 / 71.7% against
+      0.1's 70.0 / 71.7% and 0.3's 70.0 / 66.7%). It can
+      also keep the servo on a goal it never gets near (the carried goal of seed 512, where the coded
+      direction turned away 25 cm out). Off (0) by default and set per task (``benchmarks/configs``).
 
     Action settings:
 
@@ -146,7 +150,11 @@ class ServoPolicyBase:
       observation, or ``predict_features(..., configuration=...)``), never the cloth's state. Why: a
       sum of words from demonstrations held at other edge orientations commands differential motions
       that are not rotations of the held edge (ClothPlace-v0, validation seeds 500-559, dictionary 0:
-      the separation of 14 of the 19 failures ended 0.27-0.56 m against 0.40). Off by default.
+      the separation of 14 of the 19 failures ended 0.27-0.56 m against 0.40). Only for a grasp
+      that starts with the held edge at its length: ClothFlatten-v0's grippers start at the corners
+      of a crumpled cloth, and keeping that distance kept it from being pulled flat (0% success on
+      validation seeds 500-559 against 68-77%); ClothFold-v0 was unchanged (90% against 88%,
+      dictionaries 0 and 1 pooled). Off by default and set per task.
 
     A dict observation with a ``"goal_image"`` entry gives each batch element its own single goal
     and overrides the goals set with :meth:`set_goals`.

@@ -141,13 +141,30 @@ methods:
   # 53.3%), with them only from the frames after the demonstration passed "over" (73.3 / 66.7%), with
   # the final approach (approach_error 0.6: 65.0 / 61.7%, also with approach_rise 0: 65.0 / 61.7%),
   # stall_window 3 (63.3 / 51.7%) or 8 (68.3% on seed 0).
+  # Since 2026-12-17 (third session), place only: the held edge keeps its length (`keep_separation`:
+  # the two grippers' distance stays what it was at the first step; the servo reads the robot's own
+  # configuration for it, never the cloth), a goal is left by the stall rule only once its relative
+  # error has fallen by a fifth (`stall_drop: 0.2`), and the final approach runs at approach_speed 0.4.
+  # Why: with the true r - r* the loop reached 93.3% on seeds 500-559 (dictionary 0), and all 4 of its
+  # failures had left the carried goal 21-38 cm off at steps 12-20, while the feature error still sat
+  # at 0.93-1.00 (the cloth and the goal image did not overlap yet); with stall_drop 0.2: 60 / 60. The
+  # coded loop's failures ended with the separation at 0.27-0.56 m against 0.40 in 14 of 19.
+  # Validation seeds 500-559, success with dictionary seeds 0 / 1 / 2 / 3 (pooled), against 68.3 /
+  # 71.7 / 70.0 / 70.0% (70.0%) for the row before: keep_separation and stall_drop 0.2 75.0 / 71.7 /
+  # 80.0 / 68.3% (73.8%); the same with approach_speed 0.4 80.0 / 73.3 / 80.0 / 66.7% (75.0%), with
+  # 0.5 78.3 / 75.0% (seeds 0 / 1). On dictionary 0: keep_separation alone 70.0%, stall_drop alone
+  # 68.3%; stall_drop 0.1 and 0.3 (with keep_separation, seeds 0 / 1): 70.0 / 71.7% and 70.0 / 66.7%.
+  # Not for flatten (its grippers start at the corners of a crumpled cloth: keeping that distance kept
+  # it from being pulled flat, 0% on seeds 0 / 1) nor fold (90.0 / 90.0% against 93.3 / 83.3%).
   - &local
     <<: *pairs
     name: how-sequence-chosen-dict0
     params: &local_params
       <<: *sequence
       local_demos: {ClothPlace-v0: 10, default: null}
-      approach_speed: {ClothPlace-v0: 0.3, default: null}
+      approach_speed: {ClothPlace-v0: 0.4, default: null}
+      keep_separation: {ClothPlace-v0: true, default: null}
+      stall_drop: {ClothPlace-v0: 0.2, default: null}
     env: &carried {ClothPlace-v0: {intermediate_goals: [carried]}, default: {}}
     dictionary:
       ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
