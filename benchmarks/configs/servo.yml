@@ -156,6 +156,10 @@ methods:
   # 68.3%; stall_drop 0.1 and 0.3 (with keep_separation, seeds 0 / 1): 70.0 / 71.7% and 70.0 / 66.7%.
   # Not for flatten (its grippers start at the corners of a crumpled cloth: keeping that distance kept
   # it from being pulled flat, 0% on seeds 0 / 1) nor fold (90.0 / 90.0% against 93.3 / 83.3%).
+  # Tried beside it and left out (place, dictionary seeds 0 / 1, against 80.0 / 73.3%): approach_rise
+  # 0.05 (75.0 / 78.3%) and 0.1 (73.3 / 73.3%); rho 0.05 (75.0 / 71.7%) and 0.2 (70.0 / 70.0%);
+  # local_demos 20 (78.3 / 76.7%); gain 6 (80.0 / 76.7%); on the last goal, the servo's own last 30 or
+  # 10 transitions added to the goal-local words as words (seed 0: 75.0% and 78.3%).
   - &local
     <<: *pairs
     name: how-sequence-chosen-dict0
