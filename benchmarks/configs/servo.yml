@@ -159,7 +159,8 @@ methods:
   # Tried beside it and left out (place, dictionary seeds 0 / 1, against 80.0 / 73.3%): approach_rise
   # 0.05 (75.0 / 78.3%) and 0.1 (73.3 / 73.3%); rho 0.05 (75.0 / 71.7%) and 0.2 (70.0 / 70.0%);
   # local_demos 20 (78.3 / 76.7%); gain 6 (80.0 / 76.7%); on the last goal, the servo's own last 30 or
-  # 10 transitions added to the goal-local words as words (seed 0: 75.0% and 78.3%).
+  # 10 transitions added to the goal-local words as words (seed 0: 75.0% and 78.3%); keep_separation
+  # that also keeps the held edge level (both grippers at one height: 73.3 / 71.7%).
   - &local
     <<: *pairs
     name: how-sequence-chosen-dict0
