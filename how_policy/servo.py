@@ -139,7 +139,9 @@ class ServoPolicyBase:
       70.0% to 73.8% (pooled over four dictionaries; on dictionaries 0 / 1: 75.0 / 71.7% against
       0.1's 70.0 / 71.7% and 0.3's 70.0 / 66.7%). It can
       also keep the servo on a goal it never gets near (the carried goal of seed 512, where the coded
-      direction turned away 25 cm out). Off (0) by default and set per task (``benchmarks/configs``).
+      direction turned away 25 cm out). ClothFlatten-v0's sequence lost with it (18-30% success against
+      68-82%, validation seeds 500-559, four dictionaries), so it is off (0) by default and set per task
+      (``benchmarks/configs``).
 
     Action settings:
 

@@ -155,7 +155,9 @@ methods:
   # 0.5 78.3 / 75.0% (seeds 0 / 1). On dictionary 0: keep_separation alone 70.0%, stall_drop alone
   # 68.3%; stall_drop 0.1 and 0.3 (with keep_separation, seeds 0 / 1): 70.0 / 71.7% and 70.0 / 66.7%.
   # Not for flatten (its grippers start at the corners of a crumpled cloth: keeping that distance kept
-  # it from being pulled flat, 0% on seeds 0 / 1) nor fold (90.0 / 90.0% against 93.3 / 83.3%).
+  # it from being pulled flat, 0% on seeds 0 / 1) nor fold (90.0 / 90.0% against 93.3 / 83.3%);
+  # stall_drop 0.2 alone lowered flatten to 18.3 / 23.3 / 30.0 / 28.3% (against 68.3 / 76.7 / 81.7 /
+  # 73.3%).
   # Tried beside it and left out (place, dictionary seeds 0 / 1, against 80.0 / 73.3%): approach_rise
   # 0.05 (75.0 / 78.3%) and 0.1 (73.3 / 73.3%); rho 0.05 (75.0 / 71.7%) and 0.2 (70.0 / 70.0%);
   # local_demos 20 (78.3 / 76.7%); gain 6 (80.0 / 76.7%); on the last goal, the servo's own last 30 or
