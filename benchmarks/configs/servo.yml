@@ -162,7 +162,9 @@ methods:
   # 0.05 (75.0 / 78.3%) and 0.1 (73.3 / 73.3%); rho 0.05 (75.0 / 71.7%) and 0.2 (70.0 / 70.0%);
   # local_demos 20 (78.3 / 76.7%); gain 6 (80.0 / 76.7%); on the last goal, the servo's own last 30 or
   # 10 transitions added to the goal-local words as words (seed 0: 75.0% and 78.3%); keep_separation
-  # that also keeps the held edge level (both grippers at one height: 73.3 / 71.7%).
+  # that also keeps the held edge level (both grippers at one height: 73.3 / 71.7%); goal-local words
+  # on the carried goal too (seed 0: 70.0%). stall_speed 1.0 or 0.7 instead of 0.5 gave the same
+  # 80.0 / 73.3%: with stall_drop it no longer binds, and it stays as it was.
   - &local
     <<: *pairs
     name: how-sequence-chosen-dict0
