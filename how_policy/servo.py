@@ -18,7 +18,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .validation import as_float_array, as_image_batch, as_number
+from .validation import as_bool, as_float_array, as_image_batch, as_number
 
 __all__ = ["GOAL_MODES", "velocity_to_action", "ServoPolicyBase"]
 
@@ -201,14 +201,12 @@ class ServoPolicyBase:
         stall_progress = as_number("stall_progress", stall_progress, low=0.0, high=1.0, high_open=True, none=False)
         stall_speed = as_number("stall_speed", stall_speed, low=0.0, low_open=True, high=1.0, none=False)
         stall_drop = as_number("stall_drop", stall_drop, low=0.0, high=1.0, high_open=True, none=False)
-        if not isinstance(keep_separation, (bool, np.bool_)):
-            raise ValueError(f"keep_separation must be True or False, got {keep_separation!r}")
+        keep_separation = as_bool("keep_separation", keep_separation)
         if keep_separation and n_dof != 6:
             raise ValueError(f"keep_separation keeps the distance of two 3-D grippers (n_dof=6), got n_dof={n_dof}")
         if saturation not in ("scale", "clip"):
             raise ValueError(f"saturation must be 'scale' or 'clip', got {saturation!r}")
-        if not isinstance(hold_converged, (bool, np.bool_)):
-            raise ValueError(f"hold_converged must be True or False, got {hold_converged!r}")
+        hold_converged = as_bool("hold_converged", hold_converged)
         approach_error = as_number("approach_error", approach_error, low=0.0, low_open=True)
         approach_speed = as_number("approach_speed", approach_speed, low=0.0, low_open=True, high=1.0, none=False)
         approach_rise = as_number("approach_rise", approach_rise, low=0.0)
@@ -508,8 +506,7 @@ class ServoPolicyBase:
         (episode state is kept per batch index and reset where ``episode_start`` is true);
         the controller is deterministic.
         """
-        if not isinstance(deterministic, (bool, np.bool_)):
-            raise ValueError(f"deterministic must be True or False, got {deterministic!r}")
+        as_bool("deterministic", deterministic)
         goal_imgs = configuration = None
         if isinstance(observation, Mapping):
             if "image" not in observation:

@@ -68,6 +68,13 @@ def as_number(name: str, value: Any, *, low: float, low_open: bool = False, high
     return float(value)
 
 
+def as_bool(name: str, value: Any) -> bool:
+    """``value`` as a bool if it is one (Python or numpy), else a ValueError naming ``name``."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
 def as_image_batch(obs: Any, name: str = "observation") -> tuple[np.ndarray, bool]:
     """Return ``(images (B, H, W, 3) uint8, was_single)`` from HWC, CHW, BHWC or BCHW input.
 
