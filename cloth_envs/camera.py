@@ -47,6 +47,17 @@ class Pinhole:
             v = np.where(depth > 0, height / 2 - f * local[:, 1] / depth - 0.5, np.nan)
         return np.column_stack([u, v])
 
+    def table_homography(self, height: int, width: int, z: float) -> np.ndarray:
+        """(3, 3) homography from the plane ``z`` (world x, y in metres, homogeneous) to the pixel
+        coordinates of :meth:`project` (column, row, homogeneous): ``H @ [x, y, 1] ~ [u, v, 1]``.
+        Exact for this pinhole (points of one plane map projectively)."""
+        a = self.rotation.T  # world -> camera axes
+        plane = np.column_stack([a[:, 0], a[:, 1], a[:, 2] * float(z) - a @ self.position])  # [x, y, 1] -> camera
+        f = 0.5 * height / np.tan(np.radians(self.fovy) / 2)
+        k = np.array([[f, 0.0, width / 2 - 0.5], [0.0, -f, height / 2 - 0.5], [0.0, 0.0, 1.0]])
+        h = k @ np.diag([1.0, 1.0, -1.0]) @ plane  # depth = -z_camera
+        return h / h[2, 2]
+
 
 def pixel_margin(pixels: np.ndarray, height: int, width: int) -> float:
     """Smallest distance (pixels) from ``pixels`` (n, 2: column, row) to the image border; 0 on

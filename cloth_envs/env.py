@@ -67,7 +67,10 @@ class ClothEnv(gym.Env, EzPickle):
     human hands), rendered after the episode's visual randomization (same light and camera
     jitter), like a photograph of the empty table taken before the cloth is laid down; the
     background-subtraction foreground of ``how_policy`` learns the table from it. The same image is
-    ``env.unwrapped.background_image`` until the next reset.
+    ``env.unwrapped.background_image`` until the next reset. ``table_homography`` (3, 3) maps the table
+    plane at the flat cloth's height (world x, y in metres, homogeneous) to the observation's pixels
+    (column, row): the calibration of the camera at its nominal pose (without ``randomize_visuals``'
+    jitter), as a robot knows its camera (``how_policy``'s pose words warp goal images with it).
 
     Goals (:mod:`cloth_envs.goals`): ``goal_mode="single"`` is the task's final configuration;
     ``"sequence"`` prepends intermediate goals built from the task's geometry and advances when the
@@ -409,6 +412,7 @@ class ClothEnv(gym.Env, EzPickle):
             goal_costs=np.array([g.cost for g in self.goals]),
             goal_mode=self.goal_mode,
             background_image=self.background_image.copy(),
+            table_homography=sim.table_homography(*self.image_shape),
         )
         self.render()  # a no-op unless render_mode="human"
         return self._observation(), info

@@ -546,6 +546,22 @@ class ClothSimulator:
         the object id and the ``mjtObj`` type (-1, -1 where nothing is hit)."""
         return self._renderer(height, width, segmentation=True).render()
 
+    def table_homography(self, height: int = 128, width: int = 128) -> np.ndarray:
+        """(3, 3) homography from the table plane at the flat cloth's height (world x, y in metres) to
+        the pixels (column, row) of a ``height`` x ``width`` render, for the camera at its nominal
+        pose: a robot's camera calibration, which knows nothing of ``randomize_visuals``' camera
+        jitter (its 1 cm moved the wide camera's 128x128 image of the table by up to 1.2 pixels, ClothPlace-v0 seed 3)."""
+        from cloth_envs.camera import Pinhole
+
+        check_image_size(height, width)
+        m, cam = self.model, self.camera_id
+        if m.cam_bodyid[cam] != 0 or m.cam_mode[cam] != mujoco.mjtCamLight.mjCAMLIGHT_FIXED:
+            raise ValueError(f"table_homography needs a fixed camera of the world body, camera {self.config.camera!r} is not")
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, m.cam_quat[cam])
+        nominal = Pinhole(self._nominal["cam_pos"][cam].copy(), rotation.reshape(3, 3), float(m.cam_fovy[cam]))
+        return nominal.table_homography(height, width, self.cloth_height)
+
     def render_background(self, height: int = 128, width: int = 128) -> np.ndarray:
         """RGB uint8 image (height, width, 3) of the scene without the cloth and the grippers (robot
         spheres and human hands): the empty table a camera sees before the cloth is laid down, with

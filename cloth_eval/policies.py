@@ -112,7 +112,10 @@ class GoalListServo:
     that env is the one stepped (a one-env ``DummyVecEnv``) or the visuals are not randomized (the
     background then is the same in every episode).
 
-    A servo with ``keep_separation`` gets the robot's own configuration r with every observation
+    A servo with ``pose_words`` gets the episode's scene at each reset (the reset info's
+    ``background_image`` and ``table_homography``, :meth:`DictionaryServoPolicy.set_scene`).
+
+    A servo with ``keep_separation`` or ``pose_words`` gets the robot's own configuration r with every observation
     (``"configuration"``, from ``env.unwrapped.robot_gripper_positions()`` of the env it was built
     for: the proprioception a real robot reports, not the cloth's state).
     """
@@ -134,6 +137,11 @@ class GoalListServo:
                                  "info has no 'background_image'; use a cloth_envs env or a 'gmm' dictionary")
             feature.set_background(info["background_image"])
             self.servo.reset()  # goal features cached under the previous background are stale
+        if getattr(self.servo, "pose_words", None) is not None:
+            if "background_image" not in info or "table_homography" not in info:
+                raise ValueError("pose_words needs the reset info's 'background_image' and 'table_homography' "
+                                 "(a cloth_envs env); pass pose_words=None")
+            self.servo.set_scene(info["background_image"], info["table_homography"])
         if self.own_goals:
             self.servo.set_goals(list(info["goal_images"]), info["goal_costs"] if mode == "sequence" else None)
 
@@ -146,10 +154,10 @@ class GoalListServo:
                 feature.set_background(background)
         if self.own_goals and isinstance(observation, Mapping):
             observation = {"image": observation["image"]}
-        if getattr(self.servo, "keep_separation", False):
+        if getattr(self.servo, "needs_configuration", False):
             if self.env is None:
-                raise ValueError("keep_separation needs the robot's configuration: build the servo with its env "
-                                 "(make_policy(method, env, ...))")
+                raise ValueError("keep_separation and pose_words need the robot's configuration: build the servo "
+                                 "with its env (make_policy(method, env, ...))")
             if not isinstance(observation, Mapping):
                 observation = {"image": observation}
             r = np.asarray(self.env.unwrapped.robot_gripper_positions(), np.float64).ravel()
@@ -249,7 +257,8 @@ def _rl_env_settings(params: Mapping[str, Any]) -> dict:
 
 POLICIES: dict[str, PolicySpec] = {s.name: s for s in (
     PolicySpec("how", _servo("how"), "the visual feedback dictionary servo (the paper's controller)",
-               "rgb_goal", True, _SERVO_PARAMS + ("rho", "alpha", "solver", "max_atoms", "warm_start", "local_demos"),
+               "rgb_goal", True, _SERVO_PARAMS + ("rho", "alpha", "solver", "max_atoms", "warm_start", "local_demos",
+                                                   "pose_words", "pose_shift", "pose_turn"),
                ("dictionary",)),
     PolicySpec("interaction", _servo("interaction"), "classical servo: least-squares interaction matrix L+",
                "rgb_goal", True, _SERVO_PARAMS + ("n_components", "ridge", "damping"), ("dictionary",)),

@@ -14,7 +14,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .servo import ServoPolicyBase
-from .validation import as_float_array
+from .validation import as_float_array, as_number
 from .dictionary import VisualFeedbackDictionary
 from .sparse import SparseCoder
 
@@ -54,6 +54,20 @@ class DictionaryServoPolicy(ServoPolicyBase):
         r - r* and the true one was 0.94-0.99 at 20 cm and more but 0.13-0.26 within 10 cm, median
         over validation seeds 500-529), because the features are laid out on image grids and each
         demonstration ends at another pose. None: the N words everywhere.
+    pose_words: on the final approach (``approach_error``), code the error also over this many pose
+        words of the goal (:mod:`how_policy.pose_words`: the goal image's foreground moved on the table
+        plane by known shifts within ``±pose_shift`` metres and turns within ``±pose_turn`` radians),
+        and take the grippers' motion in the table plane from that estimate of the cloth's pose
+        error (:func:`how_policy.pose_words.gripper_error`, from the robot's configuration); the
+        height still comes from the dictionary's words, but never upward (the goal lies on the table;
+        the pose words say nothing about height). Needs the scene, :meth:`set_scene` (the background
+        image and the camera's table-plane homography), and the configuration with every
+        observation. The words are made once per goal (80 feature evaluations, about 0.1 s). Why:
+        ClothPlace-v0 (wide camera, validation seeds 500-529): once on the final approach the pose
+        words' estimate followed the cloth's pose (shift within 1 cm of the true one at 2-4 cm), where
+        the dictionary's words had lost the direction; and the dictionary's words raised the grippers
+        on the final approach (2.6 to 8.6 cm above the table on seed 502), so that the cloth slid
+        back while held in the air (placement 1.6 -> 3.6 cm). None (default): off.
     """
 
     def __init__(
@@ -74,6 +88,9 @@ class DictionaryServoPolicy(ServoPolicyBase):
         max_atoms: int | None = 32,
         warm_start: bool = True,
         local_demos: int | None = None,
+        pose_words: int | None = None,
+        pose_shift: float = 0.06,
+        pose_turn: float = 0.15,
         **servo_settings: Any,
     ) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
@@ -86,6 +103,16 @@ class DictionaryServoPolicy(ServoPolicyBase):
                     or not 1 <= local_demos <= dictionary.n_groups:
                 raise ValueError(f"local_demos must be None or an integer in [1, {dictionary.n_groups}] (the "
                                  f"dictionary's demonstrations), got {local_demos!r}")
+        if pose_words is not None:
+            if isinstance(pose_words, (bool, np.bool_)) or not isinstance(pose_words, (int, np.integer)) or pose_words < 2:
+                raise ValueError(f"pose_words must be None or an integer >= 2 (words per goal), got {pose_words!r}")
+            if servo_settings.get("approach_error") is None:
+                raise ValueError("pose_words codes the final approach: set approach_error (e.g. 0.6) with "
+                                 "goal_mode='sequence', or pass pose_words=None")
+            if dictionary.n_dof % 3:
+                raise ValueError(f"pose_words moves 3-D grippers (n_dof a multiple of 3), got n_dof={dictionary.n_dof}")
+        pose_shift = as_number("pose_shift", pose_shift, low=0.0, low_open=True, high=0.5, none=False)
+        pose_turn = as_number("pose_turn", pose_turn, low=0.0, high=np.pi / 2, none=False)
         if feature is not None:
             dictionary.check_feature(feature)
         self.dictionary = dictionary
@@ -97,6 +124,11 @@ class DictionaryServoPolicy(ServoPolicyBase):
         self.warm_start = bool(warm_start)
         self.local_demos = None if local_demos is None else int(local_demos)
         self._local_coders: dict[bytes, SparseCoder] = {}  # per goal feature, the last few
+        self.pose_words = None if pose_words is None else int(pose_words)
+        self.pose_shift = pose_shift
+        self.pose_turn = pose_turn
+        self._scene: tuple[np.ndarray, np.ndarray] | None = None  # (background image, table homography)
+        self._pose_coders: dict[bytes, tuple[SparseCoder, np.ndarray]] = {}  # per goal feature: coder, pivot
         super().__init__(
             feature,
             n_dof=dictionary.n_dof,
@@ -150,6 +182,56 @@ class DictionaryServoPolicy(ServoPolicyBase):
                 self._local_coders.pop(next(iter(self._local_coders)))
             self._local_coders[key] = coder
         return coder
+
+    @property
+    def needs_configuration(self) -> bool:
+        return self.keep_separation or self.pose_words is not None
+
+    def set_scene(self, background_image: np.ndarray, table_homography: np.ndarray) -> None:
+        """The scene of the episode for ``pose_words``: the image without the cloth (RGB uint8, the
+        observation's size) and the camera's homography from the table plane (x, y metres) to pixels
+        (column, row). Call it at every reset whose scene may differ (``cloth_eval``'s servo wrapper
+        does, from the reset info); the pose words made under the previous scene are dropped."""
+        from .pose_words import _homography, _image
+
+        self._scene = (_image(background_image, "background_image").copy(), _homography(table_homography))
+        self._pose_coders.clear()
+
+    def _pose_coder(self, goal: np.ndarray) -> tuple[SparseCoder, np.ndarray]:
+        """The coder over one goal's pose words and their pivot (made at first use, 8 goals kept)."""
+        from .pose_words import make_pose_words
+
+        key = np.ascontiguousarray(goal, np.float32).tobytes()
+        if key not in self._pose_coders:
+            if self._scene is None:
+                raise ValueError("pose_words needs the scene: call set_scene(background_image, table_homography) "
+                                 "after each reset (cloth_eval.policies.GoalListServo does it from the reset info)")
+            found = [] if self.goal_images is None else np.flatnonzero((self.goal_features == goal).all(axis=1))
+            if len(found) == 0 or self.feature is None:
+                raise ValueError("pose_words needs the goal's image and the feature: give the goals as images "
+                                 "(set_goals) to a servo built with its feature")
+            image = self.goal_images[found[0]]
+            words = make_pose_words(self.feature, image, *self._scene, n_words=self.pose_words,
+                                    max_shift=self.pose_shift, max_turn=self.pose_turn)
+            if len(self._pose_coders) >= 8:
+                self._pose_coders.pop(next(iter(self._pose_coders)))
+            self._pose_coders[key] = (self._new_coder(words.delta_s, words.poses), words.center)
+        return self._pose_coders[key]
+
+    def _approach_estimate(self, estimate: np.ndarray, errors: np.ndarray, goals: np.ndarray, approach: np.ndarray,
+                           config: np.ndarray | None) -> np.ndarray:
+        if self.pose_words is None:
+            return estimate
+        from .pose_words import gripper_error
+
+        out = np.array(estimate, np.float64)
+        for b in np.flatnonzero(approach):
+            coder, center = self._pose_coder(goals[b])
+            pose = coder.decode(errors[b:b + 1])[0]
+            r = out[b].reshape(-1, 3)
+            r[:, :2] = gripper_error(pose, center, config[b])[:, :2]
+            r[:, 2] = np.maximum(r[:, 2], 0.0)  # r above r*: down, never up
+        return out
 
     def coefficients(self, features: np.ndarray, goal_features: np.ndarray) -> np.ndarray:
         """Sparse coefficients β on the original words for ``e = s - s*`` (``(N,)`` or ``(B, N)``)."""

@@ -236,6 +236,7 @@ class ServoPolicyBase:
         self.approach_rise = approach_rise
         self.saturation = saturation
         self.goal_features: np.ndarray | None = None
+        self.goal_images: np.ndarray | None = None  # (M, H, W, 3) uint8, given to set_goals
         self.goal_costs: np.ndarray | None = None
         self._envs: list[_EnvState] = []
         if goal_images is not None:
@@ -258,6 +259,18 @@ class ServoPolicyBase:
 
     def _reset_env(self, i: int, st: _EnvState) -> None:
         """Reset controller-specific state of env ``i``."""
+
+    def _approach_estimate(self, estimate: np.ndarray, errors: np.ndarray, goals: np.ndarray, approach: np.ndarray,
+                           config: np.ndarray | None) -> np.ndarray:
+        """Hook: the ``r - r*`` estimates (B, n_dof) of the envs on the final approach (``approach``
+        True), given their errors, goal features and configurations. Default: unchanged."""
+        return estimate
+
+    @property
+    def needs_configuration(self) -> bool:
+        """Whether every step needs the robot's configuration (``"configuration"`` in a dict
+        observation, or ``predict_features(..., configuration=...)``)."""
+        return self.keep_separation
 
     def _before_step(self, features: np.ndarray, env_ids: np.ndarray, fresh: np.ndarray) -> None:
         """Called with the current features before the velocity is computed."""
@@ -303,6 +316,7 @@ class ServoPolicyBase:
                 raise ValueError("goal_images: no goal given")
             batch = np.concatenate([as_image_batch(im, f"goal_images[{i}]")[0] for i, im in enumerate(imgs)])
         self.set_goal_features(self.extract_features(batch), costs)
+        self.goal_images = batch.copy()
 
     def set_goal_features(
         self,
@@ -324,6 +338,7 @@ class ServoPolicyBase:
                 raise ValueError("goal costs are only used with goal_mode='sequence'")
             c = as_float_array(costs, "goal costs", shape=(g.shape[0],))
         self.goal_features = np.ascontiguousarray(g)
+        self.goal_images = None  # set_goals keeps the images
         self.goal_costs = c
         self.reset()
 
@@ -532,8 +547,9 @@ class ServoPolicyBase:
         """The robot configurations ``(B, n_dof)`` given with an observation, checked (None if not
         given and not needed)."""
         if configuration is None:
-            if self.keep_separation:
-                raise ValueError("keep_separation needs the robot's configuration: pass a dict observation with "
+            if self.needs_configuration:
+                what = "keep_separation" if self.keep_separation else "pose_words"
+                raise ValueError(f"{what} needs the robot's configuration: pass a dict observation with "
                                  f"'configuration' (the grippers' positions, {self.n_dof} values per env) or "
                                  "predict_features(..., configuration=...)")
             return None
@@ -582,19 +598,26 @@ class ServoPolicyBase:
         if goals_from_list and self.goal_mode == "sequence":
             last = self.goal_features.shape[0] - 1
             final = np.array([st.active == last for st in self._envs[:B]])
-        v = -self.gain * self._velocity_batch(feats - goals, env_ids, goals, final)
+        approach = np.zeros(B, bool)  # on the final approach (approach_error)
+        if goals_from_list and self.goal_mode == "sequence" and self.approach_error is not None:
+            for b, st in enumerate(self._envs[:B]):
+                if int(st.remaining.sum()) <= 1:  # the last goal left
+                    st.approach_min = min(st.approach_min, st.rel)
+                    approach[b] = st.approach_min < self.approach_error
+        estimate = self._velocity_batch(feats - goals, env_ids, goals, final)
+        if approach.any():
+            estimate = self._approach_estimate(estimate, feats - goals, goals, approach, config)
+        v = -self.gain * estimate
         cap = np.ones(B)  # the largest action component allowed (approach_speed on the final approach)
         if goals_from_list:
             for b, st in enumerate(self._envs[:B]):
                 if self.goal_mode == "sequence" and int(st.remaining.sum()) <= 1:  # the last goal left
                     if self.hold_converged and not st.holding:
                         st.holding = self._stalled(st)
-                    if self.approach_error is not None:
-                        st.approach_min = min(st.approach_min, st.rel)
-                        if st.approach_min < self.approach_error:
-                            cap[b] = self.approach_speed
-                            if self.approach_rise is not None and st.rel > (1.0 + self.approach_rise) * st.approach_min:
-                                st.holding = True
+                    if approach[b]:
+                        cap[b] = self.approach_speed
+                        if self.approach_rise is not None and st.rel > (1.0 + self.approach_rise) * st.approach_min:
+                            st.holding = True
                 if st.holding:
                     v[b] = 0.0
                 st.speeds.append(float(np.linalg.norm(v[b])))

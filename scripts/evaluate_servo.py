@@ -40,7 +40,8 @@ FLAGS = {"dictionary": "dictionary", "model": "model", "gain": "gain", "rho": "r
          "stall_window": "stall_window", "stall_progress": "stall_progress", "stall_speed": "stall_speed",
          "hold_converged": "hold_converged", "approach_error": "approach_error",
          "approach_speed": "approach_speed", "approach_rise": "approach_rise", "local_demos": "local_demos",
-         "stall_drop": "stall_drop", "keep_separation": "keep_separation"}
+         "stall_drop": "stall_drop", "keep_separation": "keep_separation", "pose_words": "pose_words",
+         "pose_shift": "pose_shift", "pose_turn": "pose_turn"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -85,6 +86,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--local-demos", type=int, default=None,
                    help="on a final goal, code the error over the goal-local words of this many demonstrations "
                         "that end nearest it (how; the dictionary built with --local-stride)")
+    p.add_argument("--pose-words", type=int, default=None,
+                   help="on the final approach, code the error also over this many pose words of the goal image "
+                        "(its cloth moved on the table plane) and move the grippers in the plane by that "
+                        "estimate (how; needs --approach-error)")
+    p.add_argument("--pose-shift", type=float, default=None, help="pose words' largest shift, metres (default 0.06)")
+    p.add_argument("--pose-turn", type=float, default=None, help="pose words' largest turn, radians (default 0.15)")
     p.add_argument("--env-kwargs", default=None, metavar="JSON",
                    help='further env arguments as a JSON object, e.g. \'{"camera": "wide", "intermediate_goals": '
                         '["carried"]}\'')

@@ -123,6 +123,32 @@ def test_obs_modes_and_goal() -> None:
     env.close()
 
 
+@pytest.mark.parametrize("camera, size", [("wide", (128, 128)), ("main", (96, 64))])
+def test_table_homography_maps_the_table_onto_the_observations_pixels(camera: str, size: tuple) -> None:
+    from cloth_envs.camera import Pinhole
+
+    env = gym.make("ClothPlace-v0", camera=camera, image_size=size).unwrapped
+    _, info = env.reset(seed=4)
+    h, sim = info["table_homography"], env.sim
+    flat = env.goals[-1].particles  # the cloth lying flat at its target
+    q = h @ np.column_stack([flat[:, :2], np.ones(len(flat))]).T
+    pixels = (q[:2] / q[2]).T
+    np.testing.assert_allclose(pixels, Pinhole.of(sim.model, sim.data, sim.camera_id).project(flat, *size), atol=1e-6)
+    yaw = env.target_pose[2]
+    along = np.abs((flat[:, :2] - flat[:, :2].mean(axis=0)) @ [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    inner = along.max(axis=1) < along.max() - 0.03  # 3 cm inside the cloth's edges
+    cols, rows = np.rint(pixels[inner]).astype(int).T
+    cloth = np.abs(info["goal_image"].astype(int) - info["background_image"].astype(int)).max(axis=2) > 10
+    assert inner.sum() > 50 and cloth[rows, cols].all()  # (column, row) of the goal image's cloth
+    jittered = gym.make("ClothPlace-v0", camera=camera, image_size=size, randomize_visuals=True).unwrapped
+    _, info = jittered.reset(seed=4)  # the nominal calibration: the camera jitter moves the image by about a pixel
+    np.testing.assert_allclose(info["table_homography"], h)
+    moved = Pinhole.of(jittered.sim.model, jittered.sim.data, jittered.sim.camera_id).project(flat, *size)
+    assert 0 < np.abs(moved - pixels).max() < 3
+    env.close()
+    jittered.close()
+
+
 def test_goal_images_of_held_goals_are_settled_and_resting_goals_are_not() -> None:
     """goal_settle lets physics act on the held (lifted, upright) goals before their image is taken;
     the goals lying on the table (at_rest: over, folded) are drawn as given, and every goal's
