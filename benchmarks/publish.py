@@ -183,8 +183,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "how-sequence-chosen-dicts0-3": "HOW+HOG servo, as the row below, fold's 100 demos under "
                                                         "randomized visuals, place without the lift stage, with "
                                                         "goal-local words on its last goal, a final approach at 0.4, "
-                                                        "the held edge kept at its length and the stall rule only "
-                                                        "after a fall of the error, dictionary seeds 0-3 pooled",
+                                                        "the held edge kept at its length, the stall rule only "
+                                                        "after a fall of the error and pose words on the final "
+                                                        "approach, dictionary seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
                                         ("how-sequence-chosen-dicts0-3", "how-sequence-pairs-dicts0-3",

@@ -165,6 +165,26 @@ methods:
   # that also keeps the held edge level (both grippers at one height: 73.3 / 71.7%); goal-local words
   # on the carried goal too (seed 0: 70.0%). stall_speed 1.0 or 0.7 instead of 0.5 gave the same
   # 80.0 / 73.3%: with stall_drop it no longer binds, and it stays as it was.
+  # Since 2026-12-17 (fourth session), place only: pose words on the final approach (`pose_words: 80`:
+  # the goal image's cloth moved on the table plane by 80 known shifts within 6 cm and turns within
+  # 0.15 rad, through the reset info's table homography; the grippers' planar motion from that pose
+  # estimate, their height from the goal-local words but never upward). Why: within 10 cm of the goal
+  # the goal-local words' direction was lost, and the pose words' shift estimate followed the cloth's
+  # (within 1 cm at 2-4 cm on seed 502); and the goal-local words raised the grippers on the final
+  # approach (2.6 -> 8.6 cm on seed 502, the cloth slid back while held in the air). Validation seeds
+  # 500-559, success with dictionary seeds 0 / 1 / 2 / 3 (pooled), against 80.0 / 73.3 / 80.0 / 66.7%
+  # (75.0%) for the row before: 88.3 / 81.7 / 86.7 / 80.0% (84.2%). The pose words' planar motion alone
+  # (heights as before, a prototype): 80.0% on seed 0; never upward alone: 80.0 / 75.0% (seeds 0 / 1).
+  # Measured beside it and left as they were (seeds 0 / 1): in a prototype (its own draws and a
+  # colour-difference mask; 86.7 / 80.0% at the settings adopted) 40 or 160 words 85.0 / 80.0% and
+  # 88.3 / 80.0%, shifts within 4 or 10 cm 85.0 / 78.3% and 86.7 / 81.7%, turns within 0.08 or 0.25
+  # rad 85.0 / 83.3% and 86.7 / 81.7%, pose words from a relative error of 0.8 or 0.9 with the approach
+  # speed still from 0.6 83.3 / 81.7% and 80.0 / 80.0%; with pose words as adopted (88.3 / 81.7%)
+  # approach_rise None or 0.1 88.3 / 81.7% and 88.3 / 83.3%, approach_speed 0.3 or 0.6 85.0 / 81.7% and
+  # 88.3 / 83.3%, approach_error 0.5 or 0.7 80.0 / 80.0% and 85.0 / 81.7%. Tried for the carried goal,
+  # whose failures leave it 13-16 cm too low: pose words on it below a relative error of 0.75 (85.0 /
+  # 78.3%), no descent before the last goal (85.0 / 85.0%), the lift stage back (58.3 / 65.0% with no
+  # descent, 55.0 / 51.7% without).
   - &local
     <<: *pairs
     name: how-sequence-chosen-dict0
@@ -174,6 +194,7 @@ methods:
       approach_speed: {ClothPlace-v0: 0.4, default: null}
       keep_separation: {ClothPlace-v0: true, default: null}
       stall_drop: {ClothPlace-v0: 0.2, default: null}
+      pose_words: {ClothPlace-v0: 80, default: null}
     env: &carried {ClothPlace-v0: {intermediate_goals: [carried]}, default: {}}
     dictionary:
       ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
