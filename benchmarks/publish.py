@@ -181,7 +181,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                                        "pairs; fold: main camera, next pairs; 500 words), dictionary "
                                                        "seeds 0-3 pooled",
                         "how-sequence-chosen-dicts0-3": "HOW+HOG servo, as the row below, fold's 100 demos under "
-                                                        "randomized visuals, place without the lift stage, with "
+                                                        "randomized visuals, place without the lift stage and with "
+                                                        "its carried goal 1.1 cloth lengths beyond the target, "
                                                         "goal-local words on its last goal, a final approach at 0.4, "
                                                         "the held edge kept at its length, the stall rule only "
                                                         "after a fall of the error and pose words on the final "

@@ -35,7 +35,7 @@ def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: n
 
 
 def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...],
-                     final: Goal | None = None) -> list[np.ndarray]:
+                     final: Goal | None = None, overshoot: float = 1.3) -> list[np.ndarray]:
     """:func:`lay_down_waypoints` from where the robot grippers are toward ``final`` (default
     ``env.final_goal``) for an env holding the ``held`` edge."""
     keys = env.sim.mesh.keypoints
@@ -44,7 +44,7 @@ def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...],
     toward = (goal[[keys[k] for k in far]].mean(axis=0) - goal[[keys[k] for k in held]].mean(axis=0))[:2]
     length = float(np.linalg.norm(toward))
     return lay_down_waypoints(env.robot_gripper_positions(), final.robot_grippers, toward / length, length,
-                              lift=env.sim.workspace.high[2])
+                              lift=env.sim.workspace.high[2], overshoot=overshoot)
 
 
 LAY_DOWN_STAGES = ("lifted", "carried")
@@ -64,14 +64,15 @@ def check_lay_down_stages(name: str, value: Any) -> tuple[str, ...]:
 
 
 def lay_down_goals(env: Any, held: tuple[str, ...], far: tuple[str, ...], final: Goal,
-                   tolerance: float, stages: tuple[str, ...] = LAY_DOWN_STAGES) -> list[Goal]:
+                   tolerance: float, stages: tuple[str, ...] = LAY_DOWN_STAGES, overshoot: float = 1.3) -> list[Goal]:
     """Intermediate goals of a lay-down, from the geometry of a cloth hanging from its held edge:
     ``lifted`` (above where it is held now, the held corners as far apart as when flat),
-    ``carried`` (above the start of the lay-down beyond the goal), then ``final``."""
+    ``carried`` (above the start of the lay-down, ``overshoot`` cloth lengths beyond the goal), then
+    ``final``."""
     sim, keys = env.sim, env.sim.mesh.keypoints
     held_idx = [keys[k] for k in held]
     flat = final.particles
-    up, above_far, _ = lay_down_to_goal(env, held, far, final)
+    up, above_far, _ = lay_down_to_goal(env, held, far, final, overshoot)
     goals = []
     for name, edge in (("lifted", up), ("carried", above_far)):
         if name not in stages:

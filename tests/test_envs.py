@@ -192,6 +192,26 @@ def test_place_intermediate_goals_choose_the_stages_of_its_sequence() -> None:
             gym.make("ClothPlace-v0", intermediate_goals=bad)
 
 
+def test_place_carried_overshoot_sets_how_far_beyond_the_target_the_carried_goal_holds_the_edge() -> None:
+    beyond = {}
+    for overshoot in (1.3, 1.1):
+        env = gym.make("ClothPlace-v0", goal_mode="sequence", intermediate_goals=("carried",),
+                       carried_overshoot=overshoot)
+        _, info = env.reset(seed=3)
+        carried, placed = info["goals"]
+        length = float(np.linalg.norm(placed.robot_grippers[0] - placed.robot_grippers[1]))  # a square cloth
+        beyond[overshoot] = float(np.linalg.norm((carried.robot_grippers - placed.robot_grippers)[:, :2], axis=1).mean())
+        assert beyond[overshoot] == pytest.approx(overshoot * length, rel=1e-6)
+        assert carried.robot_grippers[0, 2] == pytest.approx(env.unwrapped.sim.workspace.high[2])
+        env.close()
+    assert beyond[1.1] < beyond[1.3]
+    for bad in (0.2, 3.0):
+        with pytest.raises(ValueError, match=r"carried_overshoot must lie in \[0.5, 2.0\]"):
+            gym.make("ClothPlace-v0", carried_overshoot=bad)
+    with pytest.raises(TypeError, match="carried_overshoot must be a real number"):
+        gym.make("ClothPlace-v0", carried_overshoot="far")
+
+
 def test_info_contract(env_id: str) -> None:
     env = gym.make(env_id)
     env.reset(seed=0)

@@ -185,6 +185,12 @@ methods:
   # whose failures leave it 13-16 cm too low: pose words on it below a relative error of 0.75 (85.0 /
   # 78.3%), no descent before the last goal (85.0 / 85.0%), the lift stage back (58.3 / 65.0% with no
   # descent, 55.0 / 51.7% without).
+  # Then the carried goal nearer the target: `carried_overshoot: 1.1` (ClothPlace-v0's env: the edge
+  # held 1.1 cloth lengths beyond the target instead of the expert's 1.3; the demonstrations keep
+  # their expert). Validation seeds 500-559, success with dictionary seeds 0 / 1 (mean) at overshoot
+  # 0.9 / 1.0 / 1.1 / 1.2 / 1.3 / 1.5: 41 + 40 / 52 + 54 / 55 + 56 / 53 + 53 / 53 + 49 / 41 + 41 of
+  # 60; at 1.1 with dictionary seeds 0 / 1 / 2 / 3: 91.7 / 93.3 / 95.0 / 86.7% (91.7%, against 84.2%).
+  # The L+ and Broyden rows below get the same goal list.
   - &local
     <<: *pairs
     name: how-sequence-chosen-dict0
@@ -195,7 +201,7 @@ methods:
       keep_separation: {ClothPlace-v0: true, default: null}
       stall_drop: {ClothPlace-v0: 0.2, default: null}
       pose_words: {ClothPlace-v0: 80, default: null}
-    env: &carried {ClothPlace-v0: {intermediate_goals: [carried]}, default: {}}
+    env: &carried {ClothPlace-v0: {intermediate_goals: [carried], carried_overshoot: 1.1}, default: {}}
     dictionary:
       ClothFlatten-v0: {seed: 0, seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
       ClothFold-v0: {seed: 0, seeds: 0-99, n_pairs: 15000, n_words: 500, pairs: next, randomize_visuals: true}

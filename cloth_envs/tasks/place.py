@@ -46,6 +46,13 @@ class ClothPlaceEnv(ClothEnv):
         first and then carries spends about 15 of its 100 steps on it (the dictionary servo of the
         servo profile reached the last goal at steps 33-58 with the lift, 12-48 without, on
         validation seeds 500-539).
+    :param carried_overshoot: how far beyond the target the ``carried`` goal holds the edge, in cloth
+        lengths (the start of the lay-down; the scripted expert's own waypoints keep 1.3, where it
+        laid the cloth best). A servo that reaches the carried goal only roughly lays the cloth better
+        from a nearer one: the dictionary servo of the servo profile (validation seeds 500-559,
+        dictionary seeds 0 / 1) succeeded in 40.5 / 53 / 55.5 / 53 / 51 / 41 of 60 episodes (mean of
+        the two) at 0.9 / 1.0 / 1.1 / 1.2 / 1.3 / 1.5; its failures at 1.3 left the carried goal 13-16 cm
+        too low, and the cloth was laid short of its length.
     Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
@@ -54,7 +61,7 @@ class ClothPlaceEnv(ClothEnv):
 
     def __init__(self, success_threshold: float = 0.035, target_range: float = 0.12,
                  yaw_range: float = 0.6, intermediate_goals: tuple[str, ...] = ("lifted", "carried"),
-                 **kwargs: Any) -> None:
+                 carried_overshoot: float = 1.3, **kwargs: Any) -> None:
         success_threshold = check_positive("success_threshold", success_threshold)
         # The target is redrawn until it lies > 8 cm from the start: below a half-range of
         # 0.08 / (2 sqrt 2) = 0.028 m reset looped forever. Measured share of accepted draws: 3e-5 at
@@ -62,13 +69,16 @@ class ClothPlaceEnv(ClothEnv):
         target_range = check_interval("target_range", target_range, 0.05, 0.3)
         yaw_range = check_nonnegative("yaw_range", yaw_range)
         intermediate_goals = check_lay_down_stages("intermediate_goals", intermediate_goals)
+        carried_overshoot = check_interval("carried_overshoot", carried_overshoot, 0.5, 2.0)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, target_range=target_range,
-                          yaw_range=yaw_range, intermediate_goals=intermediate_goals, **kwargs)
+                          yaw_range=yaw_range, intermediate_goals=intermediate_goals,
+                          carried_overshoot=carried_overshoot, **kwargs)
         self.success_threshold = success_threshold
         self.target_range = target_range
         self.yaw_range = yaw_range
         self.intermediate_goals = intermediate_goals
+        self.carried_overshoot = carried_overshoot
         self.target_pose = np.zeros(3)
 
     def _setup_episode(self) -> None:
@@ -92,7 +102,8 @@ class ClothPlaceEnv(ClothEnv):
         final = Goal("placed", self._target, self._target[[self.sim.mesh.keypoints[k] for k in HELD]],
                      tolerance=self.success_threshold, at_rest=True)
         return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE,
-                                                                        stages=self.intermediate_goals)
+                                                                        stages=self.intermediate_goals,
+                                                                        overshoot=self.carried_overshoot)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         distance = mean_distance(self.sim.particle_positions(), self._target)
