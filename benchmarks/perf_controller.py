@@ -14,7 +14,9 @@ Image part (when ``how_policy.features`` is importable): 128x128 synthetic cloth
 ``how+hog`` feature, a 500-word dictionary (K-means of 2000 sampled pairs, as in the paper), and
 features-plus-coding ms/step through ``predict()`` against the 3 ms target, with the N words and
 with the goal-local words of every frame of the 6 demonstrations (``local_stride=1, local_demos=6``:
-294 words, about the 330 that ClothPlace-v0's servo codes over on its last goal).
+294 words, about the 330 that ClothPlace-v0's servo codes over on its last goal), and with those
+and 80 pose words on a final approach (ClothPlace-v0's last goal; the one-off cost of making the
+pose words is printed and recorded beside it).
 
 Usage::
 
@@ -147,10 +149,22 @@ def _bench_images(args, record: records.Record) -> None:
     vfd = build_dictionary(feats, confs, 2000, 500, 10.0, rng, feat.config(), local_stride=1)
     t_build = time.perf_counter() - t0
     goal = np.zeros(NDOF)
-    # the N words; the goal-local words of all 6 demos (294 words, about the 330 of ClothPlace-v0's 10 demos)
-    for local_demos in (None, 6):
-        pol = DictionaryServoPolicy(vfd, feat, rho=args.rho, max_atoms=args.max_atoms or None, local_demos=local_demos)
+    # the N words; the goal-local words of all 6 demos (294 words, about the 330 of ClothPlace-v0's 10 demos);
+    # those and 80 pose words on a final approach from the first step (ClothPlace-v0's last goal; a
+    # top-down homography, 1 cm a pixel; the 6-D r read as two grippers' positions)
+    homography = np.array([[100.0, 0.0, 63.5], [0.0, -100.0, 63.5], [0.0, 0.0, 1.0]])
+    for local_demos, pose_words in ((None, None), (6, None), (6, 80)):
+        extra = {} if pose_words is None else dict(pose_words=pose_words, goal_mode="sequence", approach_error=1e9,
+                                                   approach_speed=1.0, approach_rise=None)
+        pol = DictionaryServoPolicy(vfd, feat, rho=args.rho, max_atoms=args.max_atoms or None, local_demos=local_demos,
+                                    **extra)
         pol.set_goals([render(goal)])
+        t_pose = 0.0
+        if pose_words is not None:
+            pol.set_scene(table_image(np.random.default_rng(7), 128, 128, noise=1.0), homography)
+            t0 = time.perf_counter()
+            pol._pose_coder(pol.goal_features[0])  # made once per goal, at its first step on the final approach
+            t_pose = time.perf_counter() - t0
         slot = "lasso" if local_demos is None else "lasso_local"
         best_total = best_feat = float("inf")
         ks = []
@@ -160,7 +174,8 @@ def _bench_images(args, record: records.Record) -> None:
             for t in range(args.steps):
                 img = render(r)
                 t0 = time.perf_counter()
-                a, _ = pol.predict(img, episode_start=[t == 0])
+                a, _ = pol.predict(img if pose_words is None else {"image": img, "configuration": r},
+                                   episode_start=[t == 0])
                 total += time.perf_counter() - t0
                 ks.append(pol._envs[0].extra[slot].active.size)
                 imgs.append(img)
@@ -173,6 +188,10 @@ def _bench_images(args, record: records.Record) -> None:
                 best_total = min(best_total, total / len(imgs) * 1e3)
         words = (f"N_dic=500 (K-means of 2000 pairs, built in {t_build:.1f} s)" if local_demos is None else
                  f"goal-local words of {local_demos} demos ({vfd.local_words(pol.goal_features[0], local_demos)[0].shape[0]} words)")
+        if pose_words is not None:
+            words += f" and {pose_words} pose words (made once in {t_pose:.3f} s)"
+            record.add("pose_words_build_s", t_pose, "s", part="images", feature="how+hog", image="128x128",
+                       pose_words=pose_words)
         print(
             f"128x128 how+hog (D={vfd.feature_dim}), {words}, "
             f"median {np.median(ks):.0f} active atoms: features {best_feat:.3f} ms + coding "
@@ -180,7 +199,8 @@ def _bench_images(args, record: records.Record) -> None:
             f"ratio {STEP_TARGET_MS:.0f} ms target / measured {STEP_TARGET_MS / best_total:.2f} (>= 1 meets it)"
         )
         config = dict(part="images", feature="how+hog", image="128x128", N_dic=500, D=vfd.feature_dim,
-                      **({} if local_demos is None else {"local_demos": local_demos}))
+                      **({} if local_demos is None else {"local_demos": local_demos}),
+                      **({} if pose_words is None else {"pose_words": pose_words}))
         record.add("features_plus_coding_ms_per_step", best_total, "ms", STEP_TARGET_MS, higher_is_better=False, **config)
         record.add("features_ms_per_step", best_feat, "ms", **config)
 

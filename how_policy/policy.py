@@ -62,12 +62,14 @@ class DictionaryServoPolicy(ServoPolicyBase):
         height still comes from the dictionary's words, but never upward (the goal lies on the table;
         the pose words say nothing about height). Needs the scene, :meth:`set_scene` (the background
         image and the camera's table-plane homography), and the configuration with every
-        observation. The words are made once per goal (80 feature evaluations, about 0.1 s). Why:
-        ClothPlace-v0 (wide camera, validation seeds 500-529): once on the final approach the pose
-        words' estimate followed the cloth's pose (shift within 1 cm of the true one at 2-4 cm), where
-        the dictionary's words had lost the direction; and the dictionary's words raised the grippers
-        on the final approach (2.6 to 8.6 cm above the table on seed 502), so that the cloth slid
-        back while held in the air (placement 1.6 -> 3.6 cm). None (default): off.
+        observation. The words are made once per goal (80 feature evaluations: 0.15 s at 128x128,
+        ``python -m benchmarks.perf controller``). Why, ClothPlace-v0 (wide camera, validation
+        seeds): on the final approach the pose words' estimate of the cloth's shift stayed within
+        about 1 cm of the true one from 4 cm in (seeds 500-502), where the dictionary's words had lost
+        the direction; and the dictionary's words raised the grippers on the final approach (2.6 to
+        8.6 cm above the table on seed 502), so that the cloth slid back while held in the air
+        (placement 1.6 -> 3.6 cm). Success on seeds 500-559 (four dictionaries pooled) rose from 75.0%
+        to 84.2% with ``pose_words=80``. None (default): off.
     """
 
     def __init__(
