@@ -10,8 +10,12 @@ import numpy as np
 from cloth_envs.goals import Goal, hanging_from_edge
 
 
+LAY_DOWN_OVERSHOOT = 1.3
+"""Cloth lengths beyond the goal where a lay-down starts (the expert's; :func:`lay_down_waypoints`)."""
+
+
 def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: np.ndarray,
-                       cloth_length: float, lift: float, overshoot: float = 1.3) -> list[np.ndarray]:
+                       cloth_length: float, lift: float, overshoot: float = LAY_DOWN_OVERSHOOT) -> list[np.ndarray]:
     """Lift the held edge, carry it past the goal and lay the cloth down flat while pulling back.
 
     The hanging cloth touches the table first at the far side; moving the held edge back to its goal
@@ -35,7 +39,7 @@ def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: n
 
 
 def lay_down_to_goal(env: Any, held: tuple[str, ...], far: tuple[str, ...],
-                     final: Goal | None = None, overshoot: float = 1.3) -> list[np.ndarray]:
+                     final: Goal | None = None, overshoot: float = LAY_DOWN_OVERSHOOT) -> list[np.ndarray]:
     """:func:`lay_down_waypoints` from where the robot grippers are toward ``final`` (default
     ``env.final_goal``) for an env holding the ``held`` edge."""
     keys = env.sim.mesh.keypoints
@@ -64,7 +68,8 @@ def check_lay_down_stages(name: str, value: Any) -> tuple[str, ...]:
 
 
 def lay_down_goals(env: Any, held: tuple[str, ...], far: tuple[str, ...], final: Goal,
-                   tolerance: float, stages: tuple[str, ...] = LAY_DOWN_STAGES, overshoot: float = 1.3) -> list[Goal]:
+                   tolerance: float, stages: tuple[str, ...] = LAY_DOWN_STAGES,
+                   overshoot: float = LAY_DOWN_OVERSHOOT) -> list[Goal]:
     """Intermediate goals of a lay-down, from the geometry of a cloth hanging from its held edge:
     ``lifted`` (above where it is held now, the held corners as far apart as when flat),
     ``carried`` (above the start of the lay-down, ``overshoot`` cloth lengths beyond the goal), then

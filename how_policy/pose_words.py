@@ -27,12 +27,14 @@ from typing import Any
 import cv2
 import numpy as np
 
+from .features.base import validate_image
 from .validation import as_float_array, as_number
 
-__all__ = ["PoseWords", "warp_on_table", "make_pose_words", "gripper_error", "table_points"]
+__all__ = ["PoseWords", "warp_on_table", "make_pose_words", "gripper_error", "table_points", "check_homography"]
 
 
-def _homography(homography: Any) -> np.ndarray:
+def check_homography(homography: Any) -> np.ndarray:
+    """``homography`` as a (3, 3) float64 table-plane-to-pixels map, else a ValueError naming the fix."""
     h = as_float_array(homography, "table_homography", shape=(3, 3))
     if abs(np.linalg.det(h)) < 1e-12:
         raise ValueError("table_homography is singular: it must map the table plane (x, y in metres) onto the "
@@ -40,16 +42,9 @@ def _homography(homography: Any) -> np.ndarray:
     return h
 
 
-def _image(image: Any, name: str) -> np.ndarray:
-    arr = np.asarray(image)
-    if arr.dtype != np.uint8 or arr.ndim != 3 or arr.shape[2] != 3:
-        raise ValueError(f"{name} must be an RGB uint8 image (H, W, 3), got dtype {arr.dtype} and shape {arr.shape}")
-    return arr
-
-
 def table_points(homography: np.ndarray, pixels: np.ndarray) -> np.ndarray:
     """(n, 2) table-plane points (metres) seen at ``pixels`` (n, 2: column, row)."""
-    inv = np.linalg.inv(_homography(homography))
+    inv = np.linalg.inv(check_homography(homography))
     q = inv @ np.column_stack([np.asarray(pixels, np.float64), np.ones(len(pixels))]).T
     return (q[:2] / q[2]).T
 
@@ -67,13 +62,13 @@ def warp_on_table(image: np.ndarray, mask: np.ndarray, background: np.ndarray, h
     """The foreground of ``image`` (``mask`` True) moved on the table plane by a turn ``turn`` (radians,
     counter-clockwise seen from above) about ``center`` (x, y metres), then by ``shift`` (dx, dy metres),
     laid over ``background`` (the scene without it). Returns an RGB uint8 image of ``image``'s size."""
-    image, background = _image(image, "image"), _image(background, "background")
+    image, background = validate_image(image, "image"), validate_image(background, "background")
     if background.shape != image.shape:
         raise ValueError(f"background {background.shape} and image {image.shape} differ in size")
     mask = np.asarray(mask)
     if mask.shape != image.shape[:2]:
         raise ValueError(f"mask {mask.shape} must have the image's height and width {image.shape[:2]}")
-    h = _homography(homography)
+    h = check_homography(homography)
     w = h @ _motion(as_float_array(shift, "shift", shape=(2,)), float(turn), as_float_array(center, "center", shape=(2,))) \
         @ np.linalg.inv(h)
     size = (image.shape[1], image.shape[0])
@@ -106,8 +101,8 @@ def make_pose_words(feature: Any, goal_image: np.ndarray, background: np.ndarray
         raise ValueError(f"n_words must be an integer >= 2, got {n_words!r}")
     max_shift = as_number("max_shift", max_shift, low=0.0, low_open=True, high=0.5, none=False)
     max_turn = as_number("max_turn", max_turn, low=0.0, high=np.pi / 2, none=False)
-    goal_image, background = _image(goal_image, "goal_image"), _image(background, "background")
-    h = _homography(homography)
+    goal_image, background = validate_image(goal_image, "goal_image"), validate_image(background, "background")
+    h = check_homography(homography)
     mask = np.asarray(feature.foreground_mask(goal_image), bool)
     rows, cols = np.nonzero(mask)
     if len(rows) == 0:

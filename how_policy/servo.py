@@ -598,20 +598,23 @@ class ServoPolicyBase:
         if goals_from_list and self.goal_mode == "sequence":
             last = self.goal_features.shape[0] - 1
             final = np.array([st.active == last for st in self._envs[:B]])
+        last_left = np.array([goals_from_list and self.goal_mode == "sequence" and int(st.remaining.sum()) <= 1
+                              for st in self._envs[:B]], bool)  # on the last goal left of a sequence
         approach = np.zeros(B, bool)  # on the final approach (approach_error)
-        if goals_from_list and self.goal_mode == "sequence" and self.approach_error is not None:
-            for b, st in enumerate(self._envs[:B]):
-                if int(st.remaining.sum()) <= 1:  # the last goal left
-                    st.approach_min = min(st.approach_min, st.rel)
-                    approach[b] = st.approach_min < self.approach_error
-        estimate = self._velocity_batch(feats - goals, env_ids, goals, final)
+        if self.approach_error is not None:
+            for b in np.flatnonzero(last_left):
+                st = self._envs[b]
+                st.approach_min = min(st.approach_min, st.rel)
+                approach[b] = st.approach_min < self.approach_error
+        errors = feats - goals
+        estimate = self._velocity_batch(errors, env_ids, goals, final)
         if approach.any():
-            estimate = self._approach_estimate(estimate, feats - goals, goals, approach, config)
+            estimate = self._approach_estimate(estimate, errors, goals, approach, config)
         v = -self.gain * estimate
         cap = np.ones(B)  # the largest action component allowed (approach_speed on the final approach)
         if goals_from_list:
             for b, st in enumerate(self._envs[:B]):
-                if self.goal_mode == "sequence" and int(st.remaining.sum()) <= 1:  # the last goal left
+                if last_left[b]:
                     if self.hold_converged and not st.holding:
                         st.holding = self._stalled(st)
                     if approach[b]:

@@ -101,7 +101,7 @@ def test_pose_words_refuse_bad_settings(feature):
         make_pose_words(feature, image, BACKGROUND, HOMOGRAPHY, max_shift=0)
     with pytest.raises(ValueError, match="has no foreground pixels"):
         make_pose_words(feature, BACKGROUND, BACKGROUND, HOMOGRAPHY)
-    with pytest.raises(ValueError, match="goal_image must be an RGB uint8 image"):
+    with pytest.raises(ValueError, match=r"goal_image must have dtype uint8 \(RGB, 0-255\), got float32"):
         make_pose_words(feature, image.astype(np.float32), BACKGROUND, HOMOGRAPHY)
 
 

@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.env import ClothEnv
-from cloth_envs.experts import check_lay_down_stages, lay_down_goals, lay_down_to_goal
+from cloth_envs.experts import LAY_DOWN_OVERSHOOT, check_lay_down_stages, lay_down_goals, lay_down_to_goal
 from cloth_envs.goals import Goal
 from cloth_envs.metrics import mean_distance
 from cloth_envs.tasks.flatten import FAR, HELD, LIFT_TOLERANCE
@@ -61,7 +61,7 @@ class ClothPlaceEnv(ClothEnv):
 
     def __init__(self, success_threshold: float = 0.035, target_range: float = 0.12,
                  yaw_range: float = 0.6, intermediate_goals: tuple[str, ...] = ("lifted", "carried"),
-                 carried_overshoot: float = 1.3, **kwargs: Any) -> None:
+                 carried_overshoot: float = LAY_DOWN_OVERSHOOT, **kwargs: Any) -> None:
         success_threshold = check_positive("success_threshold", success_threshold)
         # The target is redrawn until it lies > 8 cm from the start: below a half-range of
         # 0.08 / (2 sqrt 2) = 0.028 m reset looped forever. Measured share of accepted draws: 3e-5 at
