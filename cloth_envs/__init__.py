@@ -11,7 +11,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 # threads, a forked child deadlocks at its first render). Measured reason in cloth_envs.simulator.
 os.environ.setdefault("LP_NUM_THREADS", "0")
 
-from cloth_envs.env import ClothEnv, HumanClothEnv  # noqa: E402
+from cloth_envs.env import ClothEnv  # noqa: E402
+from cloth_envs.human_env import HumanClothEnv  # noqa: E402
 from cloth_envs.experts import ScriptedExpert  # noqa: E402
 from cloth_envs.materials import MATERIALS, Material, Randomization  # noqa: E402
 from cloth_envs.goals import GOAL_MODES, Goal  # noqa: E402

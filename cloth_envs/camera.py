@@ -36,12 +36,43 @@ class Pinhole:
         return cls(data.cam_xpos[camera_id].copy(), data.cam_xmat[camera_id].reshape(3, 3).copy(),
                    float(model.cam_fovy[camera_id]))
 
+    def focal(self, height: int) -> float:
+        """Focal length in pixels of a ``height``-row image (MuJoCo: square pixels, fovy vertical)."""
+        return 0.5 * height / np.tan(np.radians(self.fovy) / 2)
+
+    def intrinsics(self, height: int, width: int) -> np.ndarray:
+        """(3, 3) OpenCV camera matrix K of a ``height`` x ``width`` image: ``K @ [x, y, z]`` of a
+        point in the camera frame of :meth:`camera_to_world` (x right, y down, z forward), divided
+        by z, gives the pixel (column, row) of :meth:`project`."""
+        f = self.focal(height)
+        return np.array([[f, 0.0, width / 2 - 0.5], [0.0, f, height / 2 - 0.5], [0.0, 0.0, 1.0]])
+
+    def camera_to_world(self) -> np.ndarray:
+        """(4, 4) pose of the camera in the world, OpenCV axes (x right, y down, z along the view):
+        maps homogeneous camera-frame points to world points."""
+        pose = np.eye(4)
+        pose[:3, :3] = self.rotation @ np.diag([1.0, -1.0, -1.0])  # MuJoCo's camera looks along -z, y up
+        pose[:3, 3] = self.position
+        return pose
+
+    def unproject(self, depth: np.ndarray, columns: np.ndarray, rows: np.ndarray, height: int,
+                  width: int) -> np.ndarray:
+        """(n, 3) world points seen at pixels (``columns``, ``rows``) of a ``height`` x ``width``
+        image at ``depth`` (n,) metres along the view axis (MuJoCo's depth render): the inverse of
+        :meth:`project`."""
+        f = self.focal(height)
+        z = np.asarray(depth, dtype=np.float64)
+        local = np.column_stack([(np.asarray(columns) - (width / 2 - 0.5)) * z / f,
+                                 (np.asarray(rows) - (height / 2 - 0.5)) * z / f, z])
+        pose = self.camera_to_world()
+        return local @ pose[:3, :3].T + pose[:3, 3]
+
     def project(self, points: np.ndarray, height: int, width: int) -> np.ndarray:
         """(n, 2) pixel coordinates (column, row; pixel centres at integers, row 0 at the top) of
         world ``points`` (n, 3). Points behind the camera come out as NaN."""
         local = (np.asarray(points, dtype=np.float64) - self.position) @ self.rotation
         depth = -local[:, 2]
-        f = 0.5 * height / np.tan(np.radians(self.fovy) / 2)  # MuJoCo: square pixels, fovy vertical
+        f = self.focal(height)
         with np.errstate(divide="ignore", invalid="ignore"):
             u = np.where(depth > 0, width / 2 + f * local[:, 0] / depth - 0.5, np.nan)
             v = np.where(depth > 0, height / 2 - f * local[:, 1] / depth - 0.5, np.nan)
@@ -53,7 +84,7 @@ class Pinhole:
         Exact for this pinhole (points of one plane map projectively)."""
         a = self.rotation.T  # world -> camera axes
         plane = np.column_stack([a[:, 0], a[:, 1], a[:, 2] * float(z) - a @ self.position])  # [x, y, 1] -> camera
-        f = 0.5 * height / np.tan(np.radians(self.fovy) / 2)
+        f = self.focal(height)
         k = np.array([[f, 0.0, width / 2 - 0.5], [0.0, -f, height / 2 - 0.5], [0.0, 0.0, 1.0]])
         h = k @ np.diag([1.0, 1.0, -1.0]) @ plane  # depth = -z_camera
         return h / h[2, 2]

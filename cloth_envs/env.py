@@ -19,9 +19,9 @@ from gymnasium.utils import EzPickle
 
 from cloth_envs.display import PassiveViewer
 from cloth_envs.goals import GOAL_MODES, Goal
-from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
 from cloth_envs.materials import Material, Randomization, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
+from cloth_envs.observations import MAX_POINTS, OBS_MODES, make_layout
 from cloth_envs.simulator import (
     CAMERAS,
     MAX_IMAGE_SIZE,
@@ -29,13 +29,12 @@ from cloth_envs.simulator import (
     ClothSimulator,
     SimConfig,
     VisualRandomization,
-    human_hand,
 )
 from cloth_envs.validation import (check_bool, check_choice, check_image_size_arg, check_instance, check_int,
                                    check_nonnegative, check_positive)
 
-OBS_MODES = ("rgb", "rgb_goal", "state")
 CONDITION_STREAM = 0x636F6E64  # spawn key of the episode-condition generator ("cond")
+POINTS_STREAM = 0x706F696E  # spawn key of the point-cloud sampling generator ("poin")
 SIM_OPTIONS = ("vertex_radius", "self_collision", "self_collision_mode", "contact_margin", "solver_tolerance",
                "solver_iterations")
 
@@ -71,6 +70,9 @@ class ClothEnv(gym.Env, EzPickle):
     plane at the flat cloth's height (world x, y in metres, homogeneous) to the observation's pixels
     (column, row): the calibration of the camera at its nominal pose (without ``randomize_visuals``'
     jitter), as a robot knows its camera (``how_policy``'s pose words warp goal images with it).
+    ``cameras`` gives, per observation camera, its ``intrinsics`` (3x3), ``camera_to_world`` and
+    ``world_to_camera`` (4x4, OpenCV axes) at the pose it renders from, jitter included, so that a
+    depth image unprojects to world points (:mod:`cloth_envs.observations`).
 
     Goals (:mod:`cloth_envs.goals`): ``goal_mode="single"`` is the task's final configuration;
     ``"sequence"`` prepends intermediate goals built from the task's geometry and advances when the
@@ -80,8 +82,15 @@ class ClothEnv(gym.Env, EzPickle):
 
     Common arguments:
 
-    :param obs_mode: ``"rgb"`` (HxWx3 uint8 image), ``"rgb_goal"`` (Dict ``image``, ``goal_image``)
-        or ``"state"`` (float32 gripper, keypoint and particle positions).
+    :param obs_mode: one of :data:`~cloth_envs.observations.OBS_MODES`: ``"rgb"`` (HxWx3 uint8 image),
+        ``"depth"`` (HxWx1 float32 metres), ``"rgbd"`` (Dict ``image``, ``depth``), ``"point_cloud"``
+        (Nx3 float32 world points on the visible cloth), ``"mask"`` (HxW bool cloth pixels), each
+        with a ``_goal`` variant that adds the current goal's view (``"rgb_goal"``: Dict ``image``,
+        ``goal_image``), or ``"state"`` (float32 gripper, keypoint and particle positions).
+    :param cameras: ``None`` (the observation is ``camera``'s view) or a tuple of camera names
+        (``"main"``, ``"wide"``, ``"top"``): a Dict keyed ``"<camera>/<component>"``
+        (``"wide/depth"``); under ``randomize_visuals`` each camera is jittered.
+    :param n_points: points per point cloud (``obs_mode="point_cloud"``).
     :param image_size: observation image size, an int or (height, width), up to 480x640.
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"`` (MuJoCo's passive viewer through the
         task camera, updated at every reset and step at ``render_fps``; needs a display, else a
@@ -109,16 +118,10 @@ class ClothEnv(gym.Env, EzPickle):
         ``python -m benchmarks.camera_coverage``).
     :param goal_settle: seconds of physics (gravity, contact, the grippers held at the goal's
         positions) applied to each goal configuration before its image is rendered, so that the
-        goal image shows a shape the cloth can take rather than the rigid geometry (a half turned
-        45 degrees about the crease droops, a hanging cloth swings in); goals marked ``at_rest``
-        (lying on the table) are rendered as given. The goal's ``particles``,
-        the metrics and the goal tracking stay geometric. ``None``: the task's
-        ``default_goal_settle`` (0.25 for the robot-only tasks; 0 for the human-in-the-loop tasks,
-        whose published figures predate it). Measured with the HOW+HOG servo and its goal
-        sequence on validation seeds 500-509: with every goal settled for 0 / 0.25 / 0.5 / 1 s,
-        fold 10 / 40 / 40 / 30% success and place 20 / - / 30 / 40%; with the held goals only
-        (the default, 0.25 s) fold 70%, place 30%, flatten 70%. A fold reset in goal mode
-        ``sequence`` takes about 20 ms more (two held goals).
+        goal image shows a shape the cloth can take rather than the rigid geometry; goals marked
+        ``at_rest`` (lying on the table) are rendered as given. The goal's ``particles``, the
+        metrics and the goal tracking stay geometric. ``None``: the task's ``default_goal_settle``
+        (0.25 for the robot-only tasks; 0 for the human-in-the-loop tasks).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
@@ -132,7 +135,7 @@ class ClothEnv(gym.Env, EzPickle):
     #: back; a task adds its own (``_episode_state_attrs = ClothEnv._episode_state_attrs + (...)``).
     _episode_state_attrs: ClassVar[tuple[str, ...]] = (
         "_p0", "goals", "goal_index", "_reached", "goal_mode", "_last_good_state", "elapsed_steps",
-        "_np_random_seed", "background_image", "_condition_rng",
+        "_np_random_seed", "background_image", "_condition_rng", "_points_rng", "_goal_renders",
     )
 
     def __init__(
@@ -154,6 +157,8 @@ class ClothEnv(gym.Env, EzPickle):
         sim_options: dict[str, Any] | None = None,
         camera: str = "main",
         goal_settle: float | None = None,
+        cameras: tuple[str, ...] | None = None,
+        n_points: int = 1024,
     ) -> None:
         EzPickle.__init__(
             self, obs_mode=obs_mode, image_size=image_size, render_mode=render_mode,
@@ -161,12 +166,13 @@ class ClothEnv(gym.Env, EzPickle):
             randomize_physics=randomize_physics, physics_ranges=physics_ranges,
             randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
             timestep=timestep, goal_mode=goal_mode, sim_options=sim_options, camera=camera,
-            goal_settle=goal_settle,
+            goal_settle=goal_settle, cameras=cameras, n_points=n_points,
         )
         self.goal_mode = self._check_goal_mode(goal_mode)
         # Every argument is checked here, before anything is built (cloth_envs.validation).
         check_choice("obs_mode", obs_mode, OBS_MODES)
         check_choice("camera", camera, CAMERAS)
+        n_points = check_int("n_points", n_points, minimum=1, maximum=MAX_POINTS)
         self.goal_settle = check_nonnegative("goal_settle",
                                              self.default_goal_settle if goal_settle is None else goal_settle)
         if render_mode is not None:
@@ -201,7 +207,10 @@ class ClothEnv(gym.Env, EzPickle):
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
         self._other_idx = [i for i in range(self.sim.n_grippers) if i not in self._robot_idx]
         self.action_space = spaces.Box(-1.0, 1.0, (3 * len(self.robot_grippers),), np.float32)
-        self.observation_space = self._make_observation_space()
+        #: What each step observes (:mod:`cloth_envs.observations`).
+        self.observation_layout = make_layout(obs_mode, cameras, camera, self.image_shape, n_points)
+        n_state = 3 * (self.sim.n_grippers + len(self.sim.mesh.keypoints) + self.sim.mesh.n_vertices)
+        self.observation_space = self.observation_layout.space(n_state)
         self.goals: list[Goal] = []
         self.goal_index = 0
         self._reached: list[int] = []
@@ -209,6 +218,8 @@ class ClothEnv(gym.Env, EzPickle):
         self._last_good_state: np.ndarray | None = None
         self._p0 = 0.0
         self._condition_rng: np.random.Generator | None = None  # material and visuals draws (reset)
+        self._points_rng: np.random.Generator | None = None  # point-cloud sampling (reset)
+        self._goal_renders: list[dict[str, np.ndarray]] = []  # per goal, the layout's goal entries
         #: The episode's scene without the cloth and grippers (as the reset info's ``background_image``).
         self.background_image: np.ndarray | None = None
 
@@ -266,25 +277,12 @@ class ClothEnv(gym.Env, EzPickle):
         """Targets (k, 3) of non-robot grippers for the coming step (the scripted human)."""
         return None
 
-    # ----------------------------------------------------------------- spaces and observations
-    def _make_observation_space(self) -> spaces.Space:
-        image = spaces.Box(0, 255, (*self.image_shape, 3), np.uint8)
-        if self.obs_mode == "rgb":
-            return image
-        if self.obs_mode == "rgb_goal":
-            return spaces.Dict({"image": image, "goal_image": image})
-        n = 3 * (self.sim.n_grippers + len(self.sim.mesh.keypoints) + self.sim.mesh.n_vertices)
-        return spaces.Box(-np.inf, np.inf, (n,), np.float32)
-
+    # ----------------------------------------------------------------- observations
     def _observation(self) -> np.ndarray | dict[str, np.ndarray]:
-        if self.obs_mode == "state":
-            sim = self.sim
-            parts = [sim.gripper_positions(), sim.keypoint_positions(), sim.particle_positions()]
-            return np.concatenate([p.ravel() for p in parts]).astype(np.float32)
-        image = self.sim.render(*self.image_shape)
-        if self.obs_mode == "rgb_goal":
-            return {"image": image, "goal_image": self.goal_image.copy()}
-        return image
+        layout = self.observation_layout
+        goal_image = self.goal_image if layout.with_goal else None
+        renders = self._goal_renders[self.goal_index] if self._goal_renders else {}
+        return layout.observe(self.sim, self._points_rng, self.sim.config.camera, goal_image, renders)
 
     def robot_gripper_positions(self) -> np.ndarray:
         """(2, 3) positions of the robot's end-effectors: the configuration r."""
@@ -331,16 +329,16 @@ class ClothEnv(gym.Env, EzPickle):
             grippers[self._other_idx] = goal.other_grippers
         return grippers
 
-    def _spawn_condition_rng(self) -> np.random.Generator:
-        """The generator of the episode conditions (``randomize_physics``, ``randomize_visuals``): a
-        child of ``np_random``'s seed sequence, so the task's own draws (start, goal, person) are
-        those of the seed whether or not the conditions are randomized. (They used to come from
-        ``np_random`` before the task's: with ``randomize_visuals=True`` seed 500 of ClothPlace-v0
-        had another target pose.) Unseeded resets continue it, as they continue ``np_random``."""
+    def _spawn_stream(self, stream: int) -> np.random.Generator:
+        """A generator of its own for ``stream`` (:data:`CONDITION_STREAM`: ``randomize_physics`` and
+        ``randomize_visuals``; :data:`POINTS_STREAM`: point-cloud sampling): a child of
+        ``np_random``'s seed sequence, so the task's own draws (start, goal, person) are those of
+        the seed whatever the conditions and the observation mode. Unseeded resets continue it, as
+        they continue ``np_random``."""
         seq = getattr(self.np_random.bit_generator, "seed_seq", None)
         if not isinstance(seq, np.random.SeedSequence):  # a generator set by hand without one
             seq = np.random.SeedSequence(int(self.np_random.integers(2**63)))
-        return np.random.default_rng(np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, CONDITION_STREAM)))
+        return np.random.default_rng(np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, stream)))
 
     def render_goal(self, goal: Goal, offset: np.ndarray | None = None) -> np.ndarray:
         """``goal``'s image as reset renders it (a held goal settled for ``goal_settle`` seconds),
@@ -353,9 +351,17 @@ class ClothEnv(gym.Env, EzPickle):
             shift = np.full(1, np.nan)
         if shift.shape != (3,) or not np.all(np.isfinite(shift)):
             raise ValueError(f"offset must be 3 finite numbers (x, y, z metres), got {offset!r}")
-        settle = 0 if goal.at_rest or self.goal_settle <= 0 else sim.substeps(self.goal_settle)
         return sim.render_configuration(goal.particles + shift, self._goal_grippers(goal) + shift, *self.image_shape,
-                                        settle_substeps=settle)
+                                        settle_substeps=self._goal_settle_substeps(goal))
+
+    def _goal_settle_substeps(self, goal: Goal) -> int:
+        return 0 if goal.at_rest or self.goal_settle <= 0 else self.sim.substeps(self.goal_settle)
+
+    def _render_goal_entries(self, goal: Goal) -> dict[str, np.ndarray]:
+        """The observation layout's goal entries of ``goal``, placed and settled as for its image."""
+        sim, layout = self.sim, self.observation_layout
+        return sim.in_configuration(goal.particles, self._goal_grippers(goal), self._goal_settle_substeps(goal),
+                                    lambda: layout.goal_renders(sim, sim.config.camera, self._points_rng))
 
     def _update_goal(self) -> None:
         """Choose the current goal (set: the nearest) and record reached goals (sequence: advance)."""
@@ -376,6 +382,8 @@ class ClothEnv(gym.Env, EzPickle):
             raise RuntimeError(f"{type(self).__name__}._make_goals('single') gave {len(goals)} goals")
         self.goals = [replace(g, cost=float(k) if g.cost is None else float(g.cost), image=self.render_goal(g))
                       for k, g in enumerate(goals)]
+        needed = self.observation_layout.needs_goal_renders(self.sim.config.camera)
+        self._goal_renders = [self._render_goal_entries(g) for g in self.goals] if needed else []
         self.goal_index = 0
         self._reached = []
         self._update_goal()
@@ -393,10 +401,13 @@ class ClothEnv(gym.Env, EzPickle):
         sim = self.sim
         sim.reset()
         if seed is not None or self._condition_rng is None:
-            self._condition_rng = self._spawn_condition_rng()
+            self._condition_rng = self._spawn_stream(CONDITION_STREAM)
+            self._points_rng = self._spawn_stream(POINTS_STREAM)
         if self.randomize_physics:
             sim.set_material(self.physics_ranges.sample(sim.base_material, self._condition_rng))
-        sim.set_visuals(self._condition_rng, self.visual_ranges)
+        layout = self.observation_layout
+        sim.set_visuals(self._condition_rng, self.visual_ranges,
+                        [c for c in layout.cameras if c != sim.config.camera] if layout.keyed else ())
         self.elapsed_steps = 0
         self._setup_episode()
         self._start_goals(self.goal_mode)
@@ -413,6 +424,7 @@ class ClothEnv(gym.Env, EzPickle):
             goal_mode=self.goal_mode,
             background_image=self.background_image.copy(),
             table_homography=sim.table_homography(*self.image_shape),
+            cameras=layout.camera_info(sim),
         )
         self.render()  # a no-op unless render_mode="human"
         return self._observation(), info
@@ -463,6 +475,8 @@ class ClothEnv(gym.Env, EzPickle):
             "env": type(self).__name__,
             "id": None if self.spec is None else self.spec.id,
             "obs_mode": self.obs_mode,
+            "cameras": list(self.observation_layout.cameras) if self.observation_layout.keyed else None,
+            "n_points": self.observation_layout.n_points,
             "image_shape": list(self.image_shape),
             "physics_size": int(self.sim.get_state().size),
             "n_vertices": int(self.sim.mesh.n_vertices),
@@ -577,121 +591,3 @@ class ClothEnv(gym.Env, EzPickle):
         for gripper, key in zip(self.robot_grippers, keypoints):
             self.sim.grasp(gripper, key)
 
-
-class HumanClothEnv(ClothEnv):
-    """Base of the human-in-the-loop tasks: a person holds part of the cloth and moves it.
-
-    The task names the keypoints the person holds (``human_keypoints``, one hand each) and the side
-    the person stands on (``human_side``: the direction, on the table, the forearms point to), and
-    gives the person's possible intentions (:meth:`_intentions`). The hands are mocap grippers with
-    a visible palm, fingers and forearm (:func:`cloth_envs.simulator.human_hand`); ``rgb``
-    observations show them, and only ``obs_mode="state"`` contains their positions (the first
-    entries of the state vector are every gripper: the robot's, then the hands).
-
-    :param human: ``None`` for the task's :class:`~cloth_envs.human.ScriptedHuman`, or a callable
-        ``human(t, state, rng) -> (n_hands, 3)`` hand targets (see :mod:`cloth_envs.human`); its
-        output must be finite, of that shape and inside the workspace, or ``step`` raises.
-    :param human_speed: pace multiplier of the scripted human (2: twice as fast).
-    :param human_noise: tremor multiplier of the scripted human (0: none).
-    Goal images are not settled by default here (``default_goal_settle = 0``; ``goal_settle`` sets it).
-    """
-
-    human_keypoints: ClassVar[tuple[str, ...]] = ()
-    human_side: ClassVar[tuple[float, float]] = (0.0, 1.0)
-    intentions: ClassVar[tuple[Intention, ...]] = ()  # what the person may do (hand offsets)
-    _episode_state_attrs = ClothEnv._episode_state_attrs + ("_human_rng", "_human_start", "_human_episode")
-    default_goal_settle: ClassVar[float] = 0.0  # the human tasks' published figures predate settled goal images
-
-    def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
-                 **kwargs: Any) -> None:
-        if human is not None and not callable(human):
-            raise TypeError(f"human must be None or a callable (t, state, rng) -> targets, got {type(human).__name__}")
-        super().__init__(**kwargs)
-        EzPickle.__init__(self, human=human, human_speed=human_speed, human_noise=human_noise, **kwargs)
-        ws = self.sim.workspace
-        self.scripted_human = ScriptedHuman(self.intentions, self.dt, human_speed, human_noise,
-                                            clip=(ws.low, ws.high), **self._human_options())
-        self.human: HumanPolicy = human if human is not None else self.scripted_human
-        self._human_rng = np.random.default_rng(0)
-        self._human_start = np.zeros((len(self.human_keypoints), 3))
-
-    @property
-    def _human_episode(self) -> dict:
-        """The scripted human's draws of this episode (part of :meth:`get_state`)."""
-        return self.scripted_human.episode_state()
-
-    @_human_episode.setter
-    def _human_episode(self, state: dict) -> None:
-        self.scripted_human.restore(state)
-
-    @property
-    def human_names(self) -> list[str]:
-        return [f"human{k}" for k in range(len(self.human_keypoints))]
-
-    def _sim_config(self, config: SimConfig) -> SimConfig:
-        hands = tuple(human_hand(name, self.human_side) for name in self.human_names)
-        return replace(config, grippers=tuple(config.grippers) + hands)
-
-    def _human_options(self) -> dict[str, Any]:
-        """Extra :class:`ScriptedHuman` settings of the task (pace, pauses, ...)."""
-        return {}
-
-    def human_positions(self) -> np.ndarray:
-        """(n_hands, 3) positions of the person's hands (privileged)."""
-        return self.sim.gripper_positions()[self._other_idx]
-
-    def next_human_positions(self) -> np.ndarray:
-        """(n_hands, 3) where the hands will be after the coming step (privileged): the scripted
-        human's next targets, or where a user's human callable holds them now."""
-        if self.human is self.scripted_human:
-            return self.scripted_human.targets(self.elapsed_steps)
-        return self.human_positions()
-
-    def expert_waypoints(self) -> list[np.ndarray]:
-        return []
-
-    def _hold_in_air(self, robot_keypoints: tuple[str, ...], height: float, spread: float = 1.0,
-                     settle_time: float = 0.3) -> np.ndarray:
-        """Hold the cloth flat at ``height`` (randomly offset by ``position_noise``), its size scaled
-        by ``spread``: the robot takes ``robot_keypoints``, the person ``human_keypoints``; then the
-        cloth settles into its hanging shape. Returns the flat layout it started from."""
-        sim = self.sim
-        center = self.np_random.uniform(-self.position_noise, self.position_noise, 2)
-        flat = sim.flat_configuration(center, 0.0, height=height)
-        flat[:, :2] = center + (flat[:, :2] - center) * spread
-        sim.set_particle_positions(flat)
-        self._hold(robot_keypoints)
-        self._grasp_human()
-        sim.settle(sim.substeps(settle_time))
-        return flat
-
-    def _grasp_human(self) -> None:
-        """The hands take hold of ``human_keypoints`` and the person's behaviour is drawn."""
-        for name, key in zip(self.human_names, self.human_keypoints):
-            self.sim.grasp(name, key)
-        self._human_start = self.human_positions()
-        self._human_rng = np.random.default_rng(self.np_random.integers(2**63))
-        self.scripted_human.reset(self._human_rng, self._human_start)
-
-    def _other_gripper_targets(self) -> np.ndarray:
-        state = HumanState(step=self.elapsed_steps, time=self.elapsed_steps * self.dt, dt=self.dt,
-                           hand_positions=self.human_positions(), start_positions=self._human_start.copy())
-        targets = self.human(self.elapsed_steps, state, self._human_rng)
-        return self._check_human_targets(targets)
-
-    def _check_human_targets(self, targets: Any) -> np.ndarray:
-        shape = (len(self.human_keypoints), 3)
-        where = f"the human callable's targets at step {self.elapsed_steps}"
-        try:
-            arr = np.asarray(targets, dtype=np.float64)
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"{where} must be a numeric array of shape {shape}, got {type(targets).__name__}") from err
-        if arr.shape != shape:
-            raise ValueError(f"{where} must have shape {shape} (hands x xyz), got {arr.shape}")
-        if not np.isfinite(arr).all():
-            raise ValueError(f"{where} contain NaN or inf: {arr.tolist()}")
-        ws = self.sim.workspace
-        if (arr < np.asarray(ws.low) - 1e-9).any() or (arr > np.asarray(ws.high) + 1e-9).any():
-            raise ValueError(f"{where} {np.round(arr, 4).tolist()} leave the workspace box "
-                             f"low={ws.low} high={ws.high} (metres)")
-        return arr

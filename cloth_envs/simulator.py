@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from importlib import resources
-from typing import Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -21,6 +21,9 @@ from cloth_envs import egl
 from cloth_envs.materials import Material, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
 from cloth_envs.validation import check_choice
+
+if TYPE_CHECKING:
+    from cloth_envs.camera import Pinhole
 
 # mj_getState with full physics plus mocap poses and equality switches (the grasps).
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -213,8 +216,9 @@ class SimConfig:
     :param contact_margin: flex contact margin, m (contacts start this far before touching).
     :param solver_tolerance: CG solver tolerance.
     :param solver_iterations: CG solver iteration cap.
-    :param camera: the scene camera that renders observations (:data:`CAMERAS`): ``"main"`` (the
-        default) or ``"wide"`` (sees every expert frame whole; see ``assets/scene.xml``).
+    :param camera: the scene camera of observations, goal images and the background
+        (:data:`CAMERAS`): ``"main"`` (the default), ``"wide"`` (sees every expert frame whole) or
+        ``"top"`` (straight down onto the table); see ``assets/scene.xml``.
     """
 
     mesh: ClothMesh = field(default_factory=square_grid)
@@ -253,7 +257,8 @@ class SimConfig:
 
 
 SELF_COLLISION_MODES = ("auto", "narrow", "bvh", "sap")
-CAMERAS = ("main", "wide")  # the cameras of assets/scene.xml
+RENDER_KINDS = ("rgb", "depth", "segmentation")
+CAMERAS = ("main", "wide", "top")  # the cameras of assets/scene.xml
 
 
 class ClothSimulator:
@@ -283,7 +288,7 @@ class ClothSimulator:
             "cam_pos": self.model.cam_pos.copy(),
         }
         self.material = self.base_material
-        self._renderers: dict[tuple[int, int, bool], mujoco.Renderer] = {}
+        self._renderers: dict[tuple[int, int, str], mujoco.Renderer] = {}  # (height, width, RENDER_KINDS)
         self._render_display = 0  # cloth_envs.egl display slot of new renderers
         mujoco.mj_forward(self.model, self.data)
 
@@ -350,7 +355,8 @@ class ClothSimulator:
                 self._grasp_eq[(g, key)] = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp_{g}_{key}")
         self._grasp_eq_ids = np.array(list(self._grasp_eq.values()), dtype=np.intp)
         self._centre_grasp_anchors()
-        self.camera_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, self.config.camera)
+        self.camera_ids = {name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, name) for name in CAMERAS}
+        self.camera_id = self.camera_ids[self.config.camera]
         self.table_geom_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
         self.cloth_height = float(self.vertex_rest[0, 2])
 
@@ -505,8 +511,11 @@ class ClothSimulator:
         self.material = material
 
     # ----------------------------------------------------------------- rendering
-    def set_visuals(self, rng: np.random.Generator | None, randomization: VisualRandomization | None) -> None:
-        """Nominal look, or a random variation of it when both arguments are given."""
+    def set_visuals(self, rng: np.random.Generator | None, randomization: VisualRandomization | None,
+                    other_cameras: Sequence[str] = ()) -> None:
+        """Nominal look, or a random variation of it when both arguments are given: the cloth colour,
+        the key light and the scene camera's position, then each of ``other_cameras``' positions (drawn
+        after the rest, so the scene camera's episode is the same with or without them)."""
         m = self.model
         m.light_dir[:] = self._nominal["light_dir"]
         m.cam_pos[:] = self._nominal["cam_pos"]
@@ -519,6 +528,9 @@ class ClothSimulator:
             light = m.light_dir[0] + rng.uniform(-r.light_jitter, r.light_jitter, 3) * [1, 1, 0]
             m.light_dir[0] = light / np.linalg.norm(light)
             m.cam_pos[self.camera_id] += rng.uniform(-r.camera_jitter, r.camera_jitter, 3)
+            for name in other_cameras:
+                m.cam_pos[self.camera_ids[check_choice("camera", name, CAMERAS)]] += rng.uniform(
+                    -r.camera_jitter, r.camera_jitter, 3)
         m.flex_rgba[0] = rgba
 
     # Model fields that set_visuals edits: with set_material's material, the episode's model edits.
@@ -537,14 +549,28 @@ class ClothSimulator:
                 raise ValueError(f"visuals[{name!r}] must have shape {target.shape}, got {value.shape}")
             target[:] = value
 
-    def render(self, height: int = 128, width: int = 128) -> np.ndarray:
-        """RGB uint8 image (height, width, 3) from the fixed camera."""
-        return self._renderer(height, width, segmentation=False).render()
+    def render(self, height: int = 128, width: int = 128, camera: str | None = None) -> np.ndarray:
+        """RGB uint8 image (height, width, 3) from ``camera`` (``None``: the scene camera)."""
+        return self._renderer(height, width, "rgb", camera).render()
 
-    def render_segmentation(self, height: int = 128, width: int = 128) -> np.ndarray:
-        """MuJoCo's segmentation render from the fixed camera: int32 (height, width, 2), per pixel
-        the object id and the ``mjtObj`` type (-1, -1 where nothing is hit)."""
-        return self._renderer(height, width, segmentation=True).render()
+    def render_depth(self, height: int = 128, width: int = 128, camera: str | None = None) -> np.ndarray:
+        """float32 (height, width) depth from ``camera`` (``None``: the scene camera): metres along
+        the view axis to the first surface (MuJoCo's depth render; the far plane where nothing is hit)."""
+        return self._renderer(height, width, "depth", camera).render()
+
+    def render_segmentation(self, height: int = 128, width: int = 128, camera: str | None = None) -> np.ndarray:
+        """MuJoCo's segmentation render from ``camera`` (``None``: the scene camera): int32 (height,
+        width, 2), per pixel the object id and the ``mjtObj`` type (-1, -1 where nothing is hit)."""
+        return self._renderer(height, width, "segmentation", camera).render()
+
+    def camera_pose(self, camera: str | None = None) -> "Pinhole":
+        """The :class:`~cloth_envs.camera.Pinhole` of ``camera`` (``None``: the scene camera) as it
+        renders now, ``randomize_visuals``' jitter included."""
+        from cloth_envs.camera import Pinhole
+
+        cam = self.camera_id if camera is None else self.camera_ids[check_choice("camera", camera, CAMERAS)]
+        mujoco.mj_camlight(self.model, self.data)  # cam_xpos after an edit of cam_pos
+        return Pinhole.of(self.model, self.data, cam)
 
     def table_homography(self, height: int = 128, width: int = 128) -> np.ndarray:
         """(3, 3) homography from the table plane at the flat cloth's height (world x, y in metres) to
@@ -568,7 +594,7 @@ class ClothSimulator:
         the current visuals (light, camera jitter). Hidden through MuJoCo's scene options only (flex
         group 0 and geom group :data:`GRIPPER_GEOM_GROUP` off for this one update), so :meth:`render`
         is unchanged."""
-        return self._renderer(height, width, segmentation=False, scene_option=self._background_option()).render()
+        return self._renderer(height, width, "rgb", scene_option=self._background_option()).render()
 
     def _background_option(self) -> mujoco.MjvOption:
         option = mujoco.MjvOption()
@@ -577,17 +603,19 @@ class ClothSimulator:
         option.geomgroup[GRIPPER_GEOM_GROUP] = 0
         return option
 
-    def cloth_mask(self, height: int = 128, width: int = 128) -> np.ndarray:
+    def cloth_mask(self, height: int = 128, width: int = 128, camera: str | None = None) -> np.ndarray:
         """Boolean (height, width) mask of the pixels showing the cloth (the flex), from
         :meth:`render_segmentation`: the ground truth for foreground segmentation."""
-        return self.render_segmentation(height, width)[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)
+        return self.render_segmentation(height, width, camera)[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)
 
-    def _renderer(self, height: int, width: int, segmentation: bool,
+    def _renderer(self, height: int, width: int, kind: str, camera: str | None = None,
                   scene_option: mujoco.MjvOption | None = None) -> mujoco.Renderer:
-        """The kept renderer of this size and kind, with the scene of the current state (drawn with
-        ``scene_option`` for this update only; ``None``: the default options)."""
+        """The kept renderer of this size and kind (:data:`RENDER_KINDS`), with the scene of the
+        current state seen from ``camera`` (``None``: the scene camera), drawn with ``scene_option``
+        for this update only (``None``: the default options)."""
         check_image_size(height, width)
-        key = (height, width, segmentation)
+        cam = self.camera_id if camera is None else self.camera_ids[check_choice("camera", camera, CAMERAS)]
+        key = (height, width, kind)
         renderer = self._renderers.get(key)
         if renderer is None:  # created lazily: EGL contexts do not survive pickling into subprocesses
             if _LLVMPIPE_THREADS_AT_FORK:
@@ -599,10 +627,12 @@ class ClothSimulator:
                     "MuJoCo could not create an OpenGL context. Without a display, set MUJOCO_GL=egl "
                     "(or osmesa) before mujoco is first imported, e.g. import cloth_envs first."
                 ) from err
-            if segmentation:
+            if kind == "segmentation":
                 renderer.enable_segmentation_rendering()
+            elif kind == "depth":
+                renderer.enable_depth_rendering()
             self._renderers[key] = renderer
-        renderer.update_scene(self.data, camera=self.camera_id, scene_option=scene_option)
+        renderer.update_scene(self.data, camera=cam, scene_option=scene_option)
         return renderer
 
     def render_configuration(self, particles: np.ndarray, grippers: np.ndarray,
@@ -610,6 +640,12 @@ class ClothSimulator:
         """Image of the cloth and grippers placed at given positions, after ``settle_substeps``
         physics steps from rest with the grippers held there (the grasps as they are now; an
         unstable settle falls back to the placed configuration); the current state is kept."""
+        return self.in_configuration(particles, grippers, settle_substeps, lambda: self.render(height, width))
+
+    def in_configuration(self, particles: np.ndarray, grippers: np.ndarray, settle_substeps: int,
+                         fn: Callable[[], Any]) -> Any:
+        """``fn()`` called with the cloth and grippers placed as :meth:`render_configuration` places
+        them (settled likewise); the current state is kept."""
         state = self.get_state()
         self.data.qpos[self.vertex_qpos_idx] = np.asarray(particles) - self.vertex_rest
         self.data.mocap_pos[self.mocap_ids] = grippers
@@ -619,9 +655,10 @@ class ClothSimulator:
             if not self.step(grippers, settle_substeps):  # mj_step does the forward pass itself
                 self.set_state(placed)
         mujoco.mj_forward(self.model, self.data)
-        image = self.render(height, width)
-        self.set_state(state)
-        return image
+        try:
+            return fn()
+        finally:
+            self.set_state(state)
 
     def set_render_display(self, display: int) -> None:
         """Put this simulator's renderers on EGL display slot ``display`` (:func:`cloth_envs.egl.renderer`:

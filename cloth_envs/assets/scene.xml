@@ -31,5 +31,8 @@
          dictionary from this view scored +0.62 against +0.69 with "main" (validation seeds
          500-507), and every published result and trained model uses "main". -->
     <camera name="wide" mode="fixed" pos="0 -1.0 2.01" xyaxes="1 0 0 0 0.866 0.5" fovy="29"/>
+    <!-- "top" (camera="top" or in cameras=): straight down onto the table centre; the table within
+         about 0.58 m of the centre in every direction, a gripper 0.45 m up within about 0.39 m. -->
+    <camera name="top" mode="fixed" pos="0 0 1.4" xyaxes="1 0 0 0 1 0" fovy="45"/>
   </worldbody>
 </mujoco>

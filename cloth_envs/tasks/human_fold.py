@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import EzPickle
 
-from cloth_envs.env import HumanClothEnv
+from cloth_envs.human_env import HumanClothEnv
 from cloth_envs.goals import Goal, folded_in_air
 from cloth_envs.human import Intention
 from cloth_envs.validation import check_nonnegative, check_positive
@@ -53,7 +53,7 @@ class ClothHumanFoldEnv(HumanClothEnv):
 
     :param success_threshold: pair distance counted as success, metres.
     :param position_noise: half-range of the random offset of the held towel, metres.
-    Other arguments: see :class:`cloth_envs.env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
+    Other arguments: see :class:`cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
 
     Version history: v0, first release.
     """

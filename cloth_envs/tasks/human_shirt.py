@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import EzPickle
 
-from cloth_envs.env import HumanClothEnv
+from cloth_envs.human_env import HumanClothEnv
 from cloth_envs.goals import Goal, fold_part
 from cloth_envs.human import Intention
 from cloth_envs.mesh import ClothMesh, shirt_outline
@@ -56,7 +56,7 @@ class ClothHumanShirtEnv(HumanClothEnv):
 
     :param position_noise: half-range of the random start offset, metres.
     :param yaw_noise: half-range of the random start turn, radians.
-    Other arguments: see :class:`cloth_envs.env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
+    Other arguments: see :class:`cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
 
     Version history: v0, first release.
     """

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import EzPickle
 
-from cloth_envs.env import HumanClothEnv
+from cloth_envs.human_env import HumanClothEnv
 from cloth_envs.goals import Goal, rotate_about_line
 from cloth_envs.human import Intention
 from cloth_envs.validation import check_int, check_nonnegative, check_positive
@@ -69,7 +69,7 @@ class ClothHumanStretchEnv(HumanClothEnv):
     :param tolerance: shape deviation counted as keeping the shape, metres.
     :param grace_steps: steps at the start not counted (the first second).
     :param position_noise: half-range of the random offset of the held sheet, metres.
-    Other arguments: see :class:`cloth_envs.env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
+    Other arguments: see :class:`cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
 
     Version history: v0, first release.
     """

@@ -1,0 +1,208 @@
+"""Observation modes: what a cloth env returns at each step, its space, and the cameras' geometry.
+
+An env's ``obs_mode`` picks the *components* of every camera's view, and ``cameras`` the cameras:
+
+==================  ==================================================================================
+``obs_mode``        components (per camera)
+==================  ==================================================================================
+``rgb``             ``image``: (H, W, 3) uint8
+``depth``           ``depth``: (H, W, 1) float32, metres along the camera's view axis
+``rgbd``            ``image`` and ``depth``
+``point_cloud``     ``point_cloud``: (N, 3) float32 world points on the visible cloth
+``mask``            ``mask``: (H, W) bool, the pixels that show the cloth
+``state``           (no camera) float32 gripper, keypoint and particle positions
+==================  ==================================================================================
+
+A ``_goal`` variant (``rgb_goal``, ``depth_goal``, ...) adds ``goal_<component>``: the same view of
+the current goal's configuration. With one camera and one component the observation is that array;
+otherwise a Dict keyed by component (``image``, ``goal_image``, ...), or with ``cameras=`` by
+``"<camera>/<component>"`` (flat, since Stable-Baselines3 refuses nested Dict spaces).
+
+The point cloud is the cloth's visible pixels (the flex in MuJoCo's segmentation render)
+unprojected through the depth render with the camera's pose as rendered (camera jitter included),
+N of them drawn by the env's own seeded generator: without replacement, or all of them and repeats
+when fewer are visible; N zeros when none is.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+from gymnasium import spaces
+
+from cloth_envs.camera import Pinhole
+from cloth_envs.simulator import CAMERAS, ClothSimulator
+from cloth_envs.validation import check_choice
+
+COMPONENTS: dict[str, tuple[str, ...]] = {
+    "rgb": ("image",),
+    "depth": ("depth",),
+    "rgbd": ("image", "depth"),
+    "point_cloud": ("point_cloud",),
+    "mask": ("mask",),
+}
+"""The camera components of each base mode (``state`` has none)."""
+OBS_MODES = ("rgb", "rgb_goal", "state", *(f"{m}{s}" for m in COMPONENTS if m != "rgb" for s in ("", "_goal")))
+MAX_POINTS = 100_000
+GOAL_PREFIX = "goal_"
+
+
+def check_cameras(cameras: Any) -> tuple[str, ...] | None:
+    """``None``, or a non-empty sequence of distinct names of :data:`~cloth_envs.simulator.CAMERAS`."""
+    if cameras is None:
+        return None
+    if isinstance(cameras, str) or not isinstance(cameras, (tuple, list)):
+        raise TypeError(f"cameras must be None or a tuple of camera names from {CAMERAS}, got {cameras!r} "
+                        f"(one camera: cameras=({cameras!r},))" if isinstance(cameras, str) else
+                        f"cameras must be None or a tuple of camera names from {CAMERAS}, got {type(cameras).__name__}")
+    if not cameras:
+        raise ValueError(f"cameras must name at least one camera of {CAMERAS}, got ()")
+    for name in cameras:
+        check_choice("cameras entry", name, CAMERAS)
+    if len(set(cameras)) != len(cameras):
+        raise ValueError(f"cameras must be distinct, got {tuple(cameras)}")
+    return tuple(cameras)
+
+
+def state_vector(sim: ClothSimulator) -> np.ndarray:
+    """The ``state`` observation: every gripper, keypoint and particle position, float32."""
+    parts = [sim.gripper_positions(), sim.keypoint_positions(), sim.particle_positions()]
+    return np.concatenate([p.ravel() for p in parts]).astype(np.float32)
+
+
+def cloth_points(depth: np.ndarray, mask: np.ndarray, pose: Pinhole, n_points: int,
+                 rng: np.random.Generator) -> np.ndarray:
+    """(n_points, 3) float32 world points of the ``mask`` pixels of a ``depth`` render seen by
+    ``pose``, drawn by ``rng`` (see the module docstring)."""
+    rows, cols = np.nonzero(mask)
+    if len(rows) == 0:
+        return np.zeros((n_points, 3), np.float32)
+    pick = rng.choice(len(rows), n_points, replace=False) if len(rows) >= n_points else \
+        np.concatenate([np.arange(len(rows)), rng.choice(len(rows), n_points - len(rows))])
+    rows, cols = rows[pick], cols[pick]
+    return pose.unproject(depth[rows, cols], cols, rows, *mask.shape).astype(np.float32)
+
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """What an env observes: ``obs_mode`` (:data:`OBS_MODES`) through ``cameras``.
+
+    :param obs_mode: the mode.
+    :param cameras: the cameras rendered (the env's scene camera alone unless ``cameras=`` is given).
+    :param keyed: whether the observation is a Dict keyed ``"<camera>/<component>"`` (``cameras=``).
+    :param image_shape: (height, width) of every render.
+    :param n_points: points per point cloud.
+    """
+
+    obs_mode: str
+    cameras: tuple[str, ...]
+    keyed: bool
+    image_shape: tuple[int, int]
+    n_points: int
+
+    @property
+    def base(self) -> str:
+        """The mode without its ``_goal`` suffix."""
+        return self.obs_mode.removesuffix("_goal")
+
+    @property
+    def with_goal(self) -> bool:
+        return self.obs_mode.endswith("_goal")
+
+    @property
+    def entries(self) -> list[tuple[str, str, str]]:
+        """(observation key, camera, component) of each entry, goal components after the current ones."""
+        names = list(COMPONENTS.get(self.base, ()))
+        names += [GOAL_PREFIX + n for n in names] if self.with_goal else []
+        return [(f"{cam}/{n}" if self.keyed else n, cam, n) for cam in self.cameras for n in names]
+
+    @property
+    def bare_key(self) -> str | None:
+        """The component name of an observation that is one bare array (``"state"`` for state), else None."""
+        if self.base == "state":
+            return "state"
+        entries = self.entries
+        return entries[0][2] if len(entries) == 1 and not self.keyed else None
+
+    def component_space(self, component: str) -> spaces.Box:
+        h, w = self.image_shape
+        name = component.removeprefix(GOAL_PREFIX)
+        if name == "image":
+            return spaces.Box(0, 255, (h, w, 3), np.uint8)
+        if name == "depth":
+            return spaces.Box(0.0, np.inf, (h, w, 1), np.float32)
+        if name == "mask":
+            return spaces.Box(0, 1, (h, w), np.bool_)
+        return spaces.Box(-np.inf, np.inf, (self.n_points, 3), np.float32)
+
+    def space(self, state_size: int) -> spaces.Space:
+        """The observation space (``state_size``: the length of :func:`state_vector`)."""
+        if self.base == "state":
+            return spaces.Box(-np.inf, np.inf, (state_size,), np.float32)
+        if self.bare_key is not None:
+            return self.component_space(self.bare_key)
+        return spaces.Dict({key: self.component_space(name) for key, _, name in self.entries})
+
+    def needs_goal_renders(self, scene_camera: str) -> bool:
+        """Whether goal views beyond the scene camera's goal image (which every env renders) are needed."""
+        return any(n.startswith(GOAL_PREFIX) and (cam, n) != (scene_camera, "goal_image") for _, cam, n in self.entries)
+
+    def render(self, sim: ClothSimulator, camera: str, component: str, rng: np.random.Generator) -> np.ndarray:
+        """One component of ``camera``'s view of the simulator as it is now."""
+        h, w = self.image_shape
+        if component == "image":
+            return sim.render(h, w, camera)
+        if component == "depth":
+            return sim.render_depth(h, w, camera)[..., None]
+        if component == "mask":
+            return sim.cloth_mask(h, w, camera)
+        check_choice("component", component, ("image", "depth", "mask", "point_cloud"))
+        return cloth_points(sim.render_depth(h, w, camera), sim.cloth_mask(h, w, camera), sim.camera_pose(camera),
+                            self.n_points, rng)
+
+    def goal_renders(self, sim: ClothSimulator, scene_camera: str, rng: np.random.Generator) -> dict[str, np.ndarray]:
+        """The goal entries (by key) of the simulator's configuration now (a goal's, placed by the
+        env), but the scene camera's goal image, which the env has as ``goal.image``."""
+        return {key: self.render(sim, cam, n.removeprefix(GOAL_PREFIX), rng) for key, cam, n in self.entries
+                if n.startswith(GOAL_PREFIX) and (cam, n) != (scene_camera, "goal_image")}
+
+    def observe(self, sim: ClothSimulator, rng: np.random.Generator, scene_camera: str,
+                goal_image: np.ndarray | None, goal_renders: dict[str, np.ndarray]) -> Any:
+        """The observation now: renders of the current entries, the current goal's entries from
+        ``goal_image`` (the scene camera's) and ``goal_renders`` (:meth:`goal_renders`)."""
+        if self.base == "state":
+            return state_vector(sim)
+        out: dict[str, np.ndarray] = {}
+        for key, cam, name in self.entries:
+            if not name.startswith(GOAL_PREFIX):
+                out[key] = self.render(sim, cam, name, rng)
+            elif (cam, name) == (scene_camera, "goal_image"):
+                out[key] = goal_image.copy()
+            else:
+                out[key] = goal_renders[key].copy()
+        return out[self.entries[0][0]] if self.bare_key is not None else out
+
+    def camera_info(self, sim: ClothSimulator) -> dict[str, dict[str, np.ndarray]]:
+        """Per observation camera, its ``intrinsics`` (3x3 OpenCV K for the observation's image size),
+        ``camera_to_world`` and ``world_to_camera`` (4x4, OpenCV axes: x right, y down, z forward),
+        at the pose it renders from (``randomize_visuals``' jitter included)."""
+        out = {}
+        for cam in self.cameras:
+            pose = sim.camera_pose(cam)
+            to_world = pose.camera_to_world()
+            out[cam] = {"intrinsics": pose.intrinsics(*self.image_shape), "camera_to_world": to_world,
+                        "world_to_camera": np.linalg.inv(to_world)}
+        return out
+
+
+def make_layout(obs_mode: str, cameras: Sequence[str] | None, scene_camera: str, image_shape: tuple[int, int],
+                n_points: int) -> ObservationLayout:
+    """The checked layout of an env's ``obs_mode``, ``cameras`` and ``n_points`` arguments."""
+    check_choice("obs_mode", obs_mode, OBS_MODES)
+    chosen = check_cameras(cameras)
+    if chosen is not None and obs_mode == "state":
+        raise ValueError(f"cameras={chosen} needs a camera obs_mode; obs_mode='state' renders nothing "
+                         f"(choose one of {[m for m in OBS_MODES if m != 'state']})")
+    return ObservationLayout(obs_mode, chosen or (scene_camera,), chosen is not None, tuple(image_shape), n_points)
