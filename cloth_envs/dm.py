@@ -19,7 +19,9 @@ Gymnasium's by construction and ``control_timestep()`` is the env's 1 / ``render
 - Action: ``BoundedArray`` from the Gymnasium action space (``(6,)`` float32 in [-1, 1]: the two
   robot grippers); the Gymnasium env clips and validates it.
 - Observation: an ``OrderedDict`` per ``obs_mode``: ``"rgb"`` -> ``pixels`` (HxWx3 uint8);
-  ``"rgb_goal"`` -> ``pixels``, ``goal_pixels``; ``"state"`` -> ``state`` (float32). Metrics are not
+  ``"rgb_goal"`` -> ``pixels``, ``goal_pixels``; ``"state"`` -> ``state`` (float32); the other modes
+  keep the Gymnasium keys (``depth``, ``goal_depth``, ``point_cloud``, ``mask``; with ``cameras=``
+  ``wide/pixels``, ``wide/depth``, ...), the current entries before the goal's. Metrics are not
   in the observation (an agent would read privileged state from them): they are in the side
   channel ``env.physics.info``, the Gymnasium ``info`` of the latest reset or step
   (``normalized_performance``, ``is_success``, the task's metric terms, ``sim_unstable``; at reset
@@ -80,23 +82,32 @@ def _is_image(space: spaces.Space) -> bool:
     return isinstance(space, spaces.Box) and space.dtype == np.uint8 and len(space.shape) == 3
 
 
-def _entries(space: spaces.Space) -> list[tuple[str | None, str, spaces.Space]]:
-    """(Gymnasium key or None for a bare space, dm name, sub-space), the current image first."""
+def _dm_name(key: str) -> str:
+    """The dm name of a Gymnasium key (``image`` -> ``pixels``, ``wide/goal_image`` -> ``wide/goal_pixels``)."""
+    head, _, last = key.rpartition("/")
+    return f"{head}/{_KEY_NAMES.get(last, last)}" if head else _KEY_NAMES.get(last, last)
+
+
+def _entries(space: spaces.Space, keys: list[str] | None) -> list[tuple[str | None, str, spaces.Space]]:
+    """(Gymnasium key or None for a bare space, dm name, sub-space) in the order of ``keys`` (the
+    env's ``observation_layout.keys``; ``None``: the current image first, a bare space named by its kind)."""
     if isinstance(space, spaces.Dict):  # gymnasium sorts Dict keys: goal_image would come first
-        keys = sorted(space.spaces, key=lambda k: k != "image")
-        return [(k, _KEY_NAMES.get(k, k), space.spaces[k]) for k in keys]
-    return [(None, "pixels" if _is_image(space) else "state", space)]
+        keys = keys or sorted(space.spaces, key=lambda k: k != "image")
+        return [(k, _dm_name(k), space.spaces[k]) for k in keys]
+    name = keys[0] if keys else ("image" if _is_image(space) else "state")
+    return [(None, _dm_name(name), space)]
 
 
-def observation_spec_of(space: spaces.Space) -> collections.OrderedDict[str, specs.Array]:
+def observation_spec_of(space: spaces.Space, keys: list[str] | None = None) -> collections.OrderedDict[str, specs.Array]:
     """The dm_env observation spec for a Gymnasium observation space (see the module docstring)."""
-    return collections.OrderedDict((name, _array_spec(sub, name)) for _, name, sub in _entries(space))
+    return collections.OrderedDict((name, _array_spec(sub, name)) for _, name, sub in _entries(space, keys))
 
 
-def to_dm_observation(obs: Any, space: spaces.Space) -> collections.OrderedDict[str, np.ndarray]:
+def to_dm_observation(obs: Any, space: spaces.Space,
+                      keys: list[str] | None = None) -> collections.OrderedDict[str, np.ndarray]:
     """A Gymnasium observation as the ordered dict of :func:`observation_spec_of`."""
     return collections.OrderedDict((name, np.asarray(obs if key is None else obs[key]))
-                                   for key, name, _ in _entries(space))
+                                   for key, name, _ in _entries(space, keys))
 
 
 class ClothPhysics(Physics):
@@ -185,10 +196,11 @@ class ClothTask(base.Task):
         return _array_spec(space, "action")
 
     def observation_spec(self, physics: ClothPhysics) -> collections.OrderedDict[str, specs.Array]:
-        return observation_spec_of(physics.env.observation_space)
+        return observation_spec_of(physics.env.observation_space, physics.env.unwrapped.observation_layout.keys)
 
     def get_observation(self, physics: ClothPhysics) -> collections.OrderedDict[str, np.ndarray]:
-        return to_dm_observation(physics.observation, physics.env.observation_space)
+        return to_dm_observation(physics.observation, physics.env.observation_space,
+                                 physics.env.unwrapped.observation_layout.keys)
 
     def get_reward(self, physics: ClothPhysics) -> float:
         return float(physics.reward)

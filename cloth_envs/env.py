@@ -208,7 +208,7 @@ class ClothEnv(gym.Env, EzPickle):
         self._other_idx = [i for i in range(self.sim.n_grippers) if i not in self._robot_idx]
         self.action_space = spaces.Box(-1.0, 1.0, (3 * len(self.robot_grippers),), np.float32)
         #: What each step observes (:mod:`cloth_envs.observations`).
-        self.observation_layout = make_layout(obs_mode, cameras, camera, self.image_shape, n_points)
+        self.observation_layout = make_layout(obs_mode, cameras, self.sim, self.image_shape, n_points)
         n_state = 3 * (self.sim.n_grippers + len(self.sim.mesh.keypoints) + self.sim.mesh.n_vertices)
         self.observation_space = self.observation_layout.space(n_state)
         self.goals: list[Goal] = []

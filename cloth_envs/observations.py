@@ -94,6 +94,7 @@ class ObservationLayout:
     :param keyed: whether the observation is a Dict keyed ``"<camera>/<component>"`` (``cameras=``).
     :param image_shape: (height, width) of every render.
     :param n_points: points per point cloud.
+    :param depth_far: metres to the far clipping plane, the largest depth a render reads.
     """
 
     obs_mode: str
@@ -101,6 +102,7 @@ class ObservationLayout:
     keyed: bool
     image_shape: tuple[int, int]
     n_points: int
+    depth_far: float
 
     @property
     def base(self) -> str:
@@ -126,13 +128,18 @@ class ObservationLayout:
         entries = self.entries
         return entries[0][2] if len(entries) == 1 and not self.keyed else None
 
+    @property
+    def keys(self) -> list[str]:
+        """The observation's keys, current entries first (a bare observation: its component name)."""
+        return [self.bare_key] if self.bare_key is not None else [key for key, _, _ in self.entries]
+
     def component_space(self, component: str) -> spaces.Box:
         h, w = self.image_shape
         name = component.removeprefix(GOAL_PREFIX)
         if name == "image":
             return spaces.Box(0, 255, (h, w, 3), np.uint8)
         if name == "depth":
-            return spaces.Box(0.0, np.inf, (h, w, 1), np.float32)
+            return spaces.Box(0.0, self.depth_far, (h, w, 1), np.float32)
         if name == "mask":
             return spaces.Box(0, 1, (h, w), np.bool_)
         return spaces.Box(-np.inf, np.inf, (self.n_points, 3), np.float32)
@@ -197,12 +204,15 @@ class ObservationLayout:
         return out
 
 
-def make_layout(obs_mode: str, cameras: Sequence[str] | None, scene_camera: str, image_shape: tuple[int, int],
+def make_layout(obs_mode: str, cameras: Sequence[str] | None, sim: ClothSimulator, image_shape: tuple[int, int],
                 n_points: int) -> ObservationLayout:
-    """The checked layout of an env's ``obs_mode``, ``cameras`` and ``n_points`` arguments."""
+    """The checked layout of an env's ``obs_mode``, ``cameras`` and ``n_points`` arguments, the
+    scene camera of ``sim`` when ``cameras`` is ``None``."""
     check_choice("obs_mode", obs_mode, OBS_MODES)
     chosen = check_cameras(cameras)
     if chosen is not None and obs_mode == "state":
         raise ValueError(f"cameras={chosen} needs a camera obs_mode; obs_mode='state' renders nothing "
                          f"(choose one of {[m for m in OBS_MODES if m != 'state']})")
-    return ObservationLayout(obs_mode, chosen or (scene_camera,), chosen is not None, tuple(image_shape), n_points)
+    far = float(sim.model.vis.map.zfar * sim.model.stat.extent) * 1.001  # the float32 depth may round above it
+    return ObservationLayout(obs_mode, chosen or (sim.config.camera,), chosen is not None, tuple(image_shape), n_points,
+                             far)

@@ -140,7 +140,7 @@ def test_render_uses_the_simulators_renderer() -> None:
     timestep = env.reset()
     sim = env.physics.env.unwrapped.sim
     assert np.array_equal(env.physics.render(32, 32), timestep.observation["pixels"])
-    assert (32, 32, False) in sim._renderers and len(sim._renderers) == 1  # one kept renderer, no dm_control context
+    assert (32, 32, "rgb") in sim._renderers and len(sim._renderers) == 1  # one kept renderer, no dm_control context
     assert env.physics.render(48, 64).shape == (48, 64, 3)
     with pytest.raises(ValueError, match="depth"):
         env.physics.render(32, 32, depth=True)
