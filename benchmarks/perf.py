@@ -6,6 +6,7 @@
     python -m benchmarks.perf peer        # ours vs PyBullet cloth side by side (extra: .[peer])
     python -m benchmarks.perf vector      # N envs: ClothVectorEnv vs AsyncVectorEnv, SubprocVecEnv
     python -m benchmarks.perf rl          # env steps/s during PPO / SAC learn(), 1 and 2 envs
+    python -m benchmarks.perf observations  # env steps/s per obs_mode and with three cameras, against rgb
 
 Every suite prints each figure against its target (ratio >= 1 meets it) and writes a JSON record
 (``--json PATH``, default ``outputs/perf/<suite>-<UTC timestamp>.json``) through
@@ -19,7 +20,8 @@ import sys
 
 SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",
           "controller": "benchmarks.perf_controller", "peer": "benchmarks.perf_peer",
-          "vector": "benchmarks.perf_vector", "rl": "benchmarks.perf_rl"}
+          "vector": "benchmarks.perf_vector", "rl": "benchmarks.perf_rl",
+          "observations": "benchmarks.perf_observations"}
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -57,7 +57,8 @@ def measure(env_id: str, n_steps: int, n_resets: int, kwargs: dict[str, Any]) ->
     }
 
 
-def _run(env_id: str, n_steps: int, n_resets: int, **kwargs: Any) -> dict[str, float]:
+def run_fresh(env_id: str, n_steps: int, n_resets: int, **kwargs: Any) -> dict[str, float]:
+    """:func:`measure` in a fresh process (its own peak memory), one at a time."""
     with mp.get_context("spawn").Pool(1) as pool:
         return pool.apply(measure, (env_id, n_steps, n_resets, kwargs))
 
@@ -78,7 +79,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{'task':18s} {'steps/s':>8s} {'ms/step':>8s} {'reset s':>8s} {'peak MiB':>9s} "
           f"{'steps/s / target':>17s} {'target / reset':>15s}")
     for env_id in cloth_envs.TASKS:
-        r = _run(env_id, args.steps, args.resets)
+        r = run_fresh(env_id, args.steps, args.resets)
         target = HUMAN_STEP_TARGET if env_id in human else STEP_TARGET
         print(f"{env_id:18s} {r['steps_per_s']:8.1f} {r['ms_per_step']:8.2f} {r['reset_s']:8.3f} "
               f"{r['peak_mib']:9.0f} {r['steps_per_s'] / target:17.2f} {RESET_TARGET / r['reset_s']:15.2f}")
@@ -91,7 +92,7 @@ def main(argv: list[str] | None = None) -> None:
     print("\nClothFold-v0, step cost against cloth vertex count (128x128 images)")
     base = None
     for count in (8, 12, 16):
-        r = _run("ClothFold-v0", args.steps, 2, cloth_count=count)
+        r = run_fresh("ClothFold-v0", args.steps, 2, cloth_count=count)
         base = base or r["ms_per_step"]
         print(f"  {count:2d}x{count:<2d} vertices: {r['ms_per_step']:7.2f} ms/step ({r['steps_per_s']:6.1f} steps/s, "
               f"x{r['ms_per_step'] / base:.2f} of 8x8), reset {r['reset_s']:.3f} s")
@@ -100,7 +101,7 @@ def main(argv: list[str] | None = None) -> None:
     print("\nClothFold-v0, step cost against observation size (12x12 vertices)")
     base = None
     for size in ((64, 64), (128, 128), (480, 640)):
-        r = _run("ClothFold-v0", args.steps, 2, image_size=size)
+        r = run_fresh("ClothFold-v0", args.steps, 2, image_size=size)
         base = base or r["ms_per_step"]
         print(f"  {size[0]:3d}x{size[1]:<3d}: {r['ms_per_step']:7.2f} ms/step ({r['steps_per_s']:6.1f} steps/s, "
               f"x{r['ms_per_step'] / base:.2f} of 64x64), peak {r['peak_mib']:.0f} MiB")

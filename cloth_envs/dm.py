@@ -35,9 +35,9 @@ Gymnasium's by construction and ``control_timestep()`` is the env's 1 / ``render
   k-th ``reset`` of ``gym.make(env_id)`` after ``reset(seed=seed)``; ``seed=None`` draws fresh
   entropy as Gymnasium does. ``env.task.random`` is ``RandomState(seed)`` (the viewer's random
   policy draws from it).
-- Rendering: ``physics.render`` is the simulator's kept ``mujoco.Renderer`` (dm_control's own
-  builds a new scene per call, 6.5-7 ms against 1.6-1.9 ms at 128x128, and mixing the two renderers
-  corrupted frames after one was closed), always through the task camera.
+- Rendering: ``physics.render`` (RGB, ``depth=True`` or ``segmentation=True``, from any scene
+  camera) is the simulator's kept ``mujoco.Renderer`` (dm_control's own builds a new scene per call,
+  and mixing the two renderers corrupted frames after one was closed).
 """
 
 from __future__ import annotations
@@ -157,20 +157,31 @@ class ClothPhysics(Physics):
     def render(self, height: int = 240, width: int = 320, camera_id: int | str = -1, overlays: tuple = (),
                depth: bool = False, segmentation: bool = False, scene_option: Any = None,
                render_flag_overrides: Any = None, scene_callback: Any = None) -> np.ndarray:
-        """RGB uint8 (height, width, 3) from the task camera through the simulator's kept renderer.
+        """RGB uint8 (height, width, 3), or with ``depth`` float32 (height, width) metres, or with
+        ``segmentation`` int32 (height, width, 2), through the simulator's kept renderers.
 
-        Only ``camera_id`` -1 (dm_control's default), 0 or ``"main"`` (all: the task camera) and plain
-        RGB are supported; the rest of dm_control's options raise ValueError.
+        ``camera_id``: -1 (dm_control's default) for the task camera, a camera name of
+        :data:`cloth_envs.simulator.CAMERAS` or its MuJoCo id. The rest of dm_control's options
+        (overlays, scene options and callbacks) raise ValueError.
         """
-        if camera_id not in (-1, 0, "main"):
-            raise ValueError(f"camera_id={camera_id!r}: only the task camera (-1, 0 or 'main') is rendered")
-        extras = {"overlays": overlays, "depth": depth, "segmentation": segmentation,
-                  "scene_option": scene_option, "render_flag_overrides": render_flag_overrides,
+        sim = self.env.unwrapped.sim
+        names = {i: n for n, i in sim.camera_ids.items()}
+        if camera_id != -1 and camera_id not in names and camera_id not in sim.camera_ids:
+            raise ValueError(f"camera_id={camera_id!r}: choose -1 (the task camera), a name of {tuple(sim.camera_ids)} "
+                             f"or an id of {tuple(names)}")
+        camera = None if camera_id == -1 else names.get(camera_id, camera_id)
+        extras = {"overlays": overlays, "scene_option": scene_option, "render_flag_overrides": render_flag_overrides,
                   "scene_callback": scene_callback}
         used = [k for k, v in extras.items() if v not in (None, False, ())]
         if used:
-            raise ValueError(f"ClothPhysics.render supports RGB from the task camera only; got {used}")
-        return self.env.unwrapped.sim.render(height, width)
+            raise ValueError(f"ClothPhysics.render supports RGB, depth and segmentation from a scene camera only; got {used}")
+        if depth and segmentation:
+            raise ValueError("only one of depth and segmentation can be True")
+        if depth:
+            return sim.render_depth(height, width, camera)
+        if segmentation:
+            return sim.render_segmentation(height, width, camera)
+        return sim.render(height, width, camera)
 
     def close(self) -> None:
         self.env.close()

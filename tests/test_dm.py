@@ -142,8 +142,14 @@ def test_render_uses_the_simulators_renderer() -> None:
     assert np.array_equal(env.physics.render(32, 32), timestep.observation["pixels"])
     assert (32, 32, "rgb") in sim._renderers and len(sim._renderers) == 1  # one kept renderer, no dm_control context
     assert env.physics.render(48, 64).shape == (48, 64, 3)
-    with pytest.raises(ValueError, match="depth"):
-        env.physics.render(32, 32, depth=True)
+    assert np.array_equal(env.physics.render(32, 32, depth=True), sim.render_depth(32, 32))
+    assert np.array_equal(env.physics.render(32, 32, camera_id="top", segmentation=True),
+                          sim.render_segmentation(32, 32, "top"))
+    assert np.array_equal(env.physics.render(32, 32, camera_id=sim.camera_ids["wide"]), sim.render(32, 32, "wide"))
+    with pytest.raises(ValueError, match="overlays"):
+        env.physics.render(32, 32, overlays=("x",))
+    with pytest.raises(ValueError, match="only one of depth and segmentation"):
+        env.physics.render(32, 32, depth=True, segmentation=True)
     with pytest.raises(ValueError, match="camera_id=3"):
         env.physics.render(32, 32, camera_id=3)
     env.close()
@@ -167,7 +173,7 @@ def test_bad_arguments_raise() -> None:
         with pytest.raises(ValueError, match="seed="):
             dm.load(ENV_IDS[0], seed=seed)
     with pytest.raises(ValueError, match="obs_mode"):
-        dm.load(ENV_IDS[0], obs_mode="depth")
+        dm.load(ENV_IDS[0], obs_mode="infrared")
     env = dm.load(ENV_IDS[0], seed=0, image_size=32)
     env.reset()
     with pytest.raises(ValueError, match="action must have shape"):

@@ -98,7 +98,7 @@ def test_out_of_range_actions_are_clipped() -> None:
 
 def test_unknown_options_raise() -> None:
     with pytest.raises(ValueError, match="obs_mode"):
-        gym.make("ClothFold-v0", obs_mode="depth")
+        gym.make("ClothFold-v0", obs_mode="infrared")
     with pytest.raises(TypeError, match="colour"):
         gym.make("ClothFold-v0", colour="red")
     with pytest.raises(ValueError, match="material"):

@@ -70,7 +70,7 @@ def tiny(tmp_path_factory):
      r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
     ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
     ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs: got 'last'; choose one of \['random', 'final', 'next'\]"),
-    ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide'\]"),
+    ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide', 'top'\]"),
     ({"dictionary": {"local_stride": 0}}, r"dictionary\.local_stride: got 0; expected an integer >= 1"),
     ({"methods": [{"method": "expert", "env": {"intermediate_goal": ["carried"]}}]},
      r"methods\[0\]\.env\.intermediate_goal: .*ClothFold-v0 takes no env argument 'intermediate_goal'"),
