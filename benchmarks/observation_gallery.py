@@ -39,6 +39,12 @@ def frame(task: str, seed: int, steps: int, image_size: int) -> dict[str, dict[s
     return out
 
 
+def _depth_range(depth: np.ndarray, mask: np.ndarray, margin: float = 0.02) -> dict[str, float]:
+    """Colour limits: the cloth's depths and ``margin`` metres around them (the whole image without cloth)."""
+    seen = depth[mask] if mask.any() else depth
+    return {"vmin": float(seen.min()) - margin, "vmax": float(seen.max()) + margin}
+
+
 def plot(views: dict[str, dict[str, np.ndarray]], title: str, path: Path) -> None:
     import matplotlib
 
@@ -51,8 +57,7 @@ def plot(views: dict[str, dict[str, np.ndarray]], title: str, path: Path) -> Non
         mask = views["mask"][f"{cam}/mask"]
         points = views["point_cloud"][f"{cam}/point_cloud"]
         panels = [("RGB", views["rgbd"][f"{cam}/image"], {}),
-                  ("depth (m)", depth, {"cmap": "viridis", "vmin": float(np.percentile(depth, 1)),
-                                        "vmax": float(np.percentile(depth, 99))}),
+                  ("depth (m)", depth, {"cmap": "viridis", **_depth_range(depth, mask)}),
                   ("cloth mask", mask, {"cmap": "gray"})]
         for col, (name, image, style) in enumerate(panels):
             ax = fig.add_subplot(len(CAMERAS), 4, 4 * row + col + 1)

@@ -357,11 +357,17 @@ class ClothEnv(gym.Env, EzPickle):
     def _goal_settle_substeps(self, goal: Goal) -> int:
         return 0 if goal.at_rest or self.goal_settle <= 0 else self.sim.substeps(self.goal_settle)
 
-    def _render_goal_entries(self, goal: Goal) -> dict[str, np.ndarray]:
-        """The observation layout's goal entries of ``goal``, placed and settled as for its image."""
+    def _render_goal_views(self, goal: Goal) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """``goal``'s image (as :meth:`render_goal`) and the observation layout's other goal entries,
+        rendered in one placement of its configuration."""
         sim, layout = self.sim, self.observation_layout
-        return sim.in_configuration(goal.particles, self._goal_grippers(goal), self._goal_settle_substeps(goal),
-                                    lambda: layout.goal_renders(sim, sim.config.camera, self._points_rng))
+        needed = layout.needs_goal_renders(sim.config.camera)
+
+        def views() -> tuple[np.ndarray, dict[str, np.ndarray]]:
+            image = sim.render(*self.image_shape)
+            return image, layout.goal_renders(sim, sim.config.camera, self._points_rng) if needed else {}
+
+        return sim.in_configuration(goal.particles, self._goal_grippers(goal), self._goal_settle_substeps(goal), views)
 
     def _update_goal(self) -> None:
         """Choose the current goal (set: the nearest) and record reached goals (sequence: advance)."""
@@ -380,10 +386,10 @@ class ClothEnv(gym.Env, EzPickle):
         goals = self._make_goals(mode)
         if mode == "single" and len(goals) != 1:
             raise RuntimeError(f"{type(self).__name__}._make_goals('single') gave {len(goals)} goals")
-        self.goals = [replace(g, cost=float(k) if g.cost is None else float(g.cost), image=self.render_goal(g))
-                      for k, g in enumerate(goals)]
-        needed = self.observation_layout.needs_goal_renders(self.sim.config.camera)
-        self._goal_renders = [self._render_goal_entries(g) for g in self.goals] if needed else []
+        views = [self._render_goal_views(g) for g in goals]
+        self.goals = [replace(g, cost=float(k) if g.cost is None else float(g.cost), image=image)
+                      for k, (g, (image, _)) in enumerate(zip(goals, views))]
+        self._goal_renders = [renders for _, renders in views] if views and views[0][1] else []
         self.goal_index = 0
         self._reached = []
         self._update_goal()
