@@ -27,6 +27,7 @@ when fewer are visible; N zeros when none is.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Sequence
 
 import numpy as np
@@ -113,14 +114,14 @@ class ObservationLayout:
     def with_goal(self) -> bool:
         return self.obs_mode.endswith("_goal")
 
-    @property
+    @cached_property
     def entries(self) -> list[tuple[str, str, str]]:
         """(observation key, camera, component) of each entry, goal components after the current ones."""
         names = list(COMPONENTS.get(self.base, ()))
         names += [GOAL_PREFIX + n for n in names] if self.with_goal else []
         return [(f"{cam}/{n}" if self.keyed else n, cam, n) for cam in self.cameras for n in names]
 
-    @property
+    @cached_property
     def bare_key(self) -> str | None:
         """The component name of an observation that is one bare array (``"state"`` for state), else None."""
         if self.base == "state":
@@ -128,7 +129,7 @@ class ObservationLayout:
         entries = self.entries
         return entries[0][2] if len(entries) == 1 and not self.keyed else None
 
-    @property
+    @cached_property
     def keys(self) -> list[str]:
         """The observation's keys, current entries first (a bare observation: its component name)."""
         return [self.bare_key] if self.bare_key is not None else [key for key, _, _ in self.entries]
@@ -181,6 +182,8 @@ class ObservationLayout:
         ``goal_image`` (the scene camera's) and ``goal_renders`` (:meth:`goal_renders`)."""
         if self.base == "state":
             return state_vector(sim)
+        if self.bare_key is not None:
+            return self.render(sim, self.cameras[0], self.bare_key, rng)
         out: dict[str, np.ndarray] = {}
         for key, cam, name in self.entries:
             if not name.startswith(GOAL_PREFIX):
@@ -189,7 +192,7 @@ class ObservationLayout:
                 out[key] = goal_image.copy()
             else:
                 out[key] = goal_renders[key].copy()
-        return out[self.entries[0][0]] if self.bare_key is not None else out
+        return out
 
     def camera_info(self, sim: ClothSimulator) -> dict[str, dict[str, np.ndarray]]:
         """Per observation camera, its ``intrinsics`` (3x3 OpenCV K for the observation's image size),

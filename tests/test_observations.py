@@ -72,26 +72,29 @@ def test_spaces_match_observations_and_checkers_pass(env_id: str, obs_mode: str)
     env.close()
 
 
-@pytest.mark.parametrize("camera", CAMERAS)
-def test_depth_of_the_table_plane_equals_the_camera_geometry(camera: str) -> None:
-    env = gym.make("ClothPlace-v0", obs_mode="depth", cameras=(camera,), image_size=(60, 80), randomize_visuals=True)
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_depth_of_the_table_plane_equals_the_camera_geometry(env_id: str) -> None:
+    kwargs = {"obs_mode": "depth", "cameras": CAMERAS, "image_size": (60, 80)}
+    env = gym.make(env_id, randomize_visuals=True, **kwargs)
     obs, info = env.reset(seed=4)
+    nominal = gym.make(env_id, **kwargs).reset(seed=4)[1]
     sim = env.unwrapped.sim
-    depth = obs[f"{camera}/depth"][..., 0].astype(np.float64)
-    seg = sim.render_segmentation(60, 80, camera)
-    table = (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (seg[..., 0] == sim.table_geom_id)
-    assert table.mean() > 0.3
-    cam = info["cameras"][camera]
-    rows, cols = np.nonzero(table)
-    rays = cam["camera_to_world"][:3, :3] @ (np.linalg.inv(cam["intrinsics"]) @ np.vstack([cols, rows, np.ones_like(cols)]))
-    origin = cam["camera_to_world"][:3, 3]
-    expected = -origin[2] / rays[2]  # the ray's z-distance (its third camera coordinate is 1) to the plane z = 0
-    np.testing.assert_array_less(np.abs(depth[rows, cols] - expected), 1e-3)
-    # The jitter moved this camera from its nominal pose, and the info has the moved one.
-    nominal = gym.make("ClothPlace-v0", obs_mode="depth", cameras=(camera,), image_size=(60, 80)).reset(seed=4)[1]
-    shift = np.abs(cam["camera_to_world"][:3, 3] - nominal["cameras"][camera]["camera_to_world"][:3, 3]).max()
-    assert 0 < shift <= 0.01
-    np.testing.assert_allclose(cam["world_to_camera"] @ cam["camera_to_world"], np.eye(4), atol=1e-9)
+    for camera in CAMERAS:
+        depth = obs[f"{camera}/depth"][..., 0].astype(np.float64)
+        seg = sim.render_segmentation(60, 80, camera)
+        table = (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (seg[..., 0] == sim.table_geom_id)
+        assert table.mean() > 0.3, camera
+        cam = info["cameras"][camera]
+        rows, cols = np.nonzero(table)
+        rays = cam["camera_to_world"][:3, :3] @ (np.linalg.inv(cam["intrinsics"])
+                                                 @ np.vstack([cols, rows, np.ones_like(cols)]))
+        origin = cam["camera_to_world"][:3, 3]
+        expected = -origin[2] / rays[2]  # the ray's z-distance (its third camera coordinate is 1) to the plane z = 0
+        np.testing.assert_array_less(np.abs(depth[rows, cols] - expected), 1e-3, err_msg=camera)
+        # The jitter moved this camera from its nominal pose, and the info has the moved one.
+        shift = np.abs(origin - nominal["cameras"][camera]["camera_to_world"][:3, 3]).max()
+        assert 0 < shift <= 0.01, camera
+        np.testing.assert_allclose(cam["world_to_camera"] @ cam["camera_to_world"], np.eye(4), atol=1e-9)
     env.close()
 
 
