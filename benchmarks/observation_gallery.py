@@ -89,7 +89,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, default=Path("docs/observations/modes.png"))
     args = parser.parse_args(argv)
     views = frame(args.task, args.seed, args.step, args.image_size)
-    plot(views, f"{args.task}, seed {args.seed}, expert step {args.step}, {args.image_size}x{args.image_size}", args.out)
+    size = f"{args.image_size}x{args.image_size}"
+    plot(views, f"{args.task}, seed {args.seed}, expert step {args.step}, {size}", args.out)
     print(f"wrote {args.out}")
 
 

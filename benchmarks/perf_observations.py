@@ -39,13 +39,14 @@ def main(argv: list[str] | None = None) -> None:
 
     record = records.Record("observations")
     print(f"{args.task}, 128x128, one core")
-    print(f"{'obs_mode':32s} {'steps/s':>8s} {'ms/step':>8s} {'x rgb':>6s} {'reset s':>8s} {'x rgb':>6s}")
+    print(f"{'obs_mode':40s} {'steps/s':>8s} {'ms/step':>8s} {'x rgb':>6s} {'reset s':>8s} {'x rgb':>6s}")
     base: dict[str, float] | None = None
     for label, kwargs in configurations():
         r = run_fresh(args.task, args.steps, args.resets, image_size=128, **kwargs)
         base = base or r
         speed, reset = r["steps_per_s"] / base["steps_per_s"], r["reset_s"] / base["reset_s"]
-        print(f"{label:32s} {r['steps_per_s']:8.1f} {r['ms_per_step']:8.2f} {speed:6.2f} {r['reset_s']:8.3f} {reset:6.2f}")
+        print(f"{label:40s} {r['steps_per_s']:8.1f} {r['ms_per_step']:8.2f} {speed:6.2f} "
+              f"{r['reset_s']:8.3f} {reset:6.2f}")
         config = {"task": args.task, "image": "128x128", "mode": label}
         record.add("steps_per_s", r["steps_per_s"], "steps/s", **config)
         record.add("steps_per_s_over_rgb", speed, "x", **config)

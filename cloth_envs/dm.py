@@ -98,7 +98,8 @@ def _entries(space: spaces.Space, keys: list[str] | None) -> list[tuple[str | No
     return [(None, _dm_name(name), space)]
 
 
-def observation_spec_of(space: spaces.Space, keys: list[str] | None = None) -> collections.OrderedDict[str, specs.Array]:
+def observation_spec_of(space: spaces.Space,
+                        keys: list[str] | None = None) -> collections.OrderedDict[str, specs.Array]:
     """The dm_env observation spec for a Gymnasium observation space (see the module docstring)."""
     return collections.OrderedDict((name, _array_spec(sub, name)) for _, name, sub in _entries(space, keys))
 
@@ -174,7 +175,8 @@ class ClothPhysics(Physics):
                   "scene_callback": scene_callback}
         used = [k for k, v in extras.items() if v not in (None, False, ())]
         if used:
-            raise ValueError(f"ClothPhysics.render supports RGB, depth and segmentation from a scene camera only; got {used}")
+            raise ValueError("ClothPhysics.render supports RGB, depth and segmentation from a scene camera only; "
+                             f"got {used}")
         if depth and segmentation:
             raise ValueError("only one of depth and segmentation can be True")
         if depth:

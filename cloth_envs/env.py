@@ -596,4 +596,3 @@ class ClothEnv(gym.Env, EzPickle):
         """The robot grippers grasp ``keypoints`` (one each, in order)."""
         for gripper, key in zip(self.robot_grippers, keypoints):
             self.sim.grasp(gripper, key)
-

@@ -57,7 +57,8 @@ def test_spaces_match_observations_and_checkers_pass(env_id: str, obs_mode: str)
         assert space.contains(o), obs_mode
     keys = env.unwrapped.observation_layout.keys
     if isinstance(space, gym.spaces.Dict):
-        assert sorted(keys) == sorted(space.spaces) and all(o[k].dtype == space[k].dtype for k in keys for o in observations)
+        assert sorted(keys) == sorted(space.spaces)
+        assert all(o[k].dtype == space[k].dtype for k in keys for o in observations)
         assert any(k.startswith("goal_") for k in keys) == obs_mode.endswith("_goal")
     else:
         assert not obs_mode.endswith("_goal") and obs_mode != "rgbd"
