@@ -26,9 +26,7 @@ RESET_TARGET = 1.0  # s
 
 def measure(env_id: str, n_steps: int, n_resets: int, kwargs: dict[str, Any]) -> dict[str, float]:
     """Time resets and scripted-expert steps of one env configuration (runs in a worker)."""
-    import os
 
-    os.environ.setdefault("MUJOCO_GL", "egl")
     import gymnasium as gym
     from threadpoolctl import threadpool_limits
 

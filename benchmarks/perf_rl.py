@@ -25,7 +25,6 @@ PPO_TARGET = 40.0
 
 
 def measure(algo: str, env_id: str, n_envs: int, image_size: int, steps: int) -> dict[str, float]:
-    os.environ.setdefault("MUJOCO_GL", "egl")
     import torch
 
     from cloth_eval import rl

@@ -38,7 +38,6 @@ FULL = CONFIGS / "full.yml"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    os.environ.setdefault("MUJOCO_GL", "egl")
     from cloth_eval import sweep
 
     p = argparse.ArgumentParser(prog="python -m benchmarks.sweep", description=__doc__.split("\n\n")[0],

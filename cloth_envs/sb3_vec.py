@@ -1,6 +1,6 @@
 """Stable-Baselines3 ``VecEnv`` over :class:`cloth_envs.vector.ClothVectorEnv` (imports SB3).
 
-    from cloth_envs.vector import ClothSB3VecEnv
+    from cloth_envs.sb3_vec import ClothSB3VecEnv
     vec = ClothSB3VecEnv("ClothFold-v0", 4, num_threads=2)
     PPO("CnnPolicy", vec).learn(10_000)
 

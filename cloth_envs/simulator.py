@@ -12,18 +12,16 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from importlib import resources
-from typing import TYPE_CHECKING, Any, Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import mujoco
 import numpy as np
 
 from cloth_envs import egl
+from cloth_envs.camera import Pinhole
 from cloth_envs.materials import Material, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
 from cloth_envs.validation import check_choice
-
-if TYPE_CHECKING:
-    from cloth_envs.camera import Pinhole
 
 # mj_getState with full physics plus mocap poses and equality switches (the grasps).
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -563,11 +561,9 @@ class ClothSimulator:
         width, 2), per pixel the object id and the ``mjtObj`` type (-1, -1 where nothing is hit)."""
         return self._renderer(height, width, "segmentation", camera).render()
 
-    def camera_pose(self, camera: str | None = None) -> "Pinhole":
+    def camera_pose(self, camera: str | None = None) -> Pinhole:
         """The :class:`~cloth_envs.camera.Pinhole` of ``camera`` (``None``: the scene camera) as it
         renders now, ``randomize_visuals``' jitter included."""
-        from cloth_envs.camera import Pinhole
-
         cam = self.camera_id if camera is None else self.camera_ids[check_choice("camera", camera, CAMERAS)]
         mujoco.mj_camlight(self.model, self.data)  # cam_xpos after an edit of cam_pos
         return Pinhole.of(self.model, self.data, cam)
@@ -577,8 +573,6 @@ class ClothSimulator:
         the pixels (column, row) of a ``height`` x ``width`` render, for the camera at its nominal
         pose: a robot's camera calibration, which knows nothing of ``randomize_visuals``' camera
         jitter (its 1 cm moved the wide camera's 128x128 image of the table by up to 1.2 pixels, ClothPlace-v0 seed 3)."""
-        from cloth_envs.camera import Pinhole
-
         check_image_size(height, width)
         m, cam = self.model, self.camera_id
         if m.cam_bodyid[cam] != 0 or m.cam_mode[cam] != mujoco.mjtCamLight.mjCAMLIGHT_FIXED:

@@ -8,8 +8,8 @@
 A :class:`gymnasium.vector.VectorEnv` with the behaviour of Gymnasium 1.x's ``SyncVectorEnv``
 (autoreset ``NEXT_STEP``, vector infos with ``_key`` masks, ``reset(seed=int)`` seeding env i with
 seed + i); its observations, rewards, flags and infos are bit for bit those of N ``gym.make`` envs.
-:class:`ClothSB3VecEnv` adapts it to Stable-Baselines3's ``VecEnv`` (imported lazily: cloth_envs
-does not need SB3).
+:class:`cloth_envs.sb3_vec.ClothSB3VecEnv` adapts it to Stable-Baselines3's ``VecEnv`` (a module
+of its own, since it imports SB3 and cloth_envs does not need SB3).
 
 How: each env's step is split in three (:meth:`ClothEnv._step_targets`, ``_physics_step``,
 ``_finish_step``). Targets are computed in order in the calling thread (every action is checked
@@ -50,7 +50,7 @@ from cloth_envs.env import ClothEnv
 from cloth_envs.registry import TASKS
 from cloth_envs.validation import check_choice, check_int
 
-__all__ = ["ClothVectorEnv", "ClothSB3VecEnv", "available_cores"]
+__all__ = ["ClothVectorEnv", "available_cores"]
 
 
 def _physics_and_finish(env: ClothEnv, targets: Any) -> tuple[Any, float, bool, bool, dict]:
@@ -235,11 +235,6 @@ class ClothVectorEnv(VectorEnv):
 
 
 def __getattr__(name: str) -> Any:
-    # ClothSB3VecEnv subclasses SB3's VecEnv, so it lives in a module that imports SB3; loaded on use.
-    if name == "ClothSB3VecEnv":
-        from cloth_envs.sb3_vec import ClothSB3VecEnv
-
-        return ClothSB3VecEnv
     # The registered vector_entry_point "cloth_envs.vector:make_<id>": gym.make_vec calls it with
     # num_envs and the env kwargs (num_threads included).
     if name.startswith("make_") and name[len("make_"):] in TASKS:

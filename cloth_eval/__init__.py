@@ -4,7 +4,8 @@
 * :mod:`cloth_eval.episodes`: ``run_episode`` / ``evaluate`` and the metric rule.
 * :mod:`cloth_eval.datasets`: the demonstration format, Minari I/O and collection.
 * :mod:`cloth_eval.dictionaries`: dictionaries built from datasets.
-* :mod:`cloth_eval.rl`: SB3 PPO / SAC training, zoo-format hyperparams, model loading.
+* :mod:`cloth_eval.rl`: SB3 PPO / SAC training, zoo-format hyperparams; :mod:`cloth_eval.rl_models`:
+  trained models (run folders, loading without pickle, the registry's model policy).
 * :mod:`cloth_eval.seeds`: the disjoint seed splits.
 * :mod:`cloth_eval.reports`: result files.
 * :mod:`cloth_eval.sweep`: resumable sweeps of tasks x methods x seeds x conditions (``python -m benchmarks.sweep``).

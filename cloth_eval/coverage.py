@@ -1,5 +1,5 @@
 """Camera coverage of the scripted experts: every frame of a task's expert, measured with
-:mod:`cloth_envs.camera` (the cloth's and the robot grippers' pixel margins to the image border,
+:mod:`cloth_envs.framing` (the cloth's and the robot grippers' pixel margins to the image border,
 the cloth's share of the pixels) at the nominal camera and the corners of its jitter.
 ``python -m benchmarks.camera_coverage`` prints the table; a test in ``tests/test_envs.py`` runs it
 over every task.
@@ -12,8 +12,9 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from cloth_envs.camera import MARGIN_KEYS, gripper_geom_ids, jitter_offsets, view_over_offsets
-from cloth_eval.episodes import make_env, run_episode
+from cloth_envs.framing import MARGIN_KEYS, gripper_geom_ids, jitter_offsets, view_over_offsets
+from cloth_eval.envs import make_env
+from cloth_eval.episodes import run_episode
 from cloth_eval.policies import make_policy
 
 

@@ -51,7 +51,9 @@ from typing import Any, Iterator, Sequence
 
 import numpy as np
 
-from cloth_eval.episodes import control_rate_of, episode_metrics, make_env, run_episode, single_thread, task_name
+from cloth_eval.envs import control_rate_of, make_env, task_name
+
+from cloth_eval.episodes import episode_metrics, run_episode, single_thread
 from cloth_eval.policies import SmoothNoise
 
 DATASET_FORMAT = "cloth_servo_suite.demos/2"

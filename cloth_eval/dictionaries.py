@@ -129,7 +129,7 @@ def goal_frames(trajs: Sequence[Trajectory], meta: dict) -> list[np.ndarray]:
     ``meta``), then the last frame for the final goal. A task without a goal sequence has the last
     frame only. These are ``pairs="next"``'s anchors (``how_policy.dictionary``)."""
     import cloth_envs
-    from cloth_eval.episodes import make_env, task_name
+    from cloth_eval.envs import make_env, task_name
 
     if "sequence" not in cloth_envs.TASKS[task_name(meta["env_id"])].goal_modes:
         return [np.array([len(t) - 1]) for t in trajs]

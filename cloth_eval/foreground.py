@@ -42,7 +42,7 @@ class ForegroundFrame:
 
 def _gripper_mask(env: Any) -> np.ndarray:
     """The pixels showing any gripper (robot or hand) in the env's observation view."""
-    from cloth_envs.camera import gripper_geom_ids, gripper_pixels
+    from cloth_envs.framing import gripper_geom_ids, gripper_pixels
 
     sim = env.unwrapped.sim
     ids = np.concatenate(list(gripper_geom_ids(sim).values()))
@@ -53,7 +53,8 @@ def collect_frames(seeds: Sequence[int], tasks: Sequence[str] = ROBOT_TASKS, fra
                    randomize_visuals: bool = True, image_size: int = 128) -> list[ForegroundFrame]:
     """Frames along expert episodes: for each seed and task (in that order), ``frames_per_episode``
     frames at evenly spaced steps from the reset to the last step."""
-    from cloth_eval.episodes import make_env, run_episode
+    from cloth_eval.envs import make_env
+    from cloth_eval.episodes import run_episode
     from cloth_eval.policies import make_policy
 
     if frames_per_episode < 1:

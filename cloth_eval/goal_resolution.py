@@ -21,7 +21,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from cloth_envs.registry import TASKS
-from cloth_eval.episodes import make_env, run_episode, task_name
+from cloth_eval.envs import make_env, task_name
+from cloth_eval.episodes import run_episode
 from cloth_eval.policies import make_policy
 
 __all__ = ["GoalResolution", "goal_resolution", "DEFAULT_SHIFTS"]

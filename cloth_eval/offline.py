@@ -34,7 +34,7 @@ import numpy as np
 from cloth_eval.datasets import Trajectory, load_dataset, load_trajectories
 from cloth_eval.dictionaries import (build_from_trajectories, load_training_data, needs_background,
                                      set_trajectory_background, trajectory_features)
-from cloth_eval.episodes import task_name
+from cloth_eval.envs import task_name
 
 PROTOCOLS = ("pairs", "next", "final")
 PREDICTORS = ("dictionary", "nearest", "constant")

@@ -177,7 +177,7 @@ def _servo(kind: str) -> Callable[..., Any]:
         from how_policy.features import feature_from_config
         from how_policy.policy import DictionaryServoPolicy
 
-        from cloth_eval.episodes import control_rate_of, task_name
+        from cloth_eval.envs import control_rate_of, task_name
 
         if dictionary is None:
             raise ValueError(f"method {kind!r} needs dictionary=<a .npz path or a VisualFeedbackDictionary>")
@@ -238,7 +238,7 @@ _SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window",
 
 def _rl_build(algo: str) -> Callable[..., Any]:
     def build(env: Any, model: Any = None, deterministic: bool = True) -> Any:
-        from cloth_eval.rl import ModelPolicy
+        from cloth_eval.rl_models import ModelPolicy
 
         if model is None:
             raise ValueError(f"method {algo!r} needs model=<a training run folder or its .zip>")
@@ -248,7 +248,7 @@ def _rl_build(algo: str) -> Callable[..., Any]:
 
 
 def _rl_env_settings(params: Mapping[str, Any]) -> dict:
-    from cloth_eval.rl import run_config
+    from cloth_eval.rl_models import run_config
 
     if params.get("model") is None:
         return {}

@@ -18,9 +18,7 @@ log) and TensorBoard events. ``train(..., resume=True)`` continues from the newe
 SAC checkpoints leave out the replay buffer (about 0.5 GB of images at the default size), so a
 resumed SAC run refills it.
 
-Models are loaded without unpickling (:func:`load_model`): the entries SB3 stores with
-cloudpickle (policy class, spaces, schedules, episode buffers) are rebuilt from ``config.json``,
-and the weights go through ``torch.load(weights_only=True)``.
+Trained models load without unpickling through :mod:`cloth_eval.rl_models`.
 """
 
 from __future__ import annotations
@@ -29,30 +27,21 @@ import copy
 import json
 import os
 import time
-import zipfile
-from collections import deque
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from cloth_eval.episodes import evaluate, gym_id, task_name
+from cloth_eval.envs import gym_id, task_name
+
+from cloth_eval.episodes import evaluate
 from cloth_eval.reports import file_sha256, write_json
+from cloth_eval.rl_models import RUN_FORMAT, ModelPolicy, algo_class, load_model
 from cloth_eval.seeds import RL_EVAL_SEEDS, rl_train_seed
 
-RUN_FORMAT = "cloth_servo_suite.rl_run/1"
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
-ALGOS = ("ppo", "sac")
 ZOO_ONLY_KEYS = ("n_envs", "n_timesteps", "policy", "env_kwargs", "frame_stack", "normalize", "env_wrapper",
                  "vec_env_wrapper", "callback")
-
-
-def algo_class(algo: str):
-    import stable_baselines3 as sb3
-
-    if algo not in ALGOS:
-        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
-    return {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
 
 
 def hyperparams_path(algo: str) -> Path:
@@ -90,122 +79,6 @@ def split_hyperparams(hp: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, 
            "frame_stack": int(algo_kwargs.pop("frame_stack", 1) or 1)}
     algo_kwargs.pop("normalize", None)  # load_hyperparams refuses a true one
     return run, algo_kwargs
-
-
-# --------------------------------------------------------------------------------------------
-# run folders and model loading
-# --------------------------------------------------------------------------------------------
-def _run_dir(path: str | os.PathLike) -> Path:
-    p = Path(path)
-    if p.suffix != ".zip":
-        return p
-    return p.parent.parent if p.parent.name == "checkpoints" else p.parent
-
-
-def run_config(path: str | os.PathLike) -> dict[str, Any]:
-    """``config.json`` of a run folder (or of the folder holding a model .zip)."""
-    cfg_path = _run_dir(path) / "config.json"
-    if not cfg_path.is_file():
-        raise FileNotFoundError(f"no config.json in {cfg_path.parent}: not a run folder of cloth_eval.rl.train")
-    cfg = json.loads(cfg_path.read_text())
-    if cfg.get("format") != RUN_FORMAT:
-        raise ValueError(f"{cfg_path}: format {cfg.get('format')!r}, expected {RUN_FORMAT!r}")
-    return cfg
-
-
-def _model_file(path: str | os.PathLike) -> Path:
-    p = Path(path)
-    if p.suffix == ".zip":
-        return p
-    for name in ("best_model.zip", "final_model.zip"):
-        if (p / name).is_file():
-            return p / name
-    raise FileNotFoundError(f"no best_model.zip or final_model.zip in {p}")
-
-
-def _constant(value: float):
-    from stable_baselines3.common.utils import ConstantSchedule
-
-    return ConstantSchedule(float(value))
-
-
-def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True):
-    """Load a trained model of a run folder (``best_model.zip``, else ``final_model.zip``) or a
-    checkpoint .zip without unpickling anything; ``check``: the file's SHA-256 must match
-    ``config.json`` (checkpoints are not listed and are not checked)."""
-    import gymnasium as gym
-
-    file = _model_file(path)
-    cfg = run_config(file)
-    if check and file.name in cfg.get("sha256", {}) and file_sha256(file) != cfg["sha256"][file.name]:
-        raise ValueError(f"{file}: SHA-256 differs from config.json: the model file changed after training")
-    cls = algo_class(cfg["algo"])
-    with zipfile.ZipFile(file) as zf:
-        stored = json.loads(zf.read("data").decode())
-    hp = cfg["hyperparams"]
-    obs_space = gym.spaces.Box(0, 255, tuple(cfg["model_observation_shape"]), np.uint8)
-    act = cfg["action_space"]
-    act_space = gym.spaces.Box(np.float32(act["low"]), np.float32(act["high"]), (act["dim"],), np.float32)
-    known = {
-        "policy_class": cls.policy_aliases[cfg["policy"]],
-        "observation_space": obs_space,
-        "action_space": act_space,
-        "lr_schedule": _constant(hp.get("learning_rate", 3e-4)),
-        "learning_rate": float(hp.get("learning_rate", 3e-4)),
-        "clip_range": _constant(hp.get("clip_range", 0.2)),
-        "clip_range_vf": None if hp.get("clip_range_vf") is None else _constant(hp["clip_range_vf"]),
-        "train_freq": int(hp.get("train_freq", 1)),  # SAC: SB3 turns an int into TrainFreq(n, "step")
-        "ep_info_buffer": deque(maxlen=100),
-        "ep_success_buffer": deque(maxlen=100),
-    }
-    custom = {}  # every other pickled entry (last observations, buffer classes) is left to SB3's default
-    for key, item in stored.items():
-        if isinstance(item, dict) and ":serialized:" in item:
-            custom[key] = known.get(key)
-    return cls.load(file, env=env, device="cpu", custom_objects=custom)
-
-
-class ModelPolicy:
-    """A trained SB3 model behind the registry's predict interface, with the run's frame stack."""
-
-    def __init__(self, model: Any, frame_stack: int = 1, deterministic: bool = True) -> None:
-        self.model = model
-        self.frame_stack = int(frame_stack)
-        self.deterministic = bool(deterministic)
-        self._stack: np.ndarray | None = None
-
-    @classmethod
-    def load(cls, path: str | os.PathLike, env: Any = None, algo: str | None = None,
-             deterministic: bool = True) -> "ModelPolicy":
-        cfg = run_config(path)
-        if algo is not None and cfg["algo"] != algo:
-            raise ValueError(f"{path} is a {cfg['algo']} run, not {algo}")
-        if env is not None and env.spec is not None and task_name(env.spec.id) != task_name(cfg["env_id"]):
-            raise ValueError(f"{path} was trained on {cfg['env_id']}, not {env.spec.id}")
-        return cls(load_model(path), cfg.get("frame_stack", 1), deterministic)
-
-    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any] | None = None) -> None:
-        self._stack = None
-
-    def _stacked(self, obs: np.ndarray) -> np.ndarray:
-        if self.frame_stack == 1:
-            return obs
-        c = obs.shape[-1]
-        if self._stack is None:  # as VecFrameStack after a reset: zeros, newest frame last
-            self._stack = np.zeros(obs.shape[:-1] + (c * self.frame_stack,), obs.dtype)
-        self._stack = np.roll(self._stack, -c, axis=-1)
-        self._stack[..., -c:] = obs
-        return self._stack
-
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
-        if isinstance(observation, Mapping):
-            observation = observation["image"]
-        obs = np.asarray(observation)
-        if obs.ndim == 3:
-            obs = self._stacked(obs)
-        action, state = self.model.predict(obs, state=state, episode_start=episode_start,
-                                           deterministic=self.deterministic)
-        return np.asarray(action, np.float32), state
 
 
 # --------------------------------------------------------------------------------------------

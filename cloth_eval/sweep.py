@@ -124,13 +124,11 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from cloth_eval.reports import blas_kernels, file_sha256, git_revision, json_default, write_json  # noqa: E402
-from cloth_eval.reports import package_versions as _package_versions  # noqa: E402
-from cloth_eval.seeds import SPLITS, parse_seeds, split_of  # noqa: E402
+from cloth_eval.reports import blas_kernels, file_sha256, git_revision, json_default, write_json
+from cloth_eval.reports import package_versions as _package_versions
+from cloth_eval.seeds import SPLITS, parse_seeds, split_of
 
 CONFIG_FORMAT = "cloth_servo_suite.sweep_config/1"
 ROW_FORMAT = "cloth_servo_suite.sweep_row/1"
@@ -651,7 +649,7 @@ def package_versions(names: Iterable[str] = VERSION_PACKAGES) -> dict[str, str |
 def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | None = None) -> str:
     """The content hash of a sweep's demonstration dataset (what decides its episodes)."""
     from cloth_eval.datasets import DATASET_FORMAT
-    from cloth_eval.episodes import task_name
+    from cloth_eval.envs import task_name
 
     return digest({"format": DICTIONARY_CACHE_FORMAT, "task": task_name(task), "source": "expert",
                    "seeds": list(s.seeds), "max_steps": s.max_steps, "noise": s.noise,
@@ -750,7 +748,7 @@ class Plan:
 
 def _rl_model(params: Mapping[str, Any]) -> tuple[str | None, str]:
     """(SHA-256 of the run's model file, None) or (None, why it cannot be used)."""
-    from cloth_eval.rl import _model_file, run_config
+    from cloth_eval.rl_models import _model_file, run_config
 
     try:
         run_config(params["model"])
@@ -1023,7 +1021,7 @@ _WORKER: dict[str, Any] = {}
 
 def _worker_policy(cell: Mapping[str, Any]):
     """The env and policy of ``cell``, kept between the rows of one cell in this process."""
-    from cloth_eval.episodes import make_env
+    from cloth_eval.envs import make_env
     from cloth_eval.policies import make_policy
 
     if _WORKER.get("hash") == cell["config_hash"]:
@@ -1129,7 +1127,7 @@ class LocalBackend:
             for i, p in enumerate(payloads):
                 try:
                     yield i, fn(p), None
-                except Exception as exc:  # noqa: BLE001 - reported per row
+                except Exception as exc:
                     yield i, None, exc
             return
         from concurrent.futures import as_completed
@@ -1193,7 +1191,7 @@ class RayBackend:
                 for ref in done:
                     try:
                         yield refs[ref], ray.get(ref), None
-                    except Exception as exc:  # noqa: BLE001 - reported per row
+                    except Exception as exc:
                         yield refs[ref], None, exc
         finally:
             for ref in pending:

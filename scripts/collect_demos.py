@@ -16,7 +16,7 @@ import sys
 from typing import Sequence
 
 from cloth_eval.datasets import DEFAULT_DATASETS, collect, load_dataset
-from cloth_eval.episodes import parse_env_kwargs
+from cloth_eval.envs import parse_env_kwargs
 from cloth_eval.seeds import parse_seeds
 
 

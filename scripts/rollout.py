@@ -9,22 +9,19 @@ Per task it writes ``<task>/strip.png`` (the goal images, then frames of the fir
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import gymnasium as gym
+import imageio.v3 as iio
+import numpy as np
+from tqdm import tqdm
 
-import gymnasium as gym  # noqa: E402
-import imageio.v3 as iio  # noqa: E402
-import numpy as np  # noqa: E402
-from tqdm import tqdm  # noqa: E402
-
-import cloth_envs  # noqa: E402
-from cloth_eval.episodes import run_episode  # noqa: E402
-from cloth_eval.plots import episode_strip  # noqa: E402
-from cloth_eval.reports import write_csv, write_json  # noqa: E402
-from cloth_eval.policies import make_policy  # noqa: E402
-from cloth_eval.seeds import parse_seeds  # noqa: E402
+import cloth_envs
+from cloth_eval.episodes import run_episode
+from cloth_eval.plots import episode_strip
+from cloth_eval.reports import write_csv, write_json
+from cloth_eval.policies import make_policy
+from cloth_eval.seeds import parse_seeds
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

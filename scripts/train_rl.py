@@ -19,7 +19,9 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from cloth_eval.rl import ALGOS, train
+from cloth_eval.rl_models import ALGOS
+
+from cloth_eval.rl import train
 
 
 def main(argv: Sequence[str] | None = None) -> int:

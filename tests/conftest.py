@@ -1,10 +1,13 @@
-"""Test-session set-up: numba's compiled-code cache goes under pytest's temporary folder."""
+"""Test-session set-up: headless rendering (``import cloth_envs``) and numba's compiled-code cache
+under pytest's temporary folder."""
 
 from __future__ import annotations
 
 import os
 
 import pytest
+
+import cloth_envs  # noqa: F401  (sets MUJOCO_GL=egl and LP_NUM_THREADS=0 before a test module imports mujoco)
 
 
 @pytest.hookimpl(trylast=True)  # after pytest's tmp_path plugin has set up its factory

@@ -3,17 +3,13 @@ the error without a background, old configs as "gmm", and the env's background i
 
 from __future__ import annotations
 
-import os
+import numpy as np
+import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from cloth_eval.episodes import make_env  # noqa: E402
-from cloth_eval.foreground import iou  # noqa: E402
-from how_policy.features import feature_from_config, make_feature, upgrade_config  # noqa: E402
-from how_policy.features.synthetic import cloth_image, table_image  # noqa: E402
+from cloth_eval.envs import make_env
+from cloth_eval.foreground import iou
+from how_policy.features import feature_from_config, make_feature, upgrade_config
+from how_policy.features.synthetic import cloth_image, table_image
 
 
 @pytest.fixture(scope="module")

@@ -6,16 +6,15 @@ from __future__ import annotations
 import json
 import os
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import numpy as np
+import pytest
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from cloth_eval.datasets import attach_goal_images, collect, load_trajectories, resolve_dataset  # noqa: E402
-from cloth_eval.episodes import evaluate, make_env  # noqa: E402
-from cloth_eval.policies import SmoothNoise, make_policy  # noqa: E402
-from cloth_eval.seeds import parse_seeds  # noqa: E402
-from scripts import build_dictionary  # noqa: E402
+from cloth_eval.datasets import attach_goal_images, collect, load_trajectories, resolve_dataset
+from cloth_eval.envs import make_env
+from cloth_eval.episodes import evaluate
+from cloth_eval.policies import SmoothNoise, make_policy
+from cloth_eval.seeds import parse_seeds
+from scripts import build_dictionary
 
 ENV = "ClothFold-v0"
 STEPS = 8

@@ -8,30 +8,28 @@ import os
 import pickle
 import tempfile
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import cloudpickle
+import gymnasium as gym
+import numpy as np
+import pytest
 
-import cloudpickle  # noqa: E402
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-import cloth_envs  # noqa: E402
-from cloth_eval import rl  # noqa: E402
-from cloth_eval.episodes import evaluate  # noqa: E402
-from cloth_eval.policies import make_policy  # noqa: E402
-from cloth_eval.seeds import RL_EVAL_SEEDS, SPLITS, TEST_SEEDS  # noqa: E402
+import cloth_envs
+from cloth_eval import rl, rl_models
+from cloth_eval.episodes import evaluate
+from cloth_eval.policies import make_policy
+from cloth_eval.seeds import RL_EVAL_SEEDS, SPLITS, TEST_SEEDS
 
 ENV = "ClothFold-v0"
 SMOKE = {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "env_kwargs": {"obs_mode": "rgb", "image_size": 64}}
 
 
-@pytest.mark.parametrize("algo", rl.ALGOS)
+@pytest.mark.parametrize("algo", rl_models.ALGOS)
 def test_hyperparams_cover_every_task(algo: str) -> None:
     for env_id in cloth_envs.task_ids():
         hp = rl.load_hyperparams(algo, env_id)
         assert hp["policy"] == "CnnPolicy" and hp["n_timesteps"] > 0 and hp["n_envs"] >= 1
         assert hp["env_kwargs"]["obs_mode"] == "rgb" and "<<" not in hp  # anchors resolved
-        assert set(hp) - set(rl.ZOO_ONLY_KEYS) <= set(rl.algo_class(algo).__init__.__code__.co_varnames)
+        assert set(hp) - set(rl.ZOO_ONLY_KEYS) <= set(rl_models.algo_class(algo).__init__.__code__.co_varnames)
     with pytest.raises(ValueError, match="no entry"):
         rl.load_hyperparams(algo, "Pendulum-v1")
 
@@ -61,7 +59,7 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     cfg = rl.train("ppo", ENV, out, total_timesteps=192, n_envs=1, eval_seeds=[1500], eval_freq=64,
                    overrides=SMOKE, progress=False, resume=True)
     assert len((out / "eval.csv").read_text().splitlines()) == 1 + 3 and (out / "progress-128.csv").is_file()
-    assert rl.load_model(out / "final_model.zip").num_timesteps == 192
+    assert rl_models.load_model(out / "final_model.zip").num_timesteps == 192
 
     # the registry loads the run (no unpickling) and scores it like every other method
     def refuse(*args, **kwargs):
@@ -106,5 +104,5 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     data[-100] ^= 0xFF
     (out / "best_model.zip").write_bytes(bytes(data))
     with pytest.raises(ValueError, match="SHA-256"):
-        rl.load_model(out)
-    assert json.loads((out / "config.json").read_text())["format"] == rl.RUN_FORMAT
+        rl_models.load_model(out)
+    assert json.loads((out / "config.json").read_text())["format"] == rl_models.RUN_FORMAT

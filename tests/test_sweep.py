@@ -16,14 +16,12 @@ import sys
 import time
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import numpy as np
+import pytest
+import yaml
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import yaml  # noqa: E402
-
-from cloth_eval import sweep  # noqa: E402
-from cloth_eval.reports import blas_kernels  # noqa: E402
+from cloth_eval import sweep
+from cloth_eval.reports import blas_kernels
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ["ClothFold-v0", "ClothPlace-v0"]

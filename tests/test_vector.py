@@ -76,7 +76,7 @@ def iterate_obs(obs):
 def test_sb3_adapter_equals_dummy_vec_env() -> None:
     from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-    from cloth_envs.vector import ClothSB3VecEnv
+    from cloth_envs.sb3_vec import ClothSB3VecEnv
 
     vec = ClothSB3VecEnv("ClothPlace-v0", N, max_episode_steps=LIMIT)
     ref = DummyVecEnv([lambda: gym.make("ClothPlace-v0", max_episode_steps=LIMIT) for _ in range(N)])
