@@ -21,4 +21,5 @@ demo: $(BIN)/python
 
 test: $(BIN)/python
 	$(BIN)/pip install -e ".[test]"
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q -n auto --dist loadfile

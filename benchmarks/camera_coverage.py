@@ -65,7 +65,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
         for s in expert_coverages(env_id, seeds, args.sizes, args.jitter, env_kwargs=kwargs):
             print(f"{env_id:22s} {s.size[0]:4d} {s.frames:6d} {fmt(s.cloth_margin)} {fmt(s.robot_margin)} "
                   f"{fmt(s.robot_pixel_margin)} {fmt(s.hand_pixel_margin)} {s.border_frames:6d} "
-                  f"{s.cloth_fraction_mean:9.3f} {s.cloth_fraction_min:8.3f}  {s.worst_seed}  ({time.perf_counter() - t0:.0f} s)", flush=True)
+                  f"{s.cloth_fraction_mean:9.3f} {s.cloth_fraction_min:8.3f}  {s.worst_seed}  "
+                  f"({time.perf_counter() - t0:.0f} s)", flush=True)
             rows.append({**s.as_dict(), "camera": args.camera, "jitter": args.jitter, "human_speed": args.human_speed})
     if args.json:
         write_json(args.json, rows)

@@ -187,7 +187,8 @@ def _bench_images(args, record: records.Record) -> None:
                 best_feat = min(best_feat, (time.perf_counter() - t0) / len(imgs) * 1e3)
                 best_total = min(best_total, total / len(imgs) * 1e3)
         words = (f"N_dic=500 (K-means of 2000 pairs, built in {t_build:.1f} s)" if local_demos is None else
-                 f"goal-local words of {local_demos} demos ({vfd.local_words(pol.goal_features[0], local_demos)[0].shape[0]} words)")
+                 f"goal-local words of {local_demos} demos "
+                 f"({vfd.local_words(pol.goal_features[0], local_demos)[0].shape[0]} words)")
         if pose_words is not None:
             words += f" and {pose_words} pose words (made once in {t_pose:.3f} s)"
             record.add("pose_words_build_s", t_pose, "s", part="images", feature="how+hog", image="128x128",
@@ -201,7 +202,8 @@ def _bench_images(args, record: records.Record) -> None:
         config = dict(part="images", feature="how+hog", image="128x128", N_dic=500, D=vfd.feature_dim,
                       **({} if local_demos is None else {"local_demos": local_demos}),
                       **({} if pose_words is None else {"pose_words": pose_words}))
-        record.add("features_plus_coding_ms_per_step", best_total, "ms", STEP_TARGET_MS, higher_is_better=False, **config)
+        record.add("features_plus_coding_ms_per_step", best_total, "ms", STEP_TARGET_MS, higher_is_better=False,
+                   **config)
         record.add("features_ms_per_step", best_feat, "ms", **config)
 
 

@@ -84,7 +84,8 @@ def run(counts: tuple[int, ...], repeats: int, seed: int, sim_seconds: float | N
         tasks = {n: _shortened(t, sim_seconds) for n, t in tasks.items()}
     for rep in range(repeats):
         for n in counts:
-            runs = {f"mujoco/{m}": (lambda r=r: ours_fold_episode(n, seed, r, sim_seconds)) for m, r in OURS_MODES.items()}
+            runs = {f"mujoco/{m}": (lambda r=r: ours_fold_episode(n, seed, r, sim_seconds))
+                    for m, r in OURS_MODES.items()}
             runs.update({f"pybullet/{m}": (lambda h=h: peer.fold_episode(tasks[n], h)) for m, h in PEER_MODES.items()})
             for key, episode in runs.items():
                 r = episode()
@@ -142,7 +143,8 @@ def table(best: dict[int, dict[str, dict[str, Any]]]) -> str:
 
 
 def _fold(r: dict[str, Any]) -> str:
-    return f"{r.get('successes', 'yes' if r['success'] else 'no')} (median {100 * r.get('median_fold_distance', r['fold_distance']):.1f} cm)"
+    return (f"{r.get('successes', 'yes' if r['success'] else 'no')} "
+            f"(median {100 * r.get('median_fold_distance', r['fold_distance']):.1f} cm)")
 
 
 def main(argv: list[str] | None = None) -> dict[int, dict[str, dict[str, Any]]]:

@@ -173,11 +173,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         _copy_present(a.servo, ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"), dest)
         for strip in sorted((a.servo / "strips").glob("*-how-sequence*.png")):  # first seed, and a success
             shutil.copy2(strip, dest / "strips" / strip.name)
-        servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal", "how-sequence": "HOW+HOG servo, goal sequence",
-                        **{f"how-sequence-dict{k}": f"HOW+HOG servo, goal sequence, dictionary seed {k}" for k in (1, 2, 3)},
+        servo_labels = {**labels, "how-single": "HOW+HOG servo, single goal",
+                        "how-sequence": "HOW+HOG servo, goal sequence",
+                        **{f"how-sequence-dict{k}": f"HOW+HOG servo, goal sequence, dictionary seed {k}"
+                           for k in (1, 2, 3)},
                         "how-sequence-dicts0-3": POOLED_SEEDS_LABEL,
-                        "how-sequence-pairs-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera, dictionary and "
-                                                       "word pairing (flatten, place: wide camera, 60 demos, final "
+                        "how-sequence-pairs-dicts0-3": "HOW+HOG servo, goal sequence, each task's camera, dictionary "
+                                                       "and word pairing (flatten, place: wide camera, 60 demos, final "
                                                        "pairs; fold: main camera, next pairs; 500 words), dictionary "
                                                        "seeds 0-3 pooled",
                         "how-sequence-chosen-dicts0-3": "HOW+HOG servo, as the row below, fold's 100 demos under "
@@ -187,7 +189,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                                         "the held edge kept at its length, the stall rule only "
                                                         "after a fall of the error and pose words on the final "
                                                         "approach, dictionary seeds 0-3 pooled",
-                        "interaction-sequence": "L+ servo, goal sequence", "broyden-sequence": "Broyden servo, goal sequence"}
+                        "interaction-sequence": "L+ servo, goal sequence",
+                        "broyden-sequence": "Broyden servo, goal sequence"}
         blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
                                         ("how-sequence-chosen-dicts0-3", "how-sequence-pairs-dicts0-3",
                                          "how-sequence-dicts0-3", "how-sequence", "how-sequence-dict1",
@@ -195,13 +198,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                                          "interaction-sequence", "broyden-sequence", "random", "expert"),
                                         servo_labels)
     if (a.materials / "summary.json").is_file():
-        _copy_present(a.materials, ("summary.md", "summary.json", "plan.json", "bars.png"), a.results / a.materials.name)
+        _copy_present(a.materials, ("summary.md", "summary.json", "plan.json", "bars.png"),
+                      a.results / a.materials.name)
         material_labels = {**labels, "how-sequence": "HOW+HOG servo, goal sequence, default dictionary",
                            "how-sequence-mixed": "HOW+HOG servo, goal sequence, mixed-material dictionary"}
         blocks["materials"] = results_table(json.loads((a.materials / "summary.json").read_text()), tasks,
                                             ("how-sequence", "how-sequence-mixed", "expert"), material_labels)
     if (a.dictionary_seeds / "summary.json").is_file():
-        _copy_present(a.dictionary_seeds, ("summary.md", "summary.json", "plan.json"), a.results / a.dictionary_seeds.name)
+        _copy_present(a.dictionary_seeds, ("summary.md", "summary.json", "plan.json"),
+                      a.results / a.dictionary_seeds.name)
         summary = json.loads((a.dictionary_seeds / "summary.json").read_text())
         methods = sorted({k.split("|")[1] for k in summary["per_cell"]})
         seed_labels = {m: f"HOW+HOG servo, goal sequence, dictionary seed {m.rsplit('dict', 1)[-1]}" for m in methods}

@@ -43,7 +43,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m benchmarks.sweep", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     p.add_argument("config", nargs="?", type=Path, help="the sweep's YAML config")
-    p.add_argument("--quick", action="store_true", help=f"run the quick profile ({QUICK.relative_to(CONFIGS.parent.parent)})")
+    p.add_argument("--quick", action="store_true",
+                   help=f"run the quick profile ({QUICK.relative_to(CONFIGS.parent.parent)})")
     p.add_argument("--backend", choices=sweep.BACKENDS, default="local")
     p.add_argument("--out", type=Path, default=None, help="output folder (default outputs/sweeps/<config name>)")
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),

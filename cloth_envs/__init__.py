@@ -22,6 +22,6 @@ from cloth_envs.simulator import ClothSimulator, SimConfig  # noqa: E402
 
 register_all()
 
-__all__ = ["TASKS", "TaskSpec", "task_ids", "ClothEnv", "HumanClothEnv", "ClothSimulator", "SimConfig", "ScriptedExpert",
-           "MATERIALS", "Material", "Randomization", "GOAL_MODES", "Goal", "HumanState", "Intention",
-           "ScriptedHuman"]
+__all__ = ["TASKS", "TaskSpec", "task_ids", "ClothEnv", "HumanClothEnv", "ClothSimulator", "SimConfig",
+           "ScriptedExpert", "MATERIALS", "Material", "Randomization", "GOAL_MODES", "Goal", "HumanState",
+           "Intention", "ScriptedHuman"]

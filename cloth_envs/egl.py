@@ -59,7 +59,8 @@ def _second_display() -> Any:
                 try:
                     if megl.EGL_DISPLAY is None:  # MuJoCo's display first: its driver is the reference
                         megl.GLContext(1, 1).free()
-                    display = EGL.eglGetPlatformDisplayEXT(_EGL_PLATFORM_SURFACELESS_MESA, EGL.EGL_DEFAULT_DISPLAY, None)
+                    display = EGL.eglGetPlatformDisplayEXT(_EGL_PLATFORM_SURFACELESS_MESA,
+                                                           EGL.EGL_DEFAULT_DISPLAY, None)
                     if display != EGL.EGL_NO_DISPLAY and EGL.eglInitialize(display, None, None) == EGL.EGL_TRUE:
                         vendor = EGL.eglQueryString(display, EGL.EGL_VENDOR)
                         if vendor and vendor == EGL.eglQueryString(megl.EGL_DISPLAY, EGL.EGL_VENDOR):

@@ -31,7 +31,7 @@ from cloth_envs.simulator import (
     VisualRandomization,
 )
 from cloth_envs.validation import (check_bool, check_choice, check_image_size_arg, check_instance, check_int,
-                                   check_nonnegative, check_positive)
+                                   check_keywords, check_nonnegative, check_positive)
 
 CONDITION_STREAM = 0x636F6E64  # spawn key of the episode-condition generator ("cond")
 POINTS_STREAM = 0x706F696E  # spawn key of the point-cloud sampling generator ("poin")
@@ -159,7 +159,9 @@ class ClothEnv(gym.Env, EzPickle):
         goal_settle: float | None = None,
         cameras: tuple[str, ...] | None = None,
         n_points: int = 1024,
+        **unknown: Any,
     ) -> None:
+        check_keywords(type(self), unknown)
         EzPickle.__init__(
             self, obs_mode=obs_mode, image_size=image_size, render_mode=render_mode,
             render_size=render_size, cloth_count=cloth_count, cloth_size=cloth_size, material=material,

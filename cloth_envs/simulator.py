@@ -345,7 +345,8 @@ class ClothSimulator:
         self.vertex_rest = m.body_pos[self.vertex_body_ids].copy()
         self.gripper_names = [g.name for g in self.config.grippers]
         self.mocap_ids = np.array(
-            [m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, gripper_body(n))] for n in self.gripper_names]
+            [m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, gripper_body(n))]
+             for n in self.gripper_names]
         )
         self._grasp_eq: dict[tuple[str, str], int] = {}
         for g in self.gripper_names:
@@ -572,11 +573,13 @@ class ClothSimulator:
         """(3, 3) homography from the table plane at the flat cloth's height (world x, y in metres) to
         the pixels (column, row) of a ``height`` x ``width`` render, for the camera at its nominal
         pose: a robot's camera calibration, which knows nothing of ``randomize_visuals``' camera
-        jitter (its 1 cm moved the wide camera's 128x128 image of the table by up to 1.2 pixels, ClothPlace-v0 seed 3)."""
+        jitter (its 1 cm moved the wide camera's 128x128 image of the table by up to 1.2 pixels,
+        ClothPlace-v0 seed 3)."""
         check_image_size(height, width)
         m, cam = self.model, self.camera_id
         if m.cam_bodyid[cam] != 0 or m.cam_mode[cam] != mujoco.mjtCamLight.mjCAMLIGHT_FIXED:
-            raise ValueError(f"table_homography needs a fixed camera of the world body, camera {self.config.camera!r} is not")
+            raise ValueError(f"table_homography needs a fixed camera of the world body, camera "
+                             f"{self.config.camera!r} is not")
         rotation = np.zeros(9)
         mujoco.mju_quat2Mat(rotation, m.cam_quat[cam])
         nominal = Pinhole(self._nominal["cam_pos"][cam].copy(), rotation.reshape(3, 3), float(m.cam_fovy[cam]))

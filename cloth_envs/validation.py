@@ -8,6 +8,8 @@ stiffness or a size is a mistake, not a 1.
 
 from __future__ import annotations
 
+import difflib
+import inspect
 import math
 import numbers
 from typing import Any, Sequence
@@ -15,7 +17,7 @@ from typing import Any, Sequence
 import numpy as np
 
 __all__ = ["check_real", "check_positive", "check_nonnegative", "check_interval", "check_range", "check_int",
-           "check_bool", "check_choice", "check_image_size_arg", "check_instance"]
+           "check_bool", "check_choice", "check_image_size_arg", "check_instance", "check_keywords"]
 
 
 def check_real(name: str, value: Any) -> float:
@@ -128,3 +130,19 @@ def check_image_size_arg(name: str, value: Any, max_size: tuple[int, int], min_s
         raise ValueError(f"{name} (height, width)={(height, width)} must lie within {min_size}x{min_size} and "
                          f"{max_size[0]}x{max_size[1]}, got {value!r}")
     return height, width
+
+
+def check_keywords(cls: type, unknown: dict[str, Any]) -> None:
+    """Raise ``TypeError`` for keyword arguments that no ``__init__`` of ``cls``'s classes takes,
+    naming the closest accepted keyword and every one that ``cls`` accepts."""
+    if not unknown:
+        return
+    accepted = sorted({name for klass in cls.__mro__ if "__init__" in vars(klass)
+                       for name, p in inspect.signature(vars(klass)["__init__"]).parameters.items()
+                       if name != "self" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)})
+    parts = []
+    for name in sorted(unknown):
+        close = difflib.get_close_matches(name, accepted, n=1)
+        parts.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+    raise TypeError(f"{cls.__name__} got unknown keyword argument{'s' if len(parts) > 1 else ''} {', '.join(parts)}; "
+                    f"it accepts {', '.join(accepted)}")

@@ -196,7 +196,8 @@ class ClothVectorEnv(VectorEnv):
         stepping = [i for i in range(self.num_envs) if not self._autoreset[i]]
         for i in np.flatnonzero(self._autoreset):  # NEXT_STEP: this step resets, reward 0, flags False
             _, env_infos[i] = self.reset_env(int(i))
-        for i, (_, reward, term, trunc, info) in zip(stepping, self.step_envs([actions[i] for i in stepping], stepping)):
+        for i, (_, reward, term, trunc, info) in zip(stepping,
+                                                     self.step_envs([actions[i] for i in stepping], stepping)):
             rewards[i], terminated[i], truncated[i], env_infos[i] = reward, term, trunc, info
         infos: dict[str, Any] = {}
         for i, info in enumerate(env_infos):

@@ -394,9 +394,9 @@ def _create(dataset_id: str, env, buffer, record: dict):
     if "jpeg_encoding" in inspect.signature(minari.create_dataset_from_buffers).parameters:
         kwargs["jpeg_encoding"] = False  # lossless images: features see exactly what the env rendered
     description = (f"{record['source']} demonstrations of {record['env_id']} (cloth-servo-suite): RGB "
-                   f"{record['image_shape']} images, 6-D gripper displacement actions at {record['control_rate']:g} Hz, "
-                   f"seeds {record['seeds'][0]}-{record['seeds'][-1]}; gripper configurations, goal configuration and "
-                   "task metrics in the step infos.")
+                   f"{record['image_shape']} images, 6-D gripper displacement actions at "
+                   f"{record['control_rate']:g} Hz, seeds {record['seeds'][0]}-{record['seeds'][-1]}; gripper "
+                   "configurations, goal configuration and task metrics in the step infos.")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # permalink / eval_env not set
         return minari.create_dataset_from_buffers(
@@ -451,7 +451,8 @@ def collect(env_id: str, seeds: Sequence[int], source: str = "expert", out: str 
     try:
         json.dumps(env_kwargs)
     except TypeError as err:
-        raise ValueError(f"env_kwargs must hold JSON values (they are recorded in the dataset), got {env_kwargs!r}") from err
+        raise ValueError(f"env_kwargs must hold JSON values (they are recorded in the dataset), "
+                         f"got {env_kwargs!r}") from err
     overlap = sorted(set(seeds) & set(ref_seeds))
     if overlap:
         raise ValueError(f"seeds {overlap} are also reference-score seeds (ref_seeds); keep them disjoint")

@@ -1,9 +1,9 @@
 """Dictionary building from recorded demonstrations (the paper's Algorithm 2 on a dataset).
 
-:func:`load_training_data` (or :func:`combine_training_data`) combines datasets of one env; :func:`build_from_trajectories` fits the
-feature's foreground model on training frames (the colour mixture; background subtraction instead
-learns each trajectory's ``background_image``, regenerated from the env's reset), computes every
-frame's feature and calls
+:func:`load_training_data` (or :func:`combine_training_data`) combines datasets of one env;
+:func:`build_from_trajectories` fits the feature's foreground model on training frames (the colour
+mixture; background subtraction instead learns each trajectory's ``background_image``, regenerated
+from the env's reset), computes every frame's feature and calls
 ``how_policy.dictionary.build_dictionary`` with the env's control rate as the frame rate
 ``C_fr``. The fitted feature config, env id, dataset paths and training seeds go into the
 dictionary's ``meta``.

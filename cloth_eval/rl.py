@@ -207,7 +207,8 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
     if cfg_path.is_file():
         old = json.loads(cfg_path.read_text())
         fixed = [k for k in settings if k not in ("total_timesteps", "eval_freq")]  # a resume may extend the budget
-        same = {k: old.get(k) for k in fixed} == {k: v for k, v in json.loads(json.dumps(settings)).items() if k in fixed}
+        same = {k: old.get(k) for k in fixed} == {k: v for k, v in json.loads(json.dumps(settings)).items()
+                                                   if k in fixed}
         if not resume:
             raise FileExistsError(f"{out} holds a run already; pass resume=True (--resume) or another folder")
         if not same:

@@ -66,8 +66,9 @@ numpy's BLAS kernel set (``blas``, :func:`cloth_eval.reports.blas_kernels`: not 
 SHA-256. A restarted sweep reads the file, skips every key it holds and runs the rest, so a
 killed sweep loses at most the episodes that were running. A half-written last line (the process
 died inside ``write``) is cut off and its episode runs again; a damaged line elsewhere, or a row
-whose checksum fails, stops the sweep with the line number. Episodes that raise are not written (they run again on the next start); they are
-listed in ``<out>/failures.jsonl`` and make the sweep exit non-zero.
+whose checksum fails, stops the sweep with the line number. Episodes that raise are not written
+(they run again on the next start); they are listed in ``<out>/failures.jsonl`` and make the
+sweep exit non-zero.
 
 Config hashing. ``config_hash`` is computed per cell (task, method entry, condition) from
 everything that decides its episodes except the seed: the registry method, the resolved
@@ -453,7 +454,8 @@ def _dictionary(where: str, data: Any, base: DictionarySettings) -> DictionarySe
         mats = d["materials"]
         if not isinstance(mats, (list, tuple)) or len(set(map(str, mats))) != len(mats) or \
                 any(m not in cloth_envs.MATERIALS for m in mats):
-            raise _fail(f"{where}.materials", mats, f"expected a list of distinct presets of {sorted(cloth_envs.MATERIALS)}")
+            raise _fail(f"{where}.materials", mats,
+                        f"expected a list of distinct presets of {sorted(cloth_envs.MATERIALS)}")
         out = replace(out, materials=tuple(mats))
     if "randomize_visuals" in d:
         if not isinstance(d["randomize_visuals"], bool):
@@ -867,8 +869,8 @@ class RowStore:
                 raise ValueError(f"{self.path}:{lineno}: not a JSON row ({exc}); the file is damaged: "
                                  "move it away or delete that line") from None
             if not isinstance(row, dict) or row.get("format") != ROW_FORMAT:
-                raise ValueError(f"{self.path}:{lineno}: format {row.get('format') if isinstance(row, dict) else row!r},"
-                                 f" expected {ROW_FORMAT!r}")
+                raise ValueError(f"{self.path}:{lineno}: format {row.get('format') if isinstance(row, dict) else row!r}"
+                                 f", expected {ROW_FORMAT!r}")
             if digest({k: v for k, v in row.items() if k != "row_sha256"}) != row.get("row_sha256"):
                 raise ValueError(f"{self.path}:{lineno}: row_sha256 does not match the row; the file is damaged")
             k = row_key(row)
@@ -963,7 +965,8 @@ def demonstration_units(payload: Mapping[str, Any]) -> list[dict[str, Any]]:
     s = _settings(payload)
     return [{"task": payload["task"], "settings": payload["settings"], "dataset_root": payload["dataset_root"],
              "material": material,
-             "dataset_id": payload["dataset_id"] if material is None else payload["dataset_id"][:-3] + f"-{material}-v0"}
+             "dataset_id": (payload["dataset_id"] if material is None
+                            else payload["dataset_id"][:-3] + f"-{material}-v0")}
             for material in s.materials or (None,)]
 
 
@@ -1257,7 +1260,8 @@ def run_sweep(config: SweepConfig, out: str | os.PathLike, *, backend: str = "lo
                                        "cells": [c.job for c in plan.cells], "skipped": list(plan.skipped)})
         store = RowStore(out / ROWS_FILE).open()
         if store.repaired_bytes:
-            log(f"{store.path}: dropped a half-written last line ({store.repaired_bytes} bytes); its episode runs again")
+            log(f"{store.path}: dropped a half-written last line ({store.repaired_bytes} bytes); "
+                "its episode runs again")
         todo = [(c, s) for c in plan.cells for s in plan.seeds if c.key(s) not in store]
         log(plan.describe() + f"\n  {plan.rows_expected - len(todo)} episode(s) already in {store.path}, "
             f"{len(todo)} to run ({be.name} backend, {workers} worker(s))")
@@ -1488,7 +1492,8 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
                          f"{s['mean_return']:+.2f} | {lat} |")
         lines.append("")
     lines += ["## All tasks", "", "Stratified bootstrap: seeds resampled within each task.", "",
-              "| method | condition | tasks | episodes | success | mean norm. perf. | IQM |", "|---|---|---|---|---|---|---|"]
+              "| method | condition | tasks | episodes | success | mean norm. perf. | IQM |",
+              "|---|---|---|---|---|---|---|"]
     for k, s in nums["all_tasks"].items():
         label, cond = k.split("|")
         lines.append(f"| {label} | {cond} | {s['tasks']} | {s['n']} | {_fmt_ci(s['success'], s['success_ci'], True)} | "

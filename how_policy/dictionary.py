@@ -28,10 +28,11 @@ a small displacement at one goal shows in other cells than at another goal, and 
 do not point the way there.
 
 File format (``save``/``load``): one ``.npz`` with arrays ``delta_s`` (N, D) float32,
-``delta_r`` (N, n_dof) float32, the four goal-local arrays if present, and ``header``, a 0-d unicode array holding JSON with
-``format_version``, ``feature_config``, ``meta``, shapes and a SHA-256 over the arrays and every
-other header field (all of them change behaviour: a changed feature config changes the actions).
-It is read with ``allow_pickle=False``, and every header field is type-checked.
+``delta_r`` (N, n_dof) float32, the four goal-local arrays if present, and ``header``, a 0-d
+unicode array holding JSON with ``format_version``, ``feature_config``, ``meta``, shapes and a
+SHA-256 over the arrays and every other header field (all of them change behaviour: a changed
+feature config changes the actions). It is read with ``allow_pickle=False``, and every header
+field is type-checked.
 
 Loading: ``VisualFeedbackDictionary.load(path)`` then ``dictionary.make_feature()`` (the feature
 stored in the file, fitted foreground included). A feature passed to ``load`` must match it.
@@ -123,6 +124,11 @@ def _check_header_fields(header: dict, path: str) -> None:
         if not ok:
             shown = repr(value) if len(repr(value)) <= 60 else f"a {type(value).__name__}"
             raise ValueError(f"{path}: header field {key!r} must be {allowed}, got {shown}")
+
+
+def _is_npy(path: str) -> bool:
+    with open(path, "rb") as fh:
+        return fh.read(6) == b"\x93NUMPY"
 
 
 @dataclass
@@ -281,9 +287,9 @@ class VisualFeedbackDictionary:
 
         The feature to use with it is stored in the file: ``load(path).make_feature()``.
         ``feature``: optional feature object (or config dict) to check against the stored one; a
-        mismatch raises ``ValueError`` naming the differing fields. (An unfitted
-        ``make_feature("how+hog")`` never matches a how-based dictionary, whose feature carries
-        the fitted foreground.) Raises ``ValueError`` naming the file (and the field) for a
+        mismatch raises ``ValueError`` naming the differing fields (a new feature of the same settings
+        matches unless the stored one carries fitted state, as the colour mixture of
+        ``segmentation="gmm"`` does). Raises ``ValueError`` naming the file (and the field) for a
         corrupt or truncated file, a missing or ill-typed header field, another format version,
         inconsistent shapes, non-finite values or a checksum mismatch (arrays or header).
         """
@@ -292,6 +298,9 @@ class VisualFeedbackDictionary:
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"no dictionary file at {path!r}")
+        if os.path.isfile(path) and not zipfile.is_zipfile(path) and not _is_npy(path):
+            raise ValueError(f"{path}: not a visual feedback dictionary: a dictionary is the .npz (zip) file that "
+                             "VisualFeedbackDictionary.save or scripts.build_dictionary writes")
         try:
             z = np.load(path, allow_pickle=False)
             if not isinstance(z, np.lib.npyio.NpzFile):

@@ -100,13 +100,15 @@ class DictionaryServoPolicy(ServoPolicyBase):
         if local_demos is not None:
             if dictionary.n_groups == 0:
                 raise ValueError(f"local_demos={local_demos!r} needs a dictionary with goal-local words; build it "
-                                 "with local_stride (scripts.build_dictionary --local-stride 3) or pass local_demos=None")
+                                 "with local_stride (scripts.build_dictionary --local-stride 3) or pass "
+                                 "local_demos=None")
             if isinstance(local_demos, (bool, np.bool_)) or not isinstance(local_demos, (int, np.integer)) \
                     or not 1 <= local_demos <= dictionary.n_groups:
                 raise ValueError(f"local_demos must be None or an integer in [1, {dictionary.n_groups}] (the "
                                  f"dictionary's demonstrations), got {local_demos!r}")
         if pose_words is not None:
-            if isinstance(pose_words, (bool, np.bool_)) or not isinstance(pose_words, (int, np.integer)) or pose_words < 2:
+            if isinstance(pose_words, (bool, np.bool_)) or not isinstance(pose_words, (int, np.integer)) \
+                    or pose_words < 2:
                 raise ValueError(f"pose_words must be None or an integer >= 2 (words per goal), got {pose_words!r}")
             if servo_settings.get("approach_error") is None:
                 raise ValueError("pose_words codes the final approach: set approach_error (e.g. 0.6) with "
@@ -157,7 +159,8 @@ class DictionaryServoPolicy(ServoPolicyBase):
             return self._decode(self.coder, errors, env_ids, "lasso")
         out = np.empty((errors.shape[0], self.n_dof))
         if not local.all():
-            out[~local] = self._decode(self.coder, errors[~local], None if env_ids is None else env_ids[~local], "lasso")
+            out[~local] = self._decode(self.coder, errors[~local], None if env_ids is None else env_ids[~local],
+                                       "lasso")
         for b in np.flatnonzero(local):
             ids = None if env_ids is None else env_ids[b:b + 1]
             out[b] = self._decode(self._local_coder(goals[b]), errors[b:b + 1], ids, "lasso_local")[0]

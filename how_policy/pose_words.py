@@ -69,8 +69,8 @@ def warp_on_table(image: np.ndarray, mask: np.ndarray, background: np.ndarray, h
     if mask.shape != image.shape[:2]:
         raise ValueError(f"mask {mask.shape} must have the image's height and width {image.shape[:2]}")
     h = check_homography(homography)
-    w = h @ _motion(as_float_array(shift, "shift", shape=(2,)), float(turn), as_float_array(center, "center", shape=(2,))) \
-        @ np.linalg.inv(h)
+    w = h @ _motion(as_float_array(shift, "shift", shape=(2,)), float(turn),
+                    as_float_array(center, "center", shape=(2,))) @ np.linalg.inv(h)
     size = (image.shape[1], image.shape[0])
     moved = cv2.warpPerspective(image, w, size, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     moved_mask = cv2.warpPerspective(mask.astype(np.uint8), w, size, flags=cv2.INTER_NEAREST)
@@ -111,7 +111,8 @@ def make_pose_words(feature: Any, goal_image: np.ndarray, background: np.ndarray
     center = table_points(h, np.column_stack([cols, rows])).mean(axis=0)
     goal = np.asarray(feature(goal_image), np.float32)
     rng = np.random.default_rng(seed)
-    poses = np.column_stack([rng.uniform(-max_shift, max_shift, (n_words, 2)), rng.uniform(-max_turn, max_turn, n_words)])
+    poses = np.column_stack([rng.uniform(-max_shift, max_shift, (n_words, 2)),
+                             rng.uniform(-max_turn, max_turn, n_words)])
     delta_s = np.stack([np.asarray(feature(warp_on_table(goal_image, mask, background, h, p[:2], p[2], center)),
                                    np.float32) - goal for p in poses])
     return PoseWords(delta_s, poses, center)

@@ -90,7 +90,8 @@ def _study(a: argparse.Namespace) -> int:
                                     n_pairs=a.n_pairs, seed=a.seed, fit_frames=a.fit_frames, max_atoms=a.max_atoms,
                                     progress=not a.quiet)
     stem = Path(a.out)
-    write_json(stem.with_suffix(".json"), {"settings": vars(a), "rows": rows, "wall_s": round(time.perf_counter() - t0, 1)})
+    write_json(stem.with_suffix(".json"), {"settings": vars(a), "rows": rows,
+                                           "wall_s": round(time.perf_counter() - t0, 1)})
     write_csv(stem.with_suffix(".csv"), rows)
     plot_velocity_error(rows, str(stem.with_suffix(".png")))
     print("| words | " + " | ".join(f"α = {r:g}" for r in sorted({r['rho'] for r in rows})) + " |")

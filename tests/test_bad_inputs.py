@@ -42,7 +42,8 @@ ENV_CASES = [
     ({"cloth_size": -0.4}, ValueError, r"cloth_size must be > 0"),
     ({"cloth_count": 2}, ValueError, r"cloth_count must be an integer in \[3, inf\], got 2"),
     ({"cloth_count": 12.5}, ValueError, r"cloth_count must be an integer, got 12\.5"),
-    ({"obs_mode": "infrared"}, ValueError, r"obs_mode must be one of \['rgb', 'rgb_goal', 'state', 'depth', .*'mask_goal'\], got 'infrared'"),
+    ({"obs_mode": "infrared"}, ValueError,
+     r"obs_mode must be one of \['rgb', 'rgb_goal', 'state', 'depth', .*'mask_goal'\], got 'infrared'"),
     ({"obs_mode": ["rgb"]}, ValueError, r"obs_mode must be one of"),
     ({"render_mode": "rgb"}, ValueError, r"render_mode must be one of \['rgb_array', 'human'\], got 'rgb'"),
     ({"camera": "side"}, ValueError, r"camera must be one of \[.main., .wide., .top.\], got .side."),
@@ -75,6 +76,22 @@ TASK_CASES = [
 def test_task_arguments_refused(env_id, kwargs, message):
     with pytest.raises(ValueError, match=message):
         gym.make(env_id, **kwargs)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_unknown_keywords_name_the_closest_and_every_accepted_one(env_id):
+    import inspect
+
+    task_keywords = [n for n in inspect.signature(type(gym.make(env_id).unwrapped).__init__).parameters
+                     if n not in ("self", "kwargs")]
+    with pytest.raises(TypeError) as raised:
+        gym.make(env_id, image_sise=64, zzz=1)
+    message = str(raised.value)
+    assert "unknown keyword arguments 'image_sise' (did you mean 'image_size'?), 'zzz';" in message
+    assert all(k in message for k in ["obs_mode", "cameras", "goal_settle", *task_keywords])
+    if cloth_envs.TASKS[env_id].human:
+        with pytest.raises(TypeError, match=r"'human_sped' \(did you mean 'human_speed'\?\)"):
+            gym.make(env_id, human_sped=2.0)
 
 
 # ----------------------------------------------------------------------------- materials and ranges
@@ -258,7 +275,8 @@ MAKE_FEATURE_CASES = [
 ]
 
 
-@pytest.mark.parametrize("name, params, message", MAKE_FEATURE_CASES, ids=[f"{c[0]}-{c[1]}" for c in MAKE_FEATURE_CASES])
+@pytest.mark.parametrize("name, params, message", MAKE_FEATURE_CASES,
+                         ids=[f"{c[0]}-{c[1]}" for c in MAKE_FEATURE_CASES])
 def test_make_feature_refuses(name, params, message):
     with pytest.raises(ValueError, match=message):
         make_feature(name, **params)
@@ -276,3 +294,12 @@ def test_dictionary_load_refuses(tmp_path, monkeypatch, path, error, message):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(error, match=message):
         VisualFeedbackDictionary.load(path)
+
+
+@pytest.mark.parametrize("content", [b"hello world", b"\x80\x04\x95 a pickle"], ids=["text", "pickle"])
+def test_a_file_that_is_no_dictionary_gets_our_message(tmp_path, content):
+    path = tmp_path / "not-a-dictionary.npz"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=r"not a visual feedback dictionary: a dictionary is the \.npz") as raised:
+        VisualFeedbackDictionary.load(path)
+    assert "allow_pickle" not in str(raised.value)

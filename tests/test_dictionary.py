@@ -106,7 +106,8 @@ def test_next_pairs_pair_every_frame_with_its_next_anchor():
     for i in (0, 1):
         a = anchors[i]
         assert np.array_equal(q[k == i], a[np.searchsorted(a, p[k == i], side="right")])
-    assert np.all(p < q) and set(zip(p[k == 0], q[k == 0])) == {(t, 3 if t < 3 else 7 if t < 7 else 9) for t in range(9)}
+    assert np.all(p < q) and set(zip(p[k == 0], q[k == 0])) == {(t, 3 if t < 3 else 7 if t < 7 else 9)
+                                                                 for t in range(9)}
     # the last frame as the only anchor draws exactly what "final" draws
     final = sample_word_pairs(lengths, 50, np.random.default_rng(4), pairs="final")
     nxt = sample_word_pairs(lengths, 50, np.random.default_rng(4), pairs="next", anchors=[[9], [5]])

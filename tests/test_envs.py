@@ -175,17 +175,16 @@ def test_goal_images_of_held_goals_are_settled_and_resting_goals_are_not() -> No
 
 
 def test_place_intermediate_goals_choose_the_stages_of_its_sequence() -> None:
-    names = {}
+    names, finals = {}, {}
     for stages in (("lifted", "carried"), ("carried",), ()):
         env = gym.make("ClothPlace-v0", goal_mode="sequence", intermediate_goals=stages)
         _, info = env.reset(seed=3)
         names[stages] = [g.name for g in info["goals"]]
-        final = info["goals"][-1]
+        finals[stages] = info["goals"][-1]
         env.close()
         assert names[stages] == [*stages, "placed"]
-        if stages == ("carried",):  # the final goal is drawn the same whichever stages come before it
-            assert np.array_equal(final.particles, placed.particles)
-        placed = final
+    # the final goal is drawn the same whichever stages come before it
+    assert np.array_equal(finals[("carried",)].particles, finals[("lifted", "carried")].particles)
     assert gym.make("ClothPlace-v0").unwrapped.intermediate_goals == ("lifted", "carried")
     for bad in ("carried", ("carried", "lifted"), ("lifted", "lifted"), ("folded",)):
         with pytest.raises(ValueError, match="intermediate_goals must"):
@@ -200,7 +199,8 @@ def test_place_carried_overshoot_sets_how_far_beyond_the_target_the_carried_goal
         _, info = env.reset(seed=3)
         carried, placed = info["goals"]
         length = float(np.linalg.norm(placed.robot_grippers[0] - placed.robot_grippers[1]))  # a square cloth
-        beyond[overshoot] = float(np.linalg.norm((carried.robot_grippers - placed.robot_grippers)[:, :2], axis=1).mean())
+        beyond[overshoot] = float(np.linalg.norm((carried.robot_grippers - placed.robot_grippers)[:, :2],
+                                                 axis=1).mean())
         assert beyond[overshoot] == pytest.approx(overshoot * length, rel=1e-6)
         assert carried.robot_grippers[0, 2] == pytest.approx(env.unwrapped.sim.workspace.high[2])
         env.close()
@@ -356,7 +356,8 @@ def test_vector_envs_after_parent_rendered() -> None:
 
     gym.make("ClothFold-v0").reset(seed=0)  # this process now holds an EGL context
     # Forking a process that holds an EGL context can deadlock Mesa: start workers by forkserver.
-    envs = gym.make_vec("cloth_envs:ClothFold-v0", 2, vectorization_mode="async", vector_kwargs={"context": "forkserver"})
+    envs = gym.make_vec("cloth_envs:ClothFold-v0", 2, vectorization_mode="async",
+                        vector_kwargs={"context": "forkserver"})
     obs, _ = envs.reset(seed=0)
     assert obs.shape == (2, 128, 128, 3)
     envs.close()

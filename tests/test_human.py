@@ -115,7 +115,8 @@ def test_shirt_mesh_is_one_connected_t_shape() -> None:
     # Body 8 x 10 cells plus two sleeves of 3 x 4 cells.
     assert mesh.area() == pytest.approx((8 * 10 + 2 * 3 * 4) * spacing**2)
     v, k = mesh.vertices, mesh.keypoints
-    assert v[k["left_sleeve"], 0] == pytest.approx(-7 * spacing) and v[k["right_sleeve"], 0] == pytest.approx(7 * spacing)
+    assert (v[k["left_sleeve"], 0] == pytest.approx(-7 * spacing)
+            and v[k["right_sleeve"], 0] == pytest.approx(7 * spacing))
     assert v[k["hem_center"]] == pytest.approx([0.0, 5 * spacing])
     assert v[k["collar"]] == pytest.approx([0.0, -5 * spacing])
     # The sleeves stand out only at the shoulders: no vertex beyond the body below the armpits.

@@ -373,7 +373,8 @@ def test_hold_converged_stops_on_the_last_goal_once_converged_and_not_before():
     pol, held, x_held = run(True)
     _, free, _ = run(False)
     still = np.flatnonzero(np.all(held == 0, axis=1))
-    assert still.size and still[0] > 5 and np.array_equal(still, np.arange(still[0], 60))  # moved, then stopped for good
+    # moved, then stopped for good
+    assert still.size and still[0] > 5 and np.array_equal(still, np.arange(still[0], 60))
     assert np.linalg.norm(x_held - target) < 0.05  # it had converged
     assert np.array_equal(held[: still[0]], free[: still[0]]) and np.abs(free[still[0]:]).max() > 0
     again = pol.predict_features(s(np.zeros(NDOF))[None], episode_start=[True])[0]

@@ -82,7 +82,8 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     venv.seed(TEST_SEEDS[0])
     mean2, _ = evaluate_policy(policy, venv, n_eval_episodes=1)
     assert np.isfinite(mean) and mean == pytest.approx(mean2)
-    assert mean == pytest.approx(res["mean_return"], abs=1e-5)  # (Monitor rounds) the same episode as the registry's evaluate
+    # (Monitor rounds) the same episode as the registry's evaluate
+    assert mean == pytest.approx(res["mean_return"], abs=1e-5)
     action, _ = policy.predict(venv.reset()[0])
     assert action.shape == (6,) and np.abs(action).max() <= 1
     venv.close()

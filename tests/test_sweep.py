@@ -68,7 +68,8 @@ def tiny(tmp_path_factory):
      r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
     ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
     ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs: got 'last'; choose one of \['random', 'final', 'next'\]"),
-    ({"methods": [{"method": "how", "camera": "side"}]}, r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide', 'top'\]"),
+    ({"methods": [{"method": "how", "camera": "side"}]},
+     r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide', 'top'\]"),
     ({"dictionary": {"local_stride": 0}}, r"dictionary\.local_stride: got 0; expected an integer >= 1"),
     ({"methods": [{"method": "expert", "env": {"intermediate_goal": ["carried"]}}]},
      r"methods\[0\]\.env\.intermediate_goal: .*ClothFold-v0 takes no env argument 'intermediate_goal'"),
@@ -79,8 +80,10 @@ def tiny(tmp_path_factory):
     ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
     ({"report": {"pools": {"both": ["expert", "magic"]}}},
      r"report\.pools\.both: got \['magic'\]; not method labels of this config; choose from \['expert', 'zero'\]"),
-    ({"report": {"pools": {"zero": ["expert", "zero"]}}}, r"report\.pools\.zero: got 'zero'; a pool's name must differ"),
-    ({"report": {"pools": {"one": ["expert"]}}}, r"report\.pools\.one: got \['expert'\]; expected a list of two or more"),
+    ({"report": {"pools": {"zero": ["expert", "zero"]}}},
+     r"report\.pools\.zero: got 'zero'; a pool's name must differ"),
+    ({"report": {"pools": {"one": ["expert"]}}},
+     r"report\.pools\.one: got \['expert'\]; expected a list of two or more"),
 ])
 def test_config_errors_name_the_key_and_value(change, message):
     with pytest.raises(ValueError, match=message):
@@ -157,8 +160,8 @@ def _session_pids(sid: int) -> list[int]:
 
 def test_a_pool_reports_its_methods_rows_together(tiny, tmp_path):
     out, res = tiny
-    plan = sweep.make_plan(sweep.parse_config({**TINY, "report": {**TINY["report"], "pools": {"both": ["expert", "zero"]}}}),
-                           out)
+    plan = sweep.make_plan(sweep.parse_config({**TINY, "report": {**TINY["report"],
+                                                                  "pools": {"both": ["expert", "zero"]}}}), out)
     rows = lines_of(out / sweep.ROWS_FILE)
     nums = sweep.summary_numbers(plan, sweep.current_rows(plan, rows))
     for t in TASKS:
@@ -390,8 +393,8 @@ def test_a_method_camera_and_dictionary_may_be_per_task(tmp_path):
 
 def test_a_method_env_section_reaches_its_envs_only(tmp_path):
     cfg = {**TINY, "tasks": ["ClothPlace-v0", "ClothFold-v0"],
-           "methods": [{"method": "how", "name": "carried", "env": {"ClothPlace-v0": {"intermediate_goals": ["carried"]},
-                                                                    "default": {}}},
+           "methods": [{"method": "how", "name": "carried",
+                        "env": {"ClothPlace-v0": {"intermediate_goals": ["carried"]}, "default": {}}},
                        {"method": "how", "name": "plain"}, {"method": "expert", "env": {"frame_skip": 3}}]}
     plan = sweep.make_plan(sweep.parse_config(cfg), tmp_path)
     cells = {(c.task, c.label): c for c in plan.cells}

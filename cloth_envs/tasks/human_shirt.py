@@ -78,7 +78,8 @@ class ClothHumanShirtEnv(HumanClothEnv):
         self.yaw_noise = yaw_noise
         mesh = self.sim.mesh
         xs = mesh.vertices[:, 0]
-        left_root, right_root = mesh.vertices[mesh.keypoints["left_armpit"], 0], mesh.vertices[mesh.keypoints["right_armpit"], 0]
+        left_root, right_root = (mesh.vertices[mesh.keypoints["left_armpit"], 0],
+                                 mesh.vertices[mesh.keypoints["right_armpit"], 0])
         self._sleeves = {"left": np.flatnonzero(xs < left_root - 1e-9), "right": np.flatnonzero(xs > right_root + 1e-9)}
         self._segments = np.zeros(0)
 

@@ -3,7 +3,8 @@
 Blocks (each L2-normalised, concatenated in the order named):
 
 * ``"how"``: histogram of oriented wrinkles (Jia et al. 2018, Algorithm 1): foreground mask (background
-  subtraction, or the colour GMM), Gabor bank energies (3 wavelengths x 4 orientations), grids 1, 2, 4, 8 -> 1020 values.
+  subtraction, or the colour GMM), Gabor bank energies (3 wavelengths x 4 orientations),
+  grids 1, 2, 4, 8 -> 1020 values.
 * ``"hog"``: ``cv2.HOGDescriptor`` on a 128x128 grayscale resize -> 1764 values.
 * ``"color"``: hue-saturation histogram (16 x 8) of the foreground pixels -> 128 values.
 
