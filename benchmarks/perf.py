@@ -7,6 +7,7 @@
     python -m benchmarks.perf vector      # N envs: ClothVectorEnv vs AsyncVectorEnv, SubprocVecEnv
     python -m benchmarks.perf rl          # env steps/s during PPO / SAC learn(), 1 and 2 envs
     python -m benchmarks.perf observations  # env steps/s per obs_mode and with three cameras, against rgb
+    python -m benchmarks.perf dictionary  # the lead place dictionary's build time, full and PCA K-means
 
 Every suite prints each figure against its target (ratio >= 1 meets it) and writes a JSON record
 (``--json PATH``, default ``outputs/perf/<suite>-<UTC timestamp>.json``) through
@@ -21,7 +22,7 @@ import sys
 SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",
           "controller": "benchmarks.perf_controller", "peer": "benchmarks.perf_peer",
           "vector": "benchmarks.perf_vector", "rl": "benchmarks.perf_rl",
-          "observations": "benchmarks.perf_observations"}
+          "observations": "benchmarks.perf_observations", "dictionary": "benchmarks.perf_dictionary"}
 
 
 def main(argv: list[str] | None = None) -> None:

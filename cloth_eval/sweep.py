@@ -149,7 +149,7 @@ ROWS_FILE = "rows.jsonl"
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera", "env")
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
-              "randomize_visuals", "pairs", "local_stride")
+              "randomize_visuals", "pairs", "local_stride", "kmeans_dims")
 _DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
 _REPORT_KEYS = ("bootstrap_reps", "seed", "pools")
 
@@ -187,7 +187,8 @@ class DictionarySettings:
     word sample (``how_policy.dictionary.PAIRINGS``: ``"random"``, the paper's Algorithm 2,
     ``"final"``, each frame with its demonstration's last frame, or ``"next"``, with the next frame
     where the demonstration passes a goal of the task's sequence). ``local_stride``: also store the
-    goal-local words of every ``local_stride``-th frame (for a servo's ``local_demos``; None: none)."""
+    goal-local words of every ``local_stride``-th frame (for a servo's ``local_demos``; None: none).
+    ``kmeans_dims``: K-means on that many principal components of the words (None: the full features)."""
 
     seeds: tuple[int, ...] = tuple(range(20))
     feature: str = "how+hog"
@@ -202,6 +203,7 @@ class DictionarySettings:
     camera: str | None = None
     pairs: str = "random"
     local_stride: int | None = None
+    kmeans_dims: int | None = None
 
     def demo_env_kwargs(self) -> dict[str, Any]:
         """The env kwargs of the demonstrations beyond the material (only those set)."""
@@ -469,6 +471,8 @@ def _dictionary(where: str, data: Any, base: DictionarySettings) -> DictionarySe
         out = replace(out, pairs=d["pairs"])
     if "local_stride" in d:
         out = replace(out, local_stride=_int(f"{where}.local_stride", d["local_stride"], 1, none=True))
+    if "kmeans_dims" in d:
+        out = replace(out, kmeans_dims=_int(f"{where}.kmeans_dims", d["kmeans_dims"], 1, none=True))
     return out
 
 
@@ -664,8 +668,8 @@ def dictionary_key(task: str, s: DictionarySettings, versions: Mapping[str, Any]
     """The content hash that names a built dictionary: its demonstrations (:func:`dataset_key`),
     feature (name and every default parameter: a default's change, such as the segmentation becoming
     background subtraction, builds a new dictionary), n_pairs, n_words, seed, fit_frames, the pairing
-    (only when not the default "random", so that earlier keys stay valid), the goal-local stride (only
-    when set, likewise), the dictionary file format and package versions."""
+    (only when not the default "random", so that earlier keys stay valid), the goal-local stride and
+    ``kmeans_dims`` (only when set, likewise), the dictionary file format and package versions."""
     from how_policy.dictionary import FORMAT_VERSION
     from how_policy.features import make_feature
 
@@ -675,6 +679,7 @@ def dictionary_key(task: str, s: DictionarySettings, versions: Mapping[str, Any]
                    "n_pairs": s.n_pairs, "n_words": s.n_words, "seed": s.seed,
                    "fit_frames": s.fit_frames, **({"pairs": s.pairs} if s.pairs != "random" else {}),
                    **({"local_stride": s.local_stride} if s.local_stride is not None else {}),
+                   **({"kmeans_dims": s.kmeans_dims} if s.kmeans_dims is not None else {}),
                    "dictionary_format": FORMAT_VERSION, "versions": versions})
 
 
@@ -1009,7 +1014,8 @@ def build_dictionary(payload: Mapping[str, Any]) -> str:
         warnings.simplefilter("ignore", FutureWarning)
         vfd, _, _ = build_from_trajectories(trajs, meta, s.feature, n_pairs=s.n_pairs, n_words=s.n_words,
                                             seed=s.seed, fit_frames=s.fit_frames, pairs=s.pairs,
-                                            local_stride=s.local_stride, progress=False)
+                                            local_stride=s.local_stride, kmeans_dims=s.kmeans_dims,
+                                            progress=False)
     vfd.meta["sweep_dictionary_key"] = key
     path.parent.mkdir(parents=True, exist_ok=True)
     vfd.save(path)  # a temporary file, then a rename

@@ -14,7 +14,10 @@ word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*
 last frame last) after ``p``: a word then points at the next goal of a goal sequence, as the servo is
 asked to move (``"final"`` is ``"next"`` with the last frame as the only anchor: the same draws).
 K-means on the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps, for each
-cluster, the sampled word nearest its centre (members of different clusters are distinct samples,
+cluster, the sampled word nearest its centre. With ``kmeans_dims`` the samples are clustered on
+their first ``kmeans_dims`` principal components (a seeded randomized PCA), where K-means costs a
+fraction of the full feature space's, and the nearest sample is found there; the kept words are
+still the full samples (members of different clusters are distinct samples,
 so no word is repeated; with ``"final"`` or ``"next"`` a trajectory of T frames has only T - 1
 distinct samples, so some samples repeat).
 
@@ -481,6 +484,7 @@ def build_dictionary(
     feature_config: dict | None = None,
     *,
     kmeans_n_init: int = 1,
+    kmeans_dims: int | None = None,
     pairs: str = "random",
     anchors: Sequence[np.ndarray] | None = None,
     local_stride: int | None = None,
@@ -490,6 +494,7 @@ def build_dictionary(
     paired (:data:`PAIRINGS`, see the module doc); ``anchors`` (``pairs="next"`` only): per
     trajectory, the increasing indices of its goal frames, its last frame last. ``local_stride``:
     also store the goal-local words of every ``local_stride``-th frame (:func:`goal_local_words`).
+    ``kmeans_dims``: cluster on that many principal components of the Δs (None: the full features).
 
     ``features[k]`` (T_k, D) are ``s(I_t)``, ``configs[k]`` (T_k, n_dof) are ``r_t`` for the same
     frames, ``frame_rate`` is ``C_fr`` (frames per second). K-means is seeded from ``rng``.
@@ -519,6 +524,10 @@ def build_dictionary(
     n_pairs, n_words = int(n_pairs), int(n_words)
     if not (np.isfinite(frame_rate) and frame_rate > 0):
         raise ValueError(f"frame_rate must be positive, got {frame_rate}")
+    if kmeans_dims is not None and (isinstance(kmeans_dims, (bool, np.bool_)) or int(kmeans_dims) != kmeans_dims
+                                    or not 1 <= kmeans_dims <= D):
+        raise ValueError(f"kmeans_dims must be None or an integer in [1, {D}] (the feature dimension), "
+                         f"got {kmeans_dims!r}")
     fcfg = {} if feature_config is None else dict(feature_config)
     canonical_json(fcfg)
 
@@ -530,14 +539,20 @@ def build_dictionary(
         from sklearn.cluster import KMeans
 
         seed = int(rng.integers(0, 2**31 - 1))
-        km = KMeans(n_clusters=n_words, n_init=kmeans_n_init, random_state=seed).fit(ds)
+        space = ds
+        if kmeans_dims is not None and kmeans_dims < D:
+            from sklearn.decomposition import PCA
+
+            space = PCA(int(kmeans_dims), svd_solver="randomized", random_state=seed).fit_transform(ds)
+            space = space.astype(np.float32)
+        km = KMeans(n_clusters=n_words, n_init=kmeans_n_init, random_state=seed).fit(space)
         labels, centres = km.labels_, km.cluster_centers_
         chosen = []
         for c in range(n_words):
             members = np.flatnonzero(labels == c)
             if members.size == 0:  # pragma: no cover - scikit-learn relocates empty clusters
                 continue
-            dist = np.sum((ds[members] - centres[c]) ** 2, axis=1)
+            dist = np.sum((space[members] - centres[c]) ** 2, axis=1)
             chosen.append(int(members[np.argmin(dist)]))
         idx = np.array(sorted(chosen))
     else:
@@ -554,6 +569,7 @@ def build_dictionary(
         "frame_rate": float(frame_rate),
         "kmeans_seed": seed,
         "kmeans_n_init": int(kmeans_n_init),
+        **({"kmeans_dims": int(kmeans_dims)} if kmeans_dims is not None else {}),  # absent before the option
         "n_trajectories": len(feats),
         "n_frames": int(sum(f.shape[0] for f in feats)),
         "feature_dim": int(D),

@@ -2,7 +2,7 @@
 
     python -m scripts.build_dictionary --dataset cloth/fold-expert-s0-19-v0 [--dataset ...] \
         --feature how+hog --n-pairs 5000 --n-words 300 --seed 0 [--pairs random|final|next] \
-        [--local-stride 3] --out dict.npz
+        [--local-stride 3] [--kmeans-dims 128] --out dict.npz
 
 Steps: load the trajectories (``--dataset`` is a dataset folder or an id under ``--datasets-root``,
 default ``$MINARI_DATASETS_PATH`` or ``outputs/datasets``; several datasets of one env may be
@@ -47,6 +47,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "goal sequence)")
     p.add_argument("--local-stride", type=int, default=None,
                    help="also store goal-local words of every N-th frame (for the servo's local_demos)")
+    p.add_argument("--kmeans-dims", type=int, default=None,
+                   help="K-means on this many principal components of the words (default: the full features)")
     p.add_argument("--out", required=True, help="output .npz")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
@@ -58,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         trajs, meta = load_training_data(a.dataset, a.datasets_root)
         vfd, feat, _ = build_from_trajectories(trajs, meta, a.feature, n_pairs=a.n_pairs, n_words=a.n_words,
                                                seed=a.seed, fit_frames=a.fit_frames, pairs=a.pairs,
-                                               local_stride=a.local_stride,
+                                               local_stride=a.local_stride, kmeans_dims=a.kmeans_dims,
                                                progress=not a.quiet)
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -65,6 +65,37 @@ def test_build_is_reproducible_from_the_generator():
     assert not np.array_equal(a.delta_s, c.delta_s)
 
 
+def test_kmeans_on_principal_components_keeps_full_samples_covering_every_group():
+    # frames in six well-separated groups of a 600-dimensional feature: K-means on 8 principal components
+    # keeps words between every pair of groups that K-means on the full features keeps
+    rng = np.random.default_rng(3)
+    centres = rng.standard_normal((6, 600)).astype(np.float32) * 10
+    feats = [np.repeat(centres, 20, axis=0)[rng.permutation(120)] + rng.standard_normal((120, 600)).astype(np.float32)
+             for _ in range(3)]
+    confs = [np.cumsum(rng.standard_normal((120, NDOF)), axis=0) for _ in range(3)]
+    full = build_dictionary(feats, confs, 400, 30, 10.0, np.random.default_rng(0))
+    reduced = build_dictionary(feats, confs, 400, 30, 10.0, np.random.default_rng(0), kmeans_dims=8)
+    assert reduced.meta["kmeans_dims"] == 8 and "kmeans_dims" not in full.meta
+    assert reduced.delta_s.shape == full.delta_s.shape == (30, 600)
+    # the same word samples are drawn (one generator) and every kept word is one of them, in full
+    samples = build_dictionary(feats, confs, 400, 400, 10.0, np.random.default_rng(0))
+    assert {w.tobytes() for w in reduced.delta_s} <= {w.tobytes() for w in samples.delta_s}
+    def pairs_of_groups(vfd):  # a word is a scaled difference of two frames: which two groups (or one) it joins
+        diffs = (centres[:, None] - centres[None]).reshape(36, -1)
+        norms = np.linalg.norm(diffs, axis=1)
+        out = set()
+        for w in vfd.delta_s:
+            cos = diffs @ w / np.maximum(norms * np.linalg.norm(w), 1e-9)
+            out.add(int(np.argmax(cos)) if cos.max() > 0.8 else -1)  # -1: within one group
+        return out
+    assert len(pairs_of_groups(full)) > 15 and len(pairs_of_groups(reduced)) >= 0.8 * len(pairs_of_groups(full))
+    again = build_dictionary(feats, confs, 400, 30, 10.0, np.random.default_rng(0), kmeans_dims=8)
+    assert np.array_equal(again.delta_s, reduced.delta_s)
+    for bad in (0, 601, 2.5, True):
+        with pytest.raises(ValueError, match="kmeans_dims must be None or an integer in"):
+            build_dictionary(feats, confs, 400, 30, 10.0, np.random.default_rng(0), kmeans_dims=bad)
+
+
 def test_pairs_stay_inside_one_trajectory_and_differ():
     rng = np.random.default_rng(0)
     k, p, q = sample_word_pairs([1, 5, 3], 2000, rng)

@@ -71,6 +71,7 @@ def tiny(tmp_path_factory):
     ({"methods": [{"method": "how", "camera": "side"}]},
      r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide', 'top'\]"),
     ({"dictionary": {"local_stride": 0}}, r"dictionary\.local_stride: got 0; expected an integer >= 1"),
+    ({"dictionary": {"kmeans_dims": 0}}, r"dictionary\.kmeans_dims: got 0; expected an integer >= 1"),
     ({"methods": [{"method": "expert", "env": {"intermediate_goal": ["carried"]}}]},
      r"methods\[0\]\.env\.intermediate_goal: .*ClothFold-v0 takes no env argument 'intermediate_goal'"),
     ({"methods": [{"method": "expert", "env": {"camera": "wide"}}]},
@@ -279,9 +280,11 @@ def test_dictionary_key_is_a_content_hash():
                sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, materials=("towel", "stretchable")), v),
                sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, randomize_visuals=True), v),
                sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, pairs="final"), v),
-               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, local_stride=3), v)]
-    assert len({k, *changed}) == 9
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, local_stride=3), v),
+               sweep.dictionary_key("ClothFold-v0", dataclasses.replace(s, kmeans_dims=128), v)]
+    assert len({k, *changed}) == 10
     assert sweep.parse_config({**TINY, "dictionary": {"local_stride": 3}}).dictionary.local_stride == 3
+    assert sweep.parse_config({**TINY, "dictionary": {"kmeans_dims": 128}}).dictionary.kmeans_dims == 128
     assert sweep.parse_config({**TINY, "dictionary": {"pairs": "final"}}).dictionary.pairs == "final"
     # the demonstrations do not depend on the dictionary's own settings
     assert sweep.dataset_key("ClothFold-v0", s, v) == \
