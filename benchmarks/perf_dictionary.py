@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> None:
     (trajs, meta), s = lead_place_demonstrations(args.out)
     record = records.Record("dictionary")
     print(f"ClothPlace-v0 lead dictionary: {len(trajs)} demonstrations, {s.n_pairs} pairs, {s.n_words} words, one core")
-    print(f"{'clustering':28s} {'build s':>8s} {'features s':>11s} {'k-means s':>10s} {'target / s':>11s}")
+    print(f"{'clustering':38s} {'build s':>8s} {'features s':>11s} {'k-means s':>10s} {'target / s':>11s}")
     for dims in (None, args.kmeans_dims):
         with single_thread(), warnings.catch_warnings():
             warnings.simplefilter("ignore", FutureWarning)
@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> None:
                                                 local_stride=s.local_stride, kmeans_dims=dims, progress=False)
             total = time.perf_counter() - start
         label = "K-means, full features" if dims is None else f"K-means, {dims} principal components"
-        print(f"{label:28s} {total:8.1f} {vfd.meta['seconds_features']:11.1f} {vfd.meta['seconds_kmeans']:10.1f} "
+        print(f"{label:38s} {total:8.1f} {vfd.meta['seconds_features']:11.1f} {vfd.meta['seconds_kmeans']:10.1f} "
               f"{TARGET_S / total:11.2f}")
         record.add("build_s", total, "s", TARGET_S, higher_is_better=False, task="ClothPlace-v0",
                    clustering="full" if dims is None else f"pca{dims}")
