@@ -1,6 +1,8 @@
 """The evaluation layer: every method by name, one episode loop, datasets, dictionaries and RL runs.
 
 * :mod:`cloth_eval.policies`: the policy registry (``make_policy(name, env, **params)``).
+* :mod:`cloth_eval.recipes` and :mod:`cloth_eval.preset`: each task's named servo configurations, and
+  ``servo_for(env_id, recipe="best")``, the servo of one in a call.
 * :mod:`cloth_eval.episodes`: ``run_episode`` / ``evaluate`` and the metric rule.
 * :mod:`cloth_eval.datasets`: the demonstration format, Minari I/O and collection.
 * :mod:`cloth_eval.dictionaries`: dictionaries built from datasets.
@@ -15,5 +17,6 @@ It depends on ``cloth_envs`` and ``how_policy``; neither depends on it.
 
 from cloth_eval.episodes import Episode, evaluate, run_episode
 from cloth_eval.policies import POLICIES, make_policy
+from cloth_eval.preset import servo_for
 
-__all__ = ["Episode", "POLICIES", "evaluate", "make_policy", "run_episode"]
+__all__ = ["Episode", "POLICIES", "evaluate", "make_policy", "run_episode", "servo_for"]

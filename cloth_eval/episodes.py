@@ -149,6 +149,11 @@ def evaluate(env_id: str, method: str | None = None, seeds: Sequence[int] | str 
             raise ValueError("evaluate: give a method name or a policy")
         kwargs.update(get_spec(method).env_kwargs(params))
     kwargs.update(env_kwargs or {})
+    if "goal_mode" in kwargs:  # env_kwargs may carry the goal mode (servo_for's do)
+        given = kwargs.pop("goal_mode")
+        if goal_mode is not None and given is not None and given != goal_mode:
+            raise ValueError(f"evaluate: goal_mode={goal_mode!r} and env_kwargs['goal_mode']={given!r} differ")
+        goal_mode = goal_mode or given
     env = make_env(env_id, max_steps=max_steps, goal_mode=goal_mode, **kwargs)
     t0 = time.perf_counter()
     try:

@@ -116,8 +116,9 @@ class GoalListServo:
     ``background_image`` and ``table_homography``, :meth:`DictionaryServoPolicy.set_scene`).
 
     A servo with ``keep_separation`` or ``pose_words`` gets the robot's own configuration r with every observation
-    (``"configuration"``, from ``env.unwrapped.robot_gripper_positions()`` of the env it was built
-    for: the proprioception a real robot reports, not the cloth's state).
+    (``"configuration"``, from ``env.unwrapped.robot_gripper_positions()`` of the env of the episode,
+    or of the env it was built for without ``start_episode``: the proprioception a real robot
+    reports, not the cloth's state).
     """
 
     def __init__(self, servo: Any, env: Any = None) -> None:
@@ -127,6 +128,7 @@ class GoalListServo:
         self._background_from_env = True
 
     def start_episode(self, env: Any, seed: int, info: Mapping[str, Any]) -> None:
+        self.env = env  # the configuration and background come from the env this episode runs in
         mode = info.get("goal_mode", "single")
         self.own_goals = mode != "single"
         feature = getattr(self.servo, "feature", None)

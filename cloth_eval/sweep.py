@@ -148,6 +148,7 @@ ROWS_FILE = "rows.jsonl"
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera", "env")
+_RECIPE_KEYS = ("recipe", "name")  # a method entry naming a recipe of cloth_eval.recipes
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
               "randomize_visuals", "pairs", "local_stride", "kmeans_dims")
 _DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
@@ -503,6 +504,14 @@ def _method(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySetti
     where = f"methods[{i}]"
     if isinstance(data, str):
         data = {"method": data}
+    if isinstance(data, Mapping) and "recipe" in data:
+        from cloth_eval.recipes import method_entry
+
+        _check_keys(where, data, _RECIPE_KEYS)
+        try:
+            data = method_entry(data["recipe"], tasks, data.get("name"))
+        except ValueError as exc:
+            raise ValueError(f"config {where}.recipe: {exc}") from None
     d = _check_keys(where, data, _METHOD_KEYS)
     method = d.get("method")
     if method not in POLICIES:

@@ -1,0 +1,96 @@
+"""Named servo recipes: each task's working configuration of the dictionary servo, as data.
+
+A :class:`Recipe` holds what a sweep's method entry holds for one task: the goal mode, the camera,
+the env arguments, how the dictionary is built (the demonstrations and the construction) and the
+servo's settings. :data:`RECIPES` names them per task:
+
+* ``"best"``: the lead configuration of the servo profile (``benchmarks/configs/servo.yml``, row
+  ``how-sequence-chosen-dict0``), the goal sequence with each task's camera, word pairing and
+  final-approach settings;
+* ``"paper"``: the paper's construction, Algorithm 2's random pairs from 20 demonstrations (5,000
+  pairs, 300 words) and one goal image, with the gains of the full profile.
+
+:func:`cloth_eval.preset.servo_for` turns a recipe into a policy; a sweep method entry
+``{recipe: best}`` (:func:`method_entry`) runs the same configuration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """One task's servo configuration.
+
+    :param method: the registry method (``"how"``: the dictionary servo).
+    :param goal_mode: the env's and the servo's goal mode (``None``: the task's default).
+    :param camera: the camera of the demonstrations and of the servo's env (``None``: the env's default).
+    :param env: further env arguments, for the demonstrations' env too.
+    :param dictionary: the dictionary's build settings (the fields of a sweep's dictionary section:
+        ``seeds``, ``n_pairs``, ``n_words``, ``pairs``, ``local_stride``, ``kmeans_dims``, ...).
+    :param params: the servo's settings (the method's registry parameters).
+    """
+
+    method: str = "how"
+    goal_mode: str | None = None
+    camera: str | None = None
+    env: Mapping[str, Any] = field(default_factory=dict)
+    dictionary: Mapping[str, Any] = field(default_factory=dict)
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+
+_SEQUENCE = {"gain": 4.0, "stall_speed": 1.0}
+_BEST_DICTIONARY = {"n_pairs": 15000, "n_words": 500, "seed": 0}
+
+RECIPES: dict[str, dict[str, Recipe]] = {
+    "best": {
+        "ClothFlatten-v0": Recipe(
+            goal_mode="sequence", camera="wide",
+            dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "final"},
+            params=dict(_SEQUENCE)),
+        "ClothPlace-v0": Recipe(
+            goal_mode="sequence", camera="wide", env={"intermediate_goals": ["carried"], "carried_overshoot": 1.1},
+            dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "final", "local_stride": 3},
+            params={**_SEQUENCE, "stall_speed": 0.5, "approach_error": 0.6, "local_demos": 10, "approach_speed": 0.4,
+                    "keep_separation": True, "stall_drop": 0.2, "pose_words": 80}),
+        "ClothFold-v0": Recipe(
+            goal_mode="sequence",
+            dictionary={**_BEST_DICTIONARY, "seeds": "0-99", "pairs": "next", "randomize_visuals": True},
+            params={**_SEQUENCE, "hold_converged": True}),
+    },
+    "paper": {
+        "ClothFlatten-v0": Recipe(goal_mode="single", params={"gain": 4.0}),
+        "ClothPlace-v0": Recipe(goal_mode="single", params={"gain": 0.5}),
+        "ClothFold-v0": Recipe(goal_mode="single", params={"gain": 2.0}),
+    },
+}
+
+
+def recipe(name: str, task: str) -> Recipe:
+    """The recipe ``name`` of ``task`` (an id such as ``"ClothPlace-v0"``); ValueError naming what exists."""
+    task = task.split(":")[-1]
+    if name not in RECIPES:
+        raise ValueError(f"recipe must be one of {sorted(RECIPES)}, got {name!r}")
+    if task not in RECIPES[name]:
+        raise ValueError(f"recipe {name!r} has no configuration for {task}; it has {sorted(RECIPES[name])}")
+    return RECIPES[name][task]
+
+
+def method_entry(name: str, tasks: Sequence[str], label: str | None = None) -> dict[str, Any]:
+    """A sweep method entry that runs recipe ``name`` on each of ``tasks`` (per-task values)."""
+    chosen = {t: recipe(name, t) for t in tasks}
+    methods = {r.method for r in chosen.values()}
+    if len(methods) != 1:
+        raise ValueError(f"recipe {name!r} uses different methods on {list(tasks)}: {sorted(methods)}")
+    keys = sorted({k for r in chosen.values() for k in r.params})
+    return {
+        "method": methods.pop(),
+        "name": label or name,
+        "goal_mode": {t: r.goal_mode for t, r in chosen.items()},
+        "camera": {t: r.camera for t, r in chosen.items()},
+        "env": {t: dict(r.env) for t, r in chosen.items()},
+        "dictionary": {t: dict(r.dictionary) for t, r in chosen.items()},
+        "params": {k: {t: r.params.get(k) for t, r in chosen.items()} for k in keys},
+    }

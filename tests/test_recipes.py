@@ -1,0 +1,79 @@
+"""Named servo recipes (cloth_eval.recipes), the sweep's {recipe: ...} entries and servo_for."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+import cloth_envs
+from cloth_eval import evaluate, recipes, servo_for, sweep
+from cloth_eval.policies import POLICIES
+
+ROOT = Path(__file__).resolve().parents[1]
+LEAD_ROW = "how-sequence-chosen-dict0"  # benchmarks/configs/servo.yml's lead row, dictionary seed 0
+
+
+def _cells(config: dict, out: Path) -> dict[tuple[str, str], sweep.Cell]:
+    plan = sweep.make_plan(sweep.parse_config(config), out)
+    return {(c.task, c.label): c for c in plan.cells if c.condition == "default"}
+
+
+def test_every_recipe_names_registered_tasks_and_methods_and_known_settings():
+    for name, by_task in recipes.RECIPES.items():
+        for task, r in by_task.items():
+            assert task in cloth_envs.TASKS, (name, task)
+            assert r.method in POLICIES and set(r.params) <= set(POLICIES[r.method].params), (name, task)
+            assert r.goal_mode is None or r.goal_mode in cloth_envs.TASKS[task].goal_modes
+
+
+def test_the_best_recipe_is_the_lead_row_of_the_servo_profile(tmp_path):
+    profile = yaml.safe_load((ROOT / "benchmarks" / "configs" / "servo.yml").read_text())
+    tasks = sorted(recipes.RECIPES["best"])
+    lead = _cells({**profile, "tasks": tasks}, tmp_path)
+    best = _cells({**profile, "tasks": tasks, "methods": [{"recipe": "best"}], "report": {}}, tmp_path)
+    for task in tasks:
+        a, b = lead[(task, LEAD_ROW)], best[(task, "best")]
+        assert b.dictionary.key == a.dictionary.key, task  # the same demonstrations and dictionary
+        assert b.job["env_kwargs"] == a.job["env_kwargs"] and b.job["goal_mode"] == a.job["goal_mode"], task
+        # the same settings, where the lead row spells out a default the recipe leaves out
+        defaults = {"hold_converged": False}
+        lead_params = {k: v for k, v in a.job["params"].items() if defaults.get(k, object()) != v}
+        assert b.job["params"] == lead_params, task
+
+
+def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_path):
+    cells = _cells({"tasks": ["ClothFold-v0", "ClothPlace-v0"], "seeds": "2000",
+                    "methods": [{"recipe": "paper", "name": "paper-servo"}]}, tmp_path)
+    fold, place = cells[("ClothFold-v0", "paper-servo")], cells[("ClothPlace-v0", "paper-servo")]
+    assert fold.job["params"]["gain"] == 2.0 and place.job["params"]["gain"] == 0.5
+    assert fold.job["goal_mode"] == place.job["goal_mode"] == "single"
+    assert fold.dictionary.settings.n_words == 300 and fold.dictionary.settings.pairs == "random"
+    with pytest.raises(ValueError, match=r"methods\[0\]\.recipe: recipe 'best' has no configuration for "
+                                         r"ClothHumanFold-v0"):
+        sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000", "methods": [{"recipe": "best"}]})
+    with pytest.raises(ValueError, match=r"recipe must be one of \['best', 'paper'\], got 'fastest'"):
+        sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": [{"recipe": "fastest"}]})
+    with pytest.raises(ValueError, match=r"methods\[0\]: unknown key\(s\) \['params'\]"):
+        sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
+                            "methods": [{"recipe": "best", "params": {"gain": 1.0}}]})
+
+
+def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
+    tiny = recipes.Recipe(goal_mode="sequence", dictionary={"seeds": "0-1", "max_steps": 6, "n_pairs": 40,
+                                                           "n_words": 8, "fit_frames": 6},
+                          params={"gain": 3.0, "hold_converged": True})
+    monkeypatch.setitem(recipes.RECIPES, "tiny", {"ClothFold-v0": tiny})
+    config = {"name": "tiny", "tasks": ["ClothFold-v0"], "seeds": "2000-2001", "max_steps": 4,
+              "methods": [{"recipe": "tiny"}], "report": {"bootstrap_reps": 100}}
+    res = sweep.run_sweep(sweep.parse_config(config), tmp_path, workers=0, progress=False, log=lambda m: None)
+    policy, env_kwargs = servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path)
+    assert env_kwargs == {"obs_mode": "rgb_goal", "goal_mode": "sequence"}
+    assert policy.gain == 3.0 and policy.hold_converged
+    mine = evaluate("ClothFold-v0", policy=policy, env_kwargs=env_kwargs, seeds="2000-2001", max_steps=4,
+                    progress=False)["per_seed"]
+    theirs = sorted(res.rows, key=lambda r: r["seed"])
+    assert [(r["seed"], r["normalized_performance"]) for r in mine] == \
+        [(r["seed"], r["normalized_performance"]) for r in theirs]
+    assert len(list((tmp_path / "cache" / "dictionaries").glob("*.npz"))) == 1  # built once, then reused
