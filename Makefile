@@ -11,13 +11,13 @@ DEMO := outputs/demo
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
-# Main job: the quick profile of the resumable sweep (benchmarks/configs/quick.yml): ClothFold-v0
-# and ClothPlace-v0 x {scripted expert, random, do nothing, HOW+HOG dictionary servo} x {default
-# cloth, towel} x held-out seeds 2000-2004, the servo's dictionaries built from expert
-# demonstrations first -> outputs/demo/ (summary.md with intervals, plots, episode strips, rows.jsonl).
+# Main job: the servo's best recipe on the three robot-only tasks beside the scripted expert and
+# random motion, held-out seeds 2000-2004 (benchmarks/configs/demo.yml), after recording the
+# recipe's demonstrations and building its dictionaries -> outputs/demo/ (summary.md with intervals,
+# plots, episode strips, rows.jsonl).
 demo: $(BIN)/python
 	$(BIN)/pip install -e ".[sweep]"
-	$(BIN)/python -m benchmarks.sweep --quick --out $(DEMO)
+	$(BIN)/python -m benchmarks.sweep benchmarks/configs/demo.yml --out $(DEMO)
 
 test: $(BIN)/python
 	$(BIN)/pip install -e ".[test]"

@@ -1,0 +1,17 @@
+# The main job (make demo): the servo's best recipe (cloth_eval.recipes) on the three robot-only tasks
+# beside the scripted expert and random motion, held-out seeds 2000-2004, default cloth and visuals.
+# 3 tasks x 3 methods x 5 seeds = 45 episodes, after recording the recipe's demonstrations and
+# building its three dictionaries.
+name: demo
+tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
+seeds: 2000-2004
+conditions:
+  - name: default
+methods:
+  - method: expert
+  - method: random
+  - recipe: best
+    name: servo-best
+report:
+  bootstrap_reps: 2000
+  seed: 0
