@@ -1,6 +1,5 @@
 """The servo of a named recipe in three lines::
 
-    import gymnasium as gym
     from cloth_eval import evaluate, servo_for
 
     policy, env_kwargs = servo_for("ClothPlace-v0", recipe="best")   # demos and dictionary, cached

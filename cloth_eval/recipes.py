@@ -27,7 +27,8 @@ class Recipe:
     :param method: the registry method (``"how"``: the dictionary servo).
     :param goal_mode: the env's and the servo's goal mode (``None``: the task's default).
     :param camera: the camera of the demonstrations and of the servo's env (``None``: the env's default).
-    :param env: further env arguments, for the demonstrations' env too.
+    :param env: further arguments of the servo's env (the demonstrations are recorded with the task's
+        own and the camera).
     :param dictionary: the dictionary's build settings (the fields of a sweep's dictionary section:
         ``seeds``, ``n_pairs``, ``n_words``, ``pairs``, ``local_stride``, ``kmeans_dims``, ...).
     :param params: the servo's settings (the method's registry parameters).
