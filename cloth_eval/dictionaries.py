@@ -152,6 +152,14 @@ def goal_frames(trajs: Sequence[Trajectory], meta: dict) -> list[np.ndarray]:
     return out
 
 
+def observation_settings(meta: dict, trajs: Sequence[Trajectory]) -> dict[str, Any]:
+    """The env settings the demonstrations were seen under (recorded in a dictionary's meta): the
+    camera, the image size (height, width), randomized visuals and the material (None: the task's)."""
+    kw = meta.get("env_kwargs", {})
+    return {"camera": kw.get("camera", "main"), "image_size": [int(n) for n in trajs[0].images.shape[1:3]],
+            "randomize_visuals": bool(kw.get("randomize_visuals", False)), "material": kw.get("material")}
+
+
 def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, feature: str = "how+hog", *,
                             n_pairs: int = 5000, n_words: int = 300, seed: int = 0, fit_frames: int = 64,
                             feature_params: dict[str, Any] | None = None, progress: bool = True,
@@ -196,6 +204,7 @@ def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, feature: st
         "feature": feature,
         "seed": int(seed),
         "fit_frames": int(fit_frames),
+        "observation": observation_settings(meta, trajs),
         "seconds_features": round(t_feat, 2),
         "seconds_kmeans": round(time.perf_counter() - t1, 2),
     })

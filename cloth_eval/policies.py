@@ -121,13 +121,15 @@ class GoalListServo:
     reports, not the cloth's state).
     """
 
-    def __init__(self, servo: Any, env: Any = None) -> None:
+    def __init__(self, servo: Any, env: Any = None, built_for: Mapping[str, Any] | None = None) -> None:
         self.servo = servo
+        self.built_for = built_for  # the dictionary's observation settings (None: not recorded)
         self.own_goals = False
         self.env = env
         self._background_from_env = True
 
     def start_episode(self, env: Any, seed: int, info: Mapping[str, Any]) -> None:
+        check_env_fits(self.built_for, env)
         self.env = env  # the configuration and background come from the env this episode runs in
         mode = info.get("goal_mode", "single")
         self.own_goals = mode != "single"
@@ -172,6 +174,21 @@ class GoalListServo:
         return getattr(self.servo, name)
 
 
+def check_env_fits(built_for: Mapping[str, Any] | None, env: Any) -> None:
+    """ValueError unless ``env`` renders with the camera and image size a dictionary was built from
+    (``built_for``: its meta's ``observation``; None: not recorded, nothing to check). Visuals and
+    material may differ: they are the conditions a servo is evaluated under."""
+    if built_for is None or env is None:
+        return
+    cloth = env.unwrapped
+    here = {"camera": cloth.sim.config.camera, "image_size": list(cloth.image_shape)}
+    there = {k: built_for.get(k) for k in here}
+    if here != there:
+        raise ValueError(f"the dictionary was built from demonstrations with camera={there['camera']!r} and "
+                         f"image_size={tuple(there['image_size'])}, this env has camera={here['camera']!r} and "
+                         f"image_size={tuple(here['image_size'])}; make the env with the dictionary's settings")
+
+
 def _servo(kind: str) -> Callable[..., Any]:
     def build(env: Any, dictionary: Any = None, **params: Any) -> GoalListServo:
         from how_policy.baselines import BroydenServo, InteractionMatrixServo
@@ -188,12 +205,14 @@ def _servo(kind: str) -> Callable[..., Any]:
         built_on = dictionary.meta.get("env_id")
         if built_on is not None and env.spec is not None and task_name(built_on) != task_name(env.spec.id):
             raise ValueError(f"the dictionary was built on {built_on}, not {env.spec.id}")
+        built_for = dictionary.meta.get("observation")
+        check_env_fits(built_for, env)
         feature = feature_from_config(dictionary.feature_config)
         params.setdefault("goal_mode", env.unwrapped.goal_mode)
         params.setdefault("max_step", float(env.unwrapped.max_step))
         params.setdefault("control_rate", control_rate_of(env))
         cls = {"how": DictionaryServoPolicy, "interaction": InteractionMatrixServo, "broyden": BroydenServo}[kind]
-        return GoalListServo(cls(dictionary, feature, **params), env)
+        return GoalListServo(cls(dictionary, feature, **params), env, built_for)
 
     return build
 

@@ -9,7 +9,8 @@ import yaml
 
 import cloth_envs
 from cloth_eval import evaluate, recipes, servo_for, sweep
-from cloth_eval.policies import POLICIES
+from cloth_eval.envs import make_env
+from cloth_eval.policies import POLICIES, make_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 LEAD_ROW = "how-sequence-chosen-dict0"  # benchmarks/configs/servo.yml's lead row, dictionary seed 0
@@ -76,4 +77,20 @@ def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
     theirs = sorted(res.rows, key=lambda r: r["seed"])
     assert [(r["seed"], r["normalized_performance"]) for r in mine] == \
         [(r["seed"], r["normalized_performance"]) for r in theirs]
-    assert len(list((tmp_path / "cache" / "dictionaries").glob("*.npz"))) == 1  # built once, then reused
+    built = list((tmp_path / "cache" / "dictionaries").glob("*.npz"))
+    assert len(built) == 1  # built once, then reused
+    # the dictionary records what its demonstrations saw; a servo refuses an env that renders otherwise
+    from how_policy.dictionary import VisualFeedbackDictionary
+
+    seen = VisualFeedbackDictionary.load(built[0]).meta["observation"]
+    assert seen == {"camera": "main", "image_size": [128, 128], "randomize_visuals": False, "material": None}
+    wide = make_env("ClothFold-v0", obs_mode="rgb_goal", camera="wide")
+    with pytest.raises(ValueError, match=r"camera='main' and image_size=\(128, 128\), this env has "
+                                         r"camera='wide' and image_size=\(128, 128\)"):
+        make_policy("how", wide, dictionary=str(built[0]))
+    small = make_env("ClothFold-v0", obs_mode="rgb_goal", image_size=64)
+    obs, info = small.reset(seed=0)
+    with pytest.raises(ValueError, match=r"this env has camera='main' and image_size=\(64, 64\)"):
+        policy.start_episode(small, 0, info)
+    towel = make_env("ClothFold-v0", obs_mode="rgb_goal", material="towel", randomize_visuals=True)
+    make_policy("how", towel, dictionary=str(built[0]))  # visuals and material are conditions: allowed
