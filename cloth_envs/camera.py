@@ -71,7 +71,5 @@ class Pinhole:
         Exact for this pinhole (points of one plane map projectively)."""
         a = self.rotation.T  # world -> camera axes
         plane = np.column_stack([a[:, 0], a[:, 1], a[:, 2] * float(z) - a @ self.position])  # [x, y, 1] -> camera
-        f = self.focal(height)
-        k = np.array([[f, 0.0, width / 2 - 0.5], [0.0, -f, height / 2 - 0.5], [0.0, 0.0, 1.0]])
-        h = k @ np.diag([1.0, 1.0, -1.0]) @ plane  # depth = -z_camera
+        h = self.intrinsics(height, width) @ np.diag([1.0, -1.0, -1.0]) @ plane  # MuJoCo's camera axes to OpenCV's
         return h / h[2, 2]

@@ -284,7 +284,7 @@ class ClothEnv(gym.Env, EzPickle):
         layout = self.observation_layout
         goal_image = self.goal_image if layout.with_goal else None
         renders = self._goal_renders[self.goal_index] if self._goal_renders else {}
-        return layout.observe(self.sim, self._points_rng, self.sim.config.camera, goal_image, renders)
+        return layout.observe(self.sim, self._points_rng, goal_image, renders)
 
     def robot_gripper_positions(self) -> np.ndarray:
         """(2, 3) positions of the robot's end-effectors: the configuration r."""
@@ -363,11 +363,10 @@ class ClothEnv(gym.Env, EzPickle):
         """``goal``'s image (as :meth:`render_goal`) and the observation layout's other goal entries,
         rendered in one placement of its configuration."""
         sim, layout = self.sim, self.observation_layout
-        needed = layout.needs_goal_renders(sim.config.camera)
 
         def views() -> tuple[np.ndarray, dict[str, np.ndarray]]:
             image = sim.render(*self.image_shape)
-            return image, layout.goal_renders(sim, sim.config.camera, self._points_rng) if needed else {}
+            return image, layout.goal_renders(sim, self._points_rng) if layout.needs_goal_renders else {}
 
         return sim.in_configuration(goal.particles, self._goal_grippers(goal), self._goal_settle_substeps(goal), views)
 
@@ -391,7 +390,7 @@ class ClothEnv(gym.Env, EzPickle):
         views = [self._render_goal_views(g) for g in goals]
         self.goals = [replace(g, cost=float(k) if g.cost is None else float(g.cost), image=image)
                       for k, (g, (image, _)) in enumerate(zip(goals, views))]
-        self._goal_renders = [renders for _, renders in views] if views and views[0][1] else []
+        self._goal_renders = [renders for _, renders in views] if self.observation_layout.needs_goal_renders else []
         self.goal_index = 0
         self._reached = []
         self._update_goal()
@@ -414,8 +413,7 @@ class ClothEnv(gym.Env, EzPickle):
         if self.randomize_physics:
             sim.set_material(self.physics_ranges.sample(sim.base_material, self._condition_rng))
         layout = self.observation_layout
-        sim.set_visuals(self._condition_rng, self.visual_ranges,
-                        [c for c in layout.cameras if c != sim.config.camera] if layout.keyed else ())
+        sim.set_visuals(self._condition_rng, self.visual_ranges, layout.other_cameras)
         self.elapsed_steps = 0
         self._setup_episode()
         self._start_goals(self.goal_mode)

@@ -54,10 +54,12 @@ def check_cameras(cameras: Any) -> tuple[str, ...] | None:
     """``None``, or a non-empty sequence of distinct names of :data:`~cloth_envs.simulator.CAMERAS`."""
     if cameras is None:
         return None
-    if isinstance(cameras, str) or not isinstance(cameras, (tuple, list)):
+    if isinstance(cameras, str):
         raise TypeError(f"cameras must be None or a tuple of camera names from {CAMERAS}, got {cameras!r} "
-                        f"(one camera: cameras=({cameras!r},))" if isinstance(cameras, str) else
-                        f"cameras must be None or a tuple of camera names from {CAMERAS}, got {type(cameras).__name__}")
+                        f"(one camera: cameras=({cameras!r},))")
+    if not isinstance(cameras, (tuple, list)):
+        raise TypeError(f"cameras must be None or a tuple of camera names from {CAMERAS}, "
+                        f"got {type(cameras).__name__}")
     if not cameras:
         raise ValueError(f"cameras must name at least one camera of {CAMERAS}, got ()")
     for name in cameras:
@@ -92,6 +94,7 @@ class ObservationLayout:
 
     :param obs_mode: the mode.
     :param cameras: the cameras rendered (the env's scene camera alone unless ``cameras=`` is given).
+    :param scene_camera: the env's scene camera, whose goal image the env renders for every goal.
     :param keyed: whether the observation is a Dict keyed ``"<camera>/<component>"`` (``cameras=``).
     :param image_shape: (height, width) of every render.
     :param n_points: points per point cloud.
@@ -100,6 +103,7 @@ class ObservationLayout:
 
     obs_mode: str
     cameras: tuple[str, ...]
+    scene_camera: str
     keyed: bool
     image_shape: tuple[int, int]
     n_points: int
@@ -153,9 +157,20 @@ class ObservationLayout:
             return self.component_space(self.bare_key)
         return spaces.Dict({key: self.component_space(name) for key, _, name in self.entries})
 
-    def needs_goal_renders(self, scene_camera: str) -> bool:
-        """Whether goal views beyond the scene camera's goal image (which every env renders) are needed."""
-        return any(n.startswith(GOAL_PREFIX) and (cam, n) != (scene_camera, "goal_image") for _, cam, n in self.entries)
+    @property
+    def other_cameras(self) -> tuple[str, ...]:
+        """The observation cameras besides the scene camera."""
+        return tuple(c for c in self.cameras if c != self.scene_camera)
+
+    def _rendered_goal(self, camera: str, name: str) -> bool:
+        """Whether entry ``name`` of ``camera`` is a goal view rendered from the goal's configuration
+        (every goal entry but the scene camera's goal image, which the env has as ``goal.image``)."""
+        return name.startswith(GOAL_PREFIX) and (camera, name) != (self.scene_camera, "goal_image")
+
+    @cached_property
+    def needs_goal_renders(self) -> bool:
+        """Whether any goal entry is rendered from the goal's configuration (:meth:`goal_renders`)."""
+        return any(self._rendered_goal(cam, n) for _, cam, n in self.entries)
 
     def render(self, sim: ClothSimulator, camera: str, component: str, rng: np.random.Generator) -> np.ndarray:
         """One component of ``camera``'s view of the simulator as it is now."""
@@ -170,14 +185,14 @@ class ObservationLayout:
         return cloth_points(sim.render_depth(h, w, camera), sim.cloth_mask(h, w, camera), sim.camera_pose(camera),
                             self.n_points, rng)
 
-    def goal_renders(self, sim: ClothSimulator, scene_camera: str, rng: np.random.Generator) -> dict[str, np.ndarray]:
-        """The goal entries (by key) of the simulator's configuration now (a goal's, placed by the
-        env), but the scene camera's goal image, which the env has as ``goal.image``."""
+    def goal_renders(self, sim: ClothSimulator, rng: np.random.Generator) -> dict[str, np.ndarray]:
+        """The goal entries (by key) rendered from the simulator's configuration now (a goal's,
+        placed by the env)."""
         return {key: self.render(sim, cam, n.removeprefix(GOAL_PREFIX), rng) for key, cam, n in self.entries
-                if n.startswith(GOAL_PREFIX) and (cam, n) != (scene_camera, "goal_image")}
+                if self._rendered_goal(cam, n)}
 
-    def observe(self, sim: ClothSimulator, rng: np.random.Generator, scene_camera: str,
-                goal_image: np.ndarray | None, goal_renders: dict[str, np.ndarray]) -> Any:
+    def observe(self, sim: ClothSimulator, rng: np.random.Generator, goal_image: np.ndarray | None,
+                goal_renders: dict[str, np.ndarray]) -> Any:
         """The observation now: renders of the current entries, the current goal's entries from
         ``goal_image`` (the scene camera's) and ``goal_renders`` (:meth:`goal_renders`)."""
         if self.base == "state":
@@ -188,10 +203,10 @@ class ObservationLayout:
         for key, cam, name in self.entries:
             if not name.startswith(GOAL_PREFIX):
                 out[key] = self.render(sim, cam, name, rng)
-            elif (cam, name) == (scene_camera, "goal_image"):
-                out[key] = goal_image.copy()
-            else:
+            elif self._rendered_goal(cam, name):
                 out[key] = goal_renders[key].copy()
+            else:
+                out[key] = goal_image.copy()
         return out
 
     def camera_info(self, sim: ClothSimulator) -> dict[str, dict[str, np.ndarray]]:
@@ -217,5 +232,5 @@ def make_layout(obs_mode: str, cameras: Sequence[str] | None, sim: ClothSimulato
         raise ValueError(f"cameras={chosen} needs a camera obs_mode; obs_mode='state' renders nothing "
                          f"(choose one of {[m for m in OBS_MODES if m != 'state']})")
     far = float(sim.model.vis.map.zfar * sim.model.stat.extent) * 1.001  # the float32 depth may round above it
-    return ObservationLayout(obs_mode, chosen or (sim.config.camera,), chosen is not None, tuple(image_shape), n_points,
-                             far)
+    return ObservationLayout(obs_mode, chosen or (sim.config.camera,), sim.config.camera, chosen is not None,
+                             tuple(image_shape), n_points, far)

@@ -528,8 +528,7 @@ class ClothSimulator:
             m.light_dir[0] = light / np.linalg.norm(light)
             m.cam_pos[self.camera_id] += rng.uniform(-r.camera_jitter, r.camera_jitter, 3)
             for name in other_cameras:
-                m.cam_pos[self.camera_ids[check_choice("camera", name, CAMERAS)]] += rng.uniform(
-                    -r.camera_jitter, r.camera_jitter, 3)
+                m.cam_pos[self._camera_id(name)] += rng.uniform(-r.camera_jitter, r.camera_jitter, 3)
         m.flex_rgba[0] = rgba
 
     # Model fields that set_visuals edits: with set_material's material, the episode's model edits.
@@ -565,9 +564,12 @@ class ClothSimulator:
     def camera_pose(self, camera: str | None = None) -> Pinhole:
         """The :class:`~cloth_envs.camera.Pinhole` of ``camera`` (``None``: the scene camera) as it
         renders now, ``randomize_visuals``' jitter included."""
-        cam = self.camera_id if camera is None else self.camera_ids[check_choice("camera", camera, CAMERAS)]
         mujoco.mj_camlight(self.model, self.data)  # cam_xpos after an edit of cam_pos
-        return Pinhole.of(self.model, self.data, cam)
+        return Pinhole.of(self.model, self.data, self._camera_id(camera))
+
+    def _camera_id(self, camera: str | None) -> int:
+        """The MuJoCo id of ``camera`` (``None``: the scene camera); ValueError naming :data:`CAMERAS`."""
+        return self.camera_id if camera is None else self.camera_ids[check_choice("camera", camera, CAMERAS)]
 
     def table_homography(self, height: int = 128, width: int = 128) -> np.ndarray:
         """(3, 3) homography from the table plane at the flat cloth's height (world x, y in metres) to
@@ -611,7 +613,7 @@ class ClothSimulator:
         current state seen from ``camera`` (``None``: the scene camera), drawn with ``scene_option``
         for this update only (``None``: the default options)."""
         check_image_size(height, width)
-        cam = self.camera_id if camera is None else self.camera_ids[check_choice("camera", camera, CAMERAS)]
+        cam = self._camera_id(camera)
         key = (height, width, kind)
         renderer = self._renderers.get(key)
         if renderer is None:  # created lazily: EGL contexts do not survive pickling into subprocesses
