@@ -1145,7 +1145,7 @@ class LocalBackend:
             for i, p in enumerate(payloads):
                 try:
                     yield i, fn(p), None
-                except Exception as exc:
+                except Exception as exc:  # noqa: BLE001 - reported per row
                     yield i, None, exc
             return
         from concurrent.futures import as_completed
@@ -1209,7 +1209,7 @@ class RayBackend:
                 for ref in done:
                     try:
                         yield refs[ref], ray.get(ref), None
-                    except Exception as exc:
+                    except Exception as exc:  # noqa: BLE001 - reported per row
                         yield refs[ref], None, exc
         finally:
             for ref in pending:

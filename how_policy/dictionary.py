@@ -14,12 +14,12 @@ word (its section "Visual Feedback Dictionary": ``Δs = s - s*``, ``Δr = r - r*
 last frame last) after ``p``: a word then points at the next goal of a goal sequence, as the servo is
 asked to move (``"final"`` is ``"next"`` with the last frame as the only anchor: the same draws).
 K-means on the Δs of ``n_pairs`` samples gives ``n_words`` centres; the dictionary keeps, for each
-cluster, the sampled word nearest its centre. With ``kmeans_dims`` the samples are clustered on
-their first ``kmeans_dims`` principal components (a seeded randomized PCA), where K-means costs a
-fraction of the full feature space's, and the nearest sample is found there; the kept words are
-still the full samples (members of different clusters are distinct samples,
+cluster, the sampled word nearest its centre (members of different clusters are distinct samples,
 so no word is repeated; with ``"final"`` or ``"next"`` a trajectory of T frames has only T - 1
-distinct samples, so some samples repeat).
+distinct samples, so some samples repeat). With ``kmeans_dims`` the samples are clustered on their
+first ``kmeans_dims`` principal components (a seeded randomized PCA), where K-means costs a
+fraction of the full feature space's, and the nearest sample is found there; the kept words are
+still the full samples.
 
 Goal-local words (``local_stride``, optional): besides the N words, the final pairs of every
 ``local_stride``-th frame of every trajectory, counted back from its last (``local_delta_s`` (L, D),
