@@ -9,7 +9,7 @@ configuration shifted by 1-8 cm, and the shift that gives the expert's error (se
 
 Writes ``STEM.json`` (format ``cloth_servo_suite.goal_resolution/1``: the settings and one row per
 task) and ``STEM.png`` (the curves); default stem ``outputs/goal_resolution_<camera>``.
-``python -m benchmarks.publish`` copies both to ``benchmarks/results/`` and the table to the README.
+``python -m benchmarks.publish`` copies both to ``benchmarks/results/`` and the table to ``docs/results.md``.
 
 Default seeds are validation seeds: the figures inform servo settings (``approach_error``, the
 convergence rule), which are chosen on validation seeds only.

@@ -126,7 +126,7 @@ def _shortened(task: Any, sim_seconds: float) -> Any:
 
 
 def table(best: dict[int, dict[str, dict[str, Any]]]) -> str:
-    """The README table: one row per simulator and vertex count."""
+    """The table of the benchmarks page (docs/benchmarks.md): one row per simulator and vertex count."""
     lines = ["| vertices | simulator | RTF, no rendering | RTF, 128x128 rendering | folds succeeded (distance) |",
              "|---|---|---|---|---|"]
     for n, b in best.items():

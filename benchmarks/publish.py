@@ -1,13 +1,16 @@
 """Copy the small results of a sweep, the offline metric and the RL runs into ``benchmarks/results``
-and regenerate the README's result tables from them (the tables are never typed by hand).
+and regenerate the result tables of the README and of the results page ``docs/results.md`` from them
+(the tables are never typed by hand).
 
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
         [--materials outputs/sweeps/materials] [--dictionary-seeds outputs/sweeps/dictionary_seeds] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
-        [--readme README.md]
+        [--readme README.md] [--page docs/results.md]
 
-README blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` are replaced:
+Blocks between ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` are replaced wherever they
+are, in the README or the results page: ``headline`` and ``headline-human`` (the README's short
+tables: the servo profile's lead row, and the full profile's human tasks),
 ``closed-loop`` (every method on every task, default condition), ``visuals`` (the same with
 randomized visuals), ``human-speed`` (the human tasks with a faster person), ``conditions``
 (materials and randomized physics, from the conditions profile's folder), ``servo`` (the servo
@@ -35,6 +38,7 @@ STRIP_METHODS = ("how", "expert", "ppo")
 
 
 POOLED_SEEDS_LABEL = "HOW+HOG servo, goal sequence, dictionary seeds 0-3 pooled"  # the profiles' report.pools
+HEADLINE_SERVO_LABEL = "HOW+HOG servo, the `best` recipe's configuration, dictionary seeds 0-3 pooled"
 
 
 def _ci(v: float, ci: Sequence[float], pct: bool = False) -> str:
@@ -139,6 +143,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="output stems of python -m benchmarks.goal_resolution")
     p.add_argument("--results", type=Path, default=RESULTS)
     p.add_argument("--readme", type=Path, default=Path("README.md"))
+    p.add_argument("--page", type=Path, default=Path("docs/results.md"), help="the results page (skipped if missing)")
     a = p.parse_args(argv)
     import cloth_envs
 
@@ -147,7 +152,6 @@ def main(argv: Sequence[str] | None = None) -> int:
               "random": "random (uniform)", "zero": "do nothing", "expert": "scripted expert (privileged)"}
     order = ("how", "interaction", "broyden", "ppo", "sac", "random", "zero", "expert")
     tasks = cloth_envs.task_ids()
-    readme = a.readme.read_text()
     blocks: dict[str, str] = {}
     summary_path = a.sweep / "summary.json"
     if summary_path.is_file():
@@ -162,6 +166,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         blocks["closed-loop"] = results_table(summary, tasks, order, labels, ["default"])
         blocks["visuals"] = results_table(summary, tasks, order, labels, ["visuals"])
         blocks["human-speed"] = results_table(summary, cloth_envs.task_ids("human"), order, labels, ["fast-human"])
+        blocks["headline-human"] = results_table(summary, cloth_envs.task_ids("human"),
+                                                 ("how", "ppo", "random", "expert"), labels, ["default"])
     if (a.conditions / "summary.json").is_file():
         _copy_present(a.conditions, ("summary.md", "summary.json", "plan.json", "bars.png", "performance_profile.png"),
                       a.results / a.conditions.name)
@@ -191,7 +197,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                                                         "approach, dictionary seeds 0-3 pooled",
                         "interaction-sequence": "L+ servo, goal sequence",
                         "broyden-sequence": "Broyden servo, goal sequence"}
-        blocks["servo"] = results_table(json.loads((a.servo / "summary.json").read_text()), tasks,
+        servo_summary = json.loads((a.servo / "summary.json").read_text())
+        blocks["headline"] = results_table(servo_summary, tasks, ("how-sequence-chosen-dicts0-3", "random", "expert"),
+                                           {**labels, "how-sequence-chosen-dicts0-3": HEADLINE_SERVO_LABEL})
+        blocks["servo"] = results_table(servo_summary, tasks,
                                         ("how-sequence-chosen-dicts0-3", "how-sequence-pairs-dicts0-3",
                                          "how-sequence-dicts0-3", "how-sequence", "how-sequence-dict1",
                                          "how-sequence-dict2", "how-sequence-dict3", "how-single",
@@ -241,13 +250,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         from cloth_eval.plots import learning_curves
 
         learning_curves(a.rl, tasks, ("ppo", "sac"), a.results / "rl" / "learning_curves.png")
+    pages = {path: path.read_text() for path in (a.readme, a.page) if path.is_file()}
     for name, body in blocks.items():
-        try:
-            readme = replace_block(readme, name, body)
-        except ValueError as exc:
-            print(f"skipped: {exc}", file=sys.stderr)
-    a.readme.write_text(readme)
-    print(f"updated {a.readme} blocks {sorted(blocks)}; results in {a.results}")
+        hosts = [path for path, text in pages.items() if f"<!-- results:{name} -->" in text]
+        if not hosts:
+            print(f"skipped: no block <!-- results:{name} --> in {', '.join(map(str, pages))}", file=sys.stderr)
+        for path in hosts:
+            pages[path] = replace_block(pages[path], name, body)
+    for path, text in pages.items():
+        path.write_text(text)
+    print(f"updated {', '.join(map(str, pages))} blocks {sorted(blocks)}; results in {a.results}")
     return 0
 
 

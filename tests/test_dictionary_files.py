@@ -1,5 +1,5 @@
 """Dictionary files: the header is checksummed and type-checked, the feature comes from the file,
-and the README's loading example runs as written."""
+and the controller page's loading example (docs/controller.md) runs as written."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from how_policy.dictionary import VisualFeedbackDictionary, build_dictionary
 from how_policy.features import make_feature
 from how_policy.features.synthetic import cloth_image
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+CONTROLLER_PAGE = Path(__file__).resolve().parents[1] / "docs" / "controller.md"
 
 
 @pytest.fixture(scope="module")
@@ -42,14 +42,14 @@ def _rewrite_header(src: Path, dst: Path, edit) -> None:
         np.savez(fh, **arrays)
 
 
-def test_readme_loading_example_runs_as_written(how_dictionary, tmp_path, monkeypatch):
-    block = next(b for b in re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+def test_the_documented_loading_example_runs_as_written(how_dictionary, tmp_path, monkeypatch):
+    block = next(b for b in re.findall(r"```python\n(.*?)```", CONTROLLER_PAGE.read_text(), re.S)
                  if "VisualFeedbackDictionary.load" in b)
     monkeypatch.chdir(tmp_path)
     os.symlink(how_dictionary["path"], tmp_path / "dict.npz")
     frames = how_dictionary["frames"][1]
     namespace = {"image": frames[0], "goal_image": frames[-1]}
-    exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102 - the documented example itself
+    exec(compile(block, "docs/controller.md", "exec"), namespace)  # noqa: S102 - the documented example itself
     action = namespace["action"]
     assert action.shape == (6,) and action.dtype == np.float32 and np.abs(action).max() > 0
 

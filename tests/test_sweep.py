@@ -439,13 +439,17 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
     out, _ = tiny
     readme = tmp_path / "README.md"
     readme.write_text("intro\n<!-- results:closed-loop -->\nold, typed\n<!-- /results:closed-loop -->\nend\n")
+    page = tmp_path / "results.md"  # a block of the results page is replaced there
+    page.write_text("# Results\n<!-- results:visuals -->\nold page table\n<!-- /results:visuals -->\n")
     rc = publish.main(["--sweep", str(out), "--results", str(tmp_path / "results"), "--readme", str(readme),
+                       "--page", str(page),
                        "--offline", str(tmp_path / "none"), "--study", str(tmp_path / "none"),
                        "--rl", str(tmp_path / "no-rl"), "--conditions", str(tmp_path / "none"),
                        "--servo", str(tmp_path / "none"), "--materials", str(tmp_path / "none"),
                        "--dictionary-seeds", str(tmp_path / "none"), "--goal-resolution", str(tmp_path / "none")])
     text = readme.read_text()
     assert rc == 0 and "old, typed" not in text and text.startswith("intro\n") and text.endswith("end\n")
+    assert "old page table" not in page.read_text() and page.read_text().startswith("# Results\n")
     summary = json.loads((out / "summary.json").read_text())
     zero = summary["per_cell"]["ClothFold-v0|zero|default"]
     assert f"| do nothing | {100 * zero['success']:.0f}% [" in text and f"/ {zero['mean']:+.2f} |" in text
