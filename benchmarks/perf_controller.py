@@ -77,7 +77,7 @@ def _episode(policy: DictionaryServoPolicy, s, rng: np.random.Generator, steps: 
         t0 = time.perf_counter()
         a = policy.predict_features(x, g, episode_start=[t == 0])
         t_total += time.perf_counter() - t0
-        st = policy._envs[0].extra.get("lasso")
+        st = policy.last_solution(0)
         if st is not None:
             ks.append(st.active.size)
         r = r + 0.015 * a
@@ -177,7 +177,7 @@ def _bench_images(args, record: records.Record) -> None:
                 a, _ = pol.predict(img if pose_words is None else {"image": img, "configuration": r},
                                    episode_start=[t == 0])
                 total += time.perf_counter() - t0
-                ks.append(pol._envs[0].extra[slot].active.size)
+                ks.append(pol.last_solution(0, slot).active.size)
                 imgs.append(img)
                 r = r + 0.015 * a
             t0 = time.perf_counter()

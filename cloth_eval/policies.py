@@ -21,6 +21,8 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from how_policy.settings import BroydenSettings, HowSettings, InteractionSettings, ServoSettings
+
 
 # --------------------------------------------------------------------------------------------
 # reference policies
@@ -141,7 +143,7 @@ class GoalListServo:
                                  "info has no 'background_image'; use a cloth_envs env or a 'gmm' dictionary")
             feature.set_background(info["background_image"])
             self.servo.reset()  # goal features cached under the previous background are stale
-        if getattr(self.servo, "pose_words", None) is not None:
+        if getattr(self.servo, "needs_scene", False):
             if "background_image" not in info or "table_homography" not in info:
                 raise ValueError("pose_words needs the reset info's 'background_image' and 'table_homography' "
                                  "(a cloth_envs env); pass pose_words=None")
@@ -233,6 +235,8 @@ class PolicySpec:
     :param required: parameters without a default.
     :param env_settings: ``env_settings(params) -> env kwargs`` the method needs beyond
         ``obs_mode`` (a trained model's image size).
+    :param settings: the servo's settings class (:mod:`how_policy.settings`); its settings are
+        parameters of the method after ``params``.
     """
 
     name: str
@@ -243,6 +247,20 @@ class PolicySpec:
     params: tuple[str, ...] = ()
     required: tuple[str, ...] = ()
     env_settings: Callable[[Mapping[str, Any]], dict] | None = field(default=None, compare=False)
+    settings: type[ServoSettings] | None = None
+
+    def __post_init__(self) -> None:
+        if self.settings is not None:
+            object.__setattr__(self, "params", tuple(self.params) + self.settings.names())
+
+    def check_params(self, params: Mapping[str, Any]) -> None:
+        """ValueError for an unknown parameter or a setting outside what it allows (None: the default)."""
+        unknown = sorted(set(params) - set(self.params))
+        if unknown:
+            raise ValueError(f"method {self.name!r} takes no parameter(s) {unknown}; it takes {list(self.params)}")
+        if self.settings is not None:
+            names = set(self.settings.names())
+            self.settings.from_values({k: v for k, v in params.items() if k in names and v is not None})
 
     def env_kwargs(self, params: Mapping[str, Any]) -> dict:
         """The env kwargs this method needs (``obs_mode`` and the method's own settings)."""
@@ -252,9 +270,8 @@ class PolicySpec:
         return out
 
 
-_SERVO_PARAMS = ("dictionary", "gain", "goal_mode", "reach_tol", "stall_window", "stall_progress", "stall_speed",
-                 "stall_drop", "hold_converged", "approach_error", "approach_speed", "approach_rise",
-                 "keep_separation", "max_step", "control_rate", "saturation")
+# the servos' parameters besides their settings: the dictionary, the goal mode and the robot's step
+_SERVO_PARAMS = ("dictionary", "goal_mode", "max_step", "control_rate")
 
 
 def _rl_build(algo: str) -> Callable[..., Any]:
@@ -278,13 +295,11 @@ def _rl_env_settings(params: Mapping[str, Any]) -> dict:
 
 POLICIES: dict[str, PolicySpec] = {s.name: s for s in (
     PolicySpec("how", _servo("how"), "the visual feedback dictionary servo (the paper's controller)",
-               "rgb_goal", True, _SERVO_PARAMS + ("rho", "alpha", "solver", "max_atoms", "warm_start", "local_demos",
-                                                   "pose_words", "pose_shift", "pose_turn"),
-               ("dictionary",)),
+               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=HowSettings),
     PolicySpec("interaction", _servo("interaction"), "classical servo: least-squares interaction matrix L+",
-               "rgb_goal", True, _SERVO_PARAMS + ("n_components", "ridge", "damping"), ("dictionary",)),
+               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=InteractionSettings),
     PolicySpec("broyden", _servo("broyden"), "classical servo: Broyden-updated Jacobian",
-               "rgb_goal", True, _SERVO_PARAMS + ("n_components", "ridge", "damping", "gamma"), ("dictionary",)),
+               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=BroydenSettings),
     PolicySpec("ppo", _rl_build("ppo"), "a trained SB3 PPO model", "rgb", True, ("model", "deterministic"),
                ("model",), _rl_env_settings),
     PolicySpec("sac", _rl_build("sac"), "a trained SB3 SAC model", "rgb", True, ("model", "deterministic"),
@@ -311,9 +326,7 @@ def make_policy(method: str, env: Any, **params: Any) -> Any:
     """Build ``method`` for ``env`` with ``params`` (None values mean the default)."""
     spec = get_spec(method)
     params = {k: v for k, v in params.items() if v is not None}
-    unknown = sorted(set(params) - set(spec.params))
-    if unknown:
-        raise ValueError(f"method {method!r} takes no parameter(s) {unknown}; it takes {list(spec.params)}")
+    spec.check_params(params)
     missing = [k for k in spec.required if k not in params]
     if missing:
         raise ValueError(f"method {method!r} needs {missing}")

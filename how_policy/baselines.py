@@ -18,15 +18,18 @@ feature space.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from .servo import ServoPolicyBase
-from .validation import as_float_array
 from .dictionary import VisualFeedbackDictionary
+from .servo import EpisodeState, ServoPolicyBase
+from .settings import BroydenSettings, InteractionSettings, ServoSettings
+from .validation import check_float_array
 
 __all__ = [
+    "BroydenEpisodeState",
     "BroydenServo",
     "InteractionMatrixServo",
     "broyden_update",
@@ -44,8 +47,8 @@ def _words(words: Words, feature: Any) -> tuple[np.ndarray, np.ndarray]:
         return words.delta_s.astype(np.float64), words.delta_r.astype(np.float64)
     if not isinstance(words, (tuple, list)) or len(words) != 2:
         raise ValueError("words must be a VisualFeedbackDictionary or a (delta_s, delta_r) pair")
-    S = as_float_array(words[0], "delta_s", ndim=2)
-    R = as_float_array(words[1], "delta_r", ndim=2)
+    S = check_float_array(words[0], "delta_s", ndim=2)
+    R = check_float_array(words[1], "delta_r", ndim=2)
     if S.shape[0] != R.shape[0]:
         raise ValueError(f"delta_s has {S.shape[0]} words but delta_r has {R.shape[0]}")
     return S, R
@@ -53,7 +56,7 @@ def _words(words: Words, feature: Any) -> tuple[np.ndarray, np.ndarray]:
 
 def word_projection(delta_s: np.ndarray, n_components: int | None) -> np.ndarray | None:
     """Rows: top right singular vectors of ``delta_s`` (``(k, D)``), or None for no projection."""
-    S = as_float_array(delta_s, "delta_s", ndim=2)
+    S = check_float_array(delta_s, "delta_s", ndim=2)
     if n_components is None or n_components >= S.shape[1]:
         return None
     if int(n_components) != n_components or n_components < 1:
@@ -65,8 +68,8 @@ def word_projection(delta_s: np.ndarray, n_components: int | None) -> np.ndarray
 
 def fit_interaction_matrix(delta_s: np.ndarray, delta_r: np.ndarray, ridge: float = 0.0) -> np.ndarray:
     """Least-squares ``L`` (D x n_dof) with ``Δs_i ≈ L Δr_i`` (optional ridge on ``L``)."""
-    S = as_float_array(delta_s, "delta_s", ndim=2)
-    R = as_float_array(delta_r, "delta_r", ndim=2)
+    S = check_float_array(delta_s, "delta_s", ndim=2)
+    R = check_float_array(delta_r, "delta_r", ndim=2)
     if S.shape[0] != R.shape[0]:
         raise ValueError(f"delta_s has {S.shape[0]} words but delta_r has {R.shape[0]}")
     if S.shape[0] < R.shape[1]:
@@ -103,35 +106,22 @@ def broyden_update(J: np.ndarray, ds: np.ndarray, dr: np.ndarray, gamma: float =
 class _JacobianServo(ServoPolicyBase):
     """Shared parts: words, projection and the initial Jacobian."""
 
-    def __init__(
-        self,
-        words: Words | None,
-        feature: Any | None,
-        *,
-        jacobian: np.ndarray | None,
-        n_components: int | None,
-        ridge: float,
-        damping: float,
-        gain: float,
-        max_step: float | np.ndarray,
-        control_rate: float,
-        goal_mode: str,
-        goal_images: Sequence[np.ndarray] | np.ndarray | None,
-        goal_costs: Sequence[float] | np.ndarray | None,
-        reach_tol: float,
-        **servo_settings: Any,
-    ) -> None:
+    def __init__(self, words: Words | None, feature: Any | None, jacobian: np.ndarray | None,
+                 settings: ServoSettings | None, values: dict[str, Any]) -> None:
         if words is None and jacobian is None:
             raise ValueError("give words (a dictionary or (delta_s, delta_r)) or a jacobian")
-        if not (np.isfinite(damping) and damping >= 0):
-            raise ValueError(f"damping must be >= 0, got {damping}")
+        self.check_arguments(values)
+        names = set(self.settings_type.names())
+        chosen = self.make_settings(settings, {k: v for k, v in values.items() if k in names})
+        robot = {k: v for k, v in values.items() if k not in names}
+        fit = chosen.jacobian
         S = R = None
         if words is not None:
             S, R = _words(words, feature)
-        self.projection = word_projection(S, n_components) if S is not None else None
+        self.projection = word_projection(S, fit.n_components) if S is not None else None
         P = self.projection
         if jacobian is not None:
-            J = as_float_array(jacobian, "jacobian", ndim=2)
+            J = check_float_array(jacobian, "jacobian", ndim=2)
             dim = S.shape[1] if S is not None else None
             if P is not None and J.shape[0] == P.shape[1]:
                 J = P @ J  # a full-space Jacobian, projected
@@ -146,22 +136,12 @@ class _JacobianServo(ServoPolicyBase):
                 raise ValueError(f"jacobian columns {J.shape[1]} do not match n_dof {R.shape[1]}")
         else:
             Z = S if P is None else S @ P.T
-            J = fit_interaction_matrix(Z, R, ridge)
+            J = fit_interaction_matrix(Z, R, fit.ridge)
         self.jacobian0 = J  # (k, n_dof) in the (projected) working space
-        self.damping = float(damping)
         self._dim = (S.shape[1] if S is not None else (P.shape[1] if P is not None else J.shape[0]))
-        super().__init__(
-            feature,
-            n_dof=J.shape[1],
-            gain=gain,
-            max_step=max_step,
-            control_rate=control_rate,
-            goal_mode=goal_mode,
-            goal_images=goal_images,
-            goal_costs=goal_costs,
-            reach_tol=reach_tol,
-            **servo_settings,
-        )
+        if isinstance(words, VisualFeedbackDictionary):
+            robot.setdefault("image_size", (words.meta.get("observation") or {}).get("image_size"))
+        super().__init__(feature, n_dof=J.shape[1], settings=chosen, **robot)
 
     @property
     def feature_dim(self) -> int:
@@ -178,40 +158,38 @@ class InteractionMatrixServo(_JacobianServo):
 
     ``words``: a :class:`VisualFeedbackDictionary` or ``(delta_s, delta_r)``; ``jacobian``: use
     this ``L`` (D x n_dof, or k x n_dof in the projected space) instead of fitting one.
-    ``n_components``: PCA projection size (None: full feature space). ``damping``: relative
-    Levenberg damping of the pseudo-inverse (0: plain pseudo-inverse). The other arguments and
-    ``servo_settings`` (goal handling and saturation) are :class:`ServoPolicyBase`'s.
+    ``settings``: a :class:`how_policy.settings.InteractionSettings` (or its settings by name: the
+    projection ``n_components``, ``ridge``, the pseudo-inverse's ``damping``, and goal handling); the
+    robot and goal arguments are :class:`ServoPolicyBase`'s.
     """
 
-    def __init__(
-        self,
-        words: Words | None,
-        feature: Any | None = None,
-        gain: float = 2.0,
-        max_step: float | np.ndarray = 0.02,
-        control_rate: float = 10.0,
-        goal_mode: str = "single",
-        goal_images: Sequence[np.ndarray] | np.ndarray | None = None,
-        goal_costs: Sequence[float] | np.ndarray | None = None,
-        reach_tol: float = 0.1,
-        *,
-        jacobian: np.ndarray | None = None,
-        n_components: int | None = None,
-        ridge: float = 0.0,
-        damping: float = 0.0,
-        **servo_settings: Any,
-    ) -> None:
-        super().__init__(
-            words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
-            gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
-            goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, **servo_settings,
-        )
+    settings_type = InteractionSettings
+
+    def __init__(self, words: Words | None, feature: Any | None = None, *, jacobian: np.ndarray | None = None,
+                 settings: InteractionSettings | None = None, **values: Any) -> None:
+        super().__init__(words, feature, jacobian, settings, values)
         self.interaction_matrix = self.jacobian0
-        self._pinv = _damped_pinv(self.jacobian0, self.damping)  # (n_dof, k)
+        self._pinv = _damped_pinv(self.jacobian0, self.settings.jacobian.damping)  # (n_dof, k)
 
     def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
                         final: np.ndarray | None = None) -> np.ndarray:
         return self.project(errors) @ self._pinv.T
+
+
+@dataclass
+class BroydenEpisodeState(EpisodeState):
+    """The Broyden servo's episode state.
+
+    :param jacobian: the corrected Ĵ (None: still the initial one) and ``pinv`` its damped pseudo-inverse.
+    :param z_prev: the projected features of the previous step, ``dr_prev`` the displacement commanded
+        there, ``z_now`` this step's projected features.
+    """
+
+    jacobian: np.ndarray | None = None
+    pinv: np.ndarray | None = None
+    z_prev: np.ndarray | None = None
+    dr_prev: np.ndarray | None = None
+    z_now: np.ndarray | None = None
 
 
 class BroydenServo(_JacobianServo):
@@ -220,59 +198,33 @@ class BroydenServo(_JacobianServo):
     ``Ĵ`` starts from the least-squares interaction matrix of ``words`` (or ``jacobian``) and is
     corrected each step with rate ``gamma`` from ``Δz = P(s_t - s_{t-1})`` and the displacement
     commanded at the previous step (``action * max_step``; steps with ``|Δr| < min_step`` are
-    skipped). ``Ĵ`` and the memory are reset where ``episode_start`` is true.
-    ``n_components`` defaults to 32 (PCA of the words), ``damping`` to 1e-3 (relative). The other
-    arguments and ``servo_settings`` (goal handling and saturation) are :class:`ServoPolicyBase`'s.
+    skipped). ``Ĵ`` and the memory are reset where ``episode_start`` is true. ``settings``: a
+    :class:`how_policy.settings.BroydenSettings` (or its settings by name).
     """
 
-    def __init__(
-        self,
-        words: Words | None,
-        feature: Any | None = None,
-        gain: float = 2.0,
-        max_step: float | np.ndarray = 0.02,
-        control_rate: float = 10.0,
-        goal_mode: str = "single",
-        goal_images: Sequence[np.ndarray] | np.ndarray | None = None,
-        goal_costs: Sequence[float] | np.ndarray | None = None,
-        reach_tol: float = 0.1,
-        *,
-        gamma: float = 0.5,
-        jacobian: np.ndarray | None = None,
-        n_components: int | None = 32,
-        ridge: float = 0.0,
-        damping: float = 1e-3,
-        min_step: float = 1e-9,
-        **servo_settings: Any,
-    ) -> None:
-        if not (np.isfinite(gamma) and 0 < gamma <= 1):
-            raise ValueError(f"gamma must be in (0, 1], got {gamma}")
-        super().__init__(
-            words, feature, jacobian=jacobian, n_components=n_components, ridge=ridge, damping=damping,
-            gain=gain, max_step=max_step, control_rate=control_rate, goal_mode=goal_mode,
-            goal_images=goal_images, goal_costs=goal_costs, reach_tol=reach_tol, **servo_settings,
-        )
-        self.gamma = float(gamma)
-        self.min_step = float(min_step)
-        self._pinv0 = _damped_pinv(self.jacobian0, self.damping)
+    settings_type = BroydenSettings
+    state_type = BroydenEpisodeState
 
-    def _reset_env(self, i: int, st: Any) -> None:
-        st.extra.clear()
+    def __init__(self, words: Words | None, feature: Any | None = None, *, jacobian: np.ndarray | None = None,
+                 settings: BroydenSettings | None = None, **values: Any) -> None:
+        super().__init__(words, feature, jacobian, settings, values)
+        self._pinv0 = _damped_pinv(self.jacobian0, self.settings.jacobian.damping)
 
     def jacobian(self, env_id: int = 0) -> np.ndarray:
         """The current Ĵ of env ``env_id`` (working space, ``(k, n_dof)``)."""
-        return self._state(env_id).extra.get("J", self.jacobian0).copy()
+        J = self.episode_state(env_id).jacobian
+        return (self.jacobian0 if J is None else J).copy()
 
     def _before_step(self, features: np.ndarray, env_ids: np.ndarray, fresh: np.ndarray) -> None:
         z = self.project(features)
+        update = self.settings.update
         for b, i in enumerate(env_ids):
-            ex = self._envs[i].extra
-            if "z_prev" in ex:
-                dr = ex["dr_prev"]
-                if float(np.linalg.norm(dr)) >= self.min_step:
-                    ex["J"] = broyden_update(ex.get("J", self.jacobian0), z[b] - ex["z_prev"], dr, self.gamma)
-                    ex["pinv"] = _damped_pinv(ex["J"], self.damping)
-            ex["z_now"] = z[b]
+            st = self._envs[i]
+            if st.z_prev is not None and float(np.linalg.norm(st.dr_prev)) >= update.min_step:
+                J = self.jacobian0 if st.jacobian is None else st.jacobian
+                st.jacobian = broyden_update(J, z[b] - st.z_prev, st.dr_prev, update.gamma)
+                st.pinv = _damped_pinv(st.jacobian, self.settings.jacobian.damping)
+            st.z_now = z[b]
 
     def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
                         final: np.ndarray | None = None) -> np.ndarray:
@@ -281,12 +233,13 @@ class BroydenServo(_JacobianServo):
             return z @ self._pinv0.T
         out = np.empty((z.shape[0], self.n_dof))
         for b, i in enumerate(env_ids):
-            out[b] = self._envs[i].extra.get("pinv", self._pinv0) @ z[b]
+            pinv = self._envs[i].pinv
+            out[b] = (self._pinv0 if pinv is None else pinv) @ z[b]
         return out
 
     def _after_step(self, features: np.ndarray, actions: np.ndarray, env_ids: np.ndarray) -> None:
         disp = self.displacement(actions)
         for b, i in enumerate(env_ids):
-            ex = self._envs[i].extra
-            ex["z_prev"] = ex.pop("z_now")
-            ex["dr_prev"] = disp[b]
+            st = self._envs[i]
+            st.z_prev, st.z_now = st.z_now, None
+            st.dr_prev = disp[b]

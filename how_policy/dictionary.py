@@ -52,7 +52,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .validation import as_float_array, canonical_json, feature_config_of
+from .validation import check_float_array, canonical_json, feature_config_of
 
 __all__ = ["FORMAT_VERSION", "LOCAL_ARRAYS", "PAIRINGS", "VisualFeedbackDictionary", "build_dictionary",
            "goal_local_words", "sample_word_pairs"]
@@ -150,8 +150,8 @@ class VisualFeedbackDictionary:
     group_goals: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        self.delta_s = np.ascontiguousarray(as_float_array(self.delta_s, "delta_s", ndim=2, dtype=np.float32))
-        self.delta_r = np.ascontiguousarray(as_float_array(self.delta_r, "delta_r", ndim=2, dtype=np.float32))
+        self.delta_s = np.ascontiguousarray(check_float_array(self.delta_s, "delta_s", ndim=2, dtype=np.float32))
+        self.delta_r = np.ascontiguousarray(check_float_array(self.delta_r, "delta_r", ndim=2, dtype=np.float32))
         if self.delta_s.shape[0] != self.delta_r.shape[0]:
             raise ValueError(
                 f"delta_s has {self.delta_s.shape[0]} words but delta_r has {self.delta_r.shape[0]}"
@@ -169,9 +169,9 @@ class VisualFeedbackDictionary:
             raise ValueError(f"goal-local words need all of {list(LOCAL_ARRAYS)}, got only "
                              f"{[k for k, g in zip(LOCAL_ARRAYS, given) if g]}")
         if all(given):
-            ls = as_float_array(self.local_delta_s, "local_delta_s", ndim=2, dtype=np.float32)
-            lr = as_float_array(self.local_delta_r, "local_delta_r", ndim=2, dtype=np.float32)
-            gg = as_float_array(self.group_goals, "group_goals", ndim=2, dtype=np.float32)
+            ls = check_float_array(self.local_delta_s, "local_delta_s", ndim=2, dtype=np.float32)
+            lr = check_float_array(self.local_delta_r, "local_delta_r", ndim=2, dtype=np.float32)
+            gg = check_float_array(self.group_goals, "group_goals", ndim=2, dtype=np.float32)
             grp = np.asarray(self.local_group)
             if grp.ndim != 1 or grp.dtype.kind not in "iu":
                 raise ValueError(f"local_group must be a 1-D integer array, got {grp.dtype} {grp.shape}")
@@ -220,7 +220,7 @@ class VisualFeedbackDictionary:
                 or not 1 <= n_demos <= self.n_groups:
             raise ValueError(f"n_demos must be an integer in [1, {self.n_groups}] (the dictionary's "
                              f"demonstrations), got {n_demos!r}")
-        g = as_float_array(goal_feature, "goal_feature", shape=(self.feature_dim,), dtype=np.float32)
+        g = check_float_array(goal_feature, "goal_feature", shape=(self.feature_dim,), dtype=np.float32)
         dist = np.linalg.norm(self.group_goals.astype(np.float64) - g.astype(np.float64)[None], axis=1)
         near = np.argsort(dist, kind="stable")[:int(n_demos)]
         m = np.isin(self.local_group, near)
@@ -505,8 +505,8 @@ def build_dictionary(
         features = [features]
     if isinstance(configs, np.ndarray) and configs.ndim == 2:
         configs = [configs]
-    feats = [as_float_array(f, f"features[{i}]", ndim=2, dtype=np.float32) for i, f in enumerate(features)]
-    confs = [as_float_array(c, f"configs[{i}]", ndim=2, dtype=np.float64) for i, c in enumerate(configs)]
+    feats = [check_float_array(f, f"features[{i}]", ndim=2, dtype=np.float32) for i, f in enumerate(features)]
+    confs = [check_float_array(c, f"configs[{i}]", ndim=2, dtype=np.float64) for i, c in enumerate(configs)]
     if not feats or len(feats) != len(confs):
         raise ValueError(
             f"need the same nonzero number of feature and config trajectories, got {len(feats)} and {len(confs)}"

@@ -28,14 +28,14 @@ import cv2
 import numpy as np
 
 from .features.base import validate_image
-from .validation import as_float_array, as_number
+from .validation import check_float_array, check_number
 
 __all__ = ["PoseWords", "warp_on_table", "make_pose_words", "gripper_error", "table_points", "check_homography"]
 
 
 def check_homography(homography: Any) -> np.ndarray:
     """``homography`` as a (3, 3) float64 table-plane-to-pixels map, else a ValueError naming the fix."""
-    h = as_float_array(homography, "table_homography", shape=(3, 3))
+    h = check_float_array(homography, "table_homography", shape=(3, 3))
     if abs(np.linalg.det(h)) < 1e-12:
         raise ValueError("table_homography is singular: it must map the table plane (x, y in metres) onto the "
                          "image's pixels (column, row), e.g. the reset info's 'table_homography'")
@@ -69,8 +69,8 @@ def warp_on_table(image: np.ndarray, mask: np.ndarray, background: np.ndarray, h
     if mask.shape != image.shape[:2]:
         raise ValueError(f"mask {mask.shape} must have the image's height and width {image.shape[:2]}")
     h = check_homography(homography)
-    w = h @ _motion(as_float_array(shift, "shift", shape=(2,)), float(turn),
-                    as_float_array(center, "center", shape=(2,))) @ np.linalg.inv(h)
+    w = h @ _motion(check_float_array(shift, "shift", shape=(2,)), float(turn),
+                    check_float_array(center, "center", shape=(2,))) @ np.linalg.inv(h)
     size = (image.shape[1], image.shape[0])
     moved = cv2.warpPerspective(image, w, size, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     moved_mask = cv2.warpPerspective(mask.astype(np.uint8), w, size, flags=cv2.INTER_NEAREST)
@@ -99,8 +99,8 @@ def make_pose_words(feature: Any, goal_image: np.ndarray, background: np.ndarray
     """
     if isinstance(n_words, (bool, np.bool_)) or not isinstance(n_words, (int, np.integer)) or n_words < 2:
         raise ValueError(f"n_words must be an integer >= 2, got {n_words!r}")
-    max_shift = as_number("max_shift", max_shift, low=0.0, low_open=True, high=0.5, none=False)
-    max_turn = as_number("max_turn", max_turn, low=0.0, high=np.pi / 2, none=False)
+    max_shift = check_number("max_shift", max_shift, low=0.0, low_open=True, high=0.5, none=False)
+    max_turn = check_number("max_turn", max_turn, low=0.0, high=np.pi / 2, none=False)
     goal_image, background = validate_image(goal_image, "goal_image"), validate_image(background, "background")
     h = check_homography(homography)
     mask = np.asarray(feature.foreground_mask(goal_image), bool)
@@ -123,10 +123,10 @@ def gripper_error(pose: Any, center: Any, configuration: Any) -> np.ndarray:
     cloth they hold lies ``pose`` = (dx, dy, dθ) from its goal pose (turned about ``center``): the
     grippers' share of that rigid motion, ``(R(dθ) - I)(r - c) + (dx, dy)`` in the table plane (first
     order in the motion; ``r - c`` stands for ``r* - c``) and 0 in height."""
-    p = as_float_array(pose, "pose", shape=(3,))
-    r = as_float_array(configuration, "configuration", ndim=(1, 2)).reshape(-1, 3)
+    p = check_float_array(pose, "pose", shape=(3,))
+    r = check_float_array(configuration, "configuration", ndim=(1, 2)).reshape(-1, 3)
     c, s = np.cos(p[2]), np.sin(p[2])
     rot = np.array([[c - 1.0, -s], [s, c - 1.0]])
     out = np.zeros_like(r)
-    out[:, :2] = (r[:, :2] - as_float_array(center, "center", shape=(2,))) @ rot.T + p[:2]
+    out[:, :2] = (r[:, :2] - check_float_array(center, "center", shape=(2,))) @ rot.T + p[:2]
     return out

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .validation import as_float_array
+from .validation import check_float_array
 
 _TINY = 1e-300  # positive stand-in for zero (slacks, just-added coefficients)
 _NO_INVERSE = np.zeros((0, 0))
@@ -478,8 +478,8 @@ class SparseCoder:
             raise ValueError(f"max_atoms must be a positive integer or None, got {max_atoms}")
         if max_atoms is not None and solver == "lars":
             raise ValueError("max_atoms needs solver='homotopy'")
-        S = as_float_array(delta_s, "delta_s", ndim=2, dtype=np.float64)
-        R = as_float_array(delta_r, "delta_r", ndim=2, dtype=np.float64)
+        S = check_float_array(delta_s, "delta_s", ndim=2, dtype=np.float64)
+        R = check_float_array(delta_r, "delta_r", ndim=2, dtype=np.float64)
         if S.shape[0] != R.shape[0] or S.shape[0] == 0:
             raise ValueError(f"delta_s {S.shape} and delta_r {R.shape} need the same nonzero number of words")
         if alpha is None:
@@ -534,7 +534,7 @@ class SparseCoder:
         ``warm``: optional list (one entry per row, ``None`` for a cold start) of previous
         solutions; it is updated in place with the new ones. Only the speed depends on it.
         """
-        e = as_float_array(errors, "errors", ndim=(1, 2), dtype=np.float32)
+        e = check_float_array(errors, "errors", ndim=(1, 2), dtype=np.float32)
         single = e.ndim == 1
         e2 = np.atleast_2d(e)
         if e2.shape[1] != self.n_features:

@@ -3,18 +3,19 @@
 from __future__ import annotations
 
 import json
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["as_float_array", "as_number", "as_image_batch", "canonical_json", "feature_config_of"]
+__all__ = ["canonical_json", "check_bool", "check_choice", "check_float_array", "check_image_batch", "check_integer",
+           "check_number", "feature_config_of"]
 
 # --------------------------------------------------------------------------------------------
 # Input checks
 # --------------------------------------------------------------------------------------------
 
 
-def as_float_array(
+def check_float_array(
     x: Any,
     name: str,
     *,
@@ -52,7 +53,7 @@ def as_float_array(
     return arr
 
 
-def as_number(name: str, value: Any, *, low: float, low_open: bool = False, high: float | None = None,
+def check_number(name: str, value: Any, *, low: float, low_open: bool = False, high: float | None = None,
               high_open: bool = False, none: bool = True) -> float | None:
     """``value`` as a float in its bounds (``low_open`` / ``high_open``: that bound itself excluded;
     ``high`` None: no upper bound), or None where ``none`` allows it; else a ValueError naming
@@ -68,44 +69,57 @@ def as_number(name: str, value: Any, *, low: float, low_open: bool = False, high
     return float(value)
 
 
-def as_bool(name: str, value: Any) -> bool:
+def check_bool(name: str, value: Any) -> bool:
     """``value`` as a bool if it is one (Python or numpy), else a ValueError naming ``name``."""
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be True or False, got {value!r}")
     return bool(value)
 
 
-def as_image_batch(obs: Any, name: str = "observation") -> tuple[np.ndarray, bool]:
-    """Return ``(images (B, H, W, 3) uint8, was_single)`` from HWC, CHW, BHWC or BCHW input.
-
-    A trailing axis of size 3 means channel-last; otherwise an axis of size 3 in the channel
-    position (axis 0 for 3-D, axis 1 for 4-D) means channel-first. Integer arrays outside
-    ``[0, 255]`` and float arrays are refused (pass uint8 images).
-    """
+def check_image_batch(obs: Any, name: str = "observation") -> tuple[np.ndarray, bool]:
+    """``(images (B, H, W, 3) uint8, was_single)`` from an image ``(H, W, 3)`` or a batch
+    ``(B, H, W, 3)`` of uint8 RGB. Channel-first images and other dtypes are refused with a ValueError
+    naming ``name``."""
     arr = np.asarray(obs)
-    if arr.ndim == 3:
-        single = True
-        arr = arr[None]
-    elif arr.ndim == 4:
-        single = False
-    else:
-        raise ValueError(
-            f"{name}: expected an image (H,W,3)/(3,H,W) or a batch (B,H,W,3)/(B,3,H,W), got shape {arr.shape}"
-        )
+    if arr.ndim not in (3, 4):
+        raise ValueError(f"{name}: expected an image (H, W, 3) or a batch (B, H, W, 3), got shape {arr.shape}")
     if arr.shape[-1] != 3:
-        if arr.shape[1] == 3:
-            arr = np.moveaxis(arr, 1, -1)
-        else:
-            raise ValueError(f"{name}: no channel axis of size 3 in shape {np.asarray(obs).shape}")
+        hint = (f"; it looks channel-first: pass np.moveaxis({name}, {arr.ndim - 3}, -1)"
+                if arr.shape[arr.ndim - 3] == 3 else "")
+        raise ValueError(f"{name}: expected channel-last RGB images (H, W, 3), got shape {arr.shape}{hint}")
+    if arr.dtype != np.uint8:
+        raise ValueError(f"{name}: expected uint8 images (RGB, 0-255), got dtype {arr.dtype}")
+    single = arr.ndim == 3
+    if single:
+        arr = arr[None]
     if arr.shape[0] == 0:
         raise ValueError(f"{name}: empty batch")
-    if arr.dtype != np.uint8:
-        if not np.issubdtype(arr.dtype, np.integer):
-            raise ValueError(f"{name}: expected uint8 images, got dtype {arr.dtype}")
-        if arr.size and (arr.min() < 0 or arr.max() > 255):
-            raise ValueError(f"{name}: integer image values outside [0, 255]")
-        arr = arr.astype(np.uint8)
     return np.ascontiguousarray(arr), single
+
+
+def check_integer(name: str, value: Any, *, low: float | None = None, high: float | None = None,
+                  none: bool = False) -> int | None:
+    """``value`` as an int in ``[low, high]`` (None: no bound), or None where ``none`` allows it; else a
+    ValueError naming ``name``, the value and what is allowed."""
+    if value is None and none:
+        return None
+    if low is not None and high is not None:
+        allowed = f"an integer in [{low:g}, {high:g}]"
+    elif low is not None:
+        allowed = f"an integer >= {low:g}"
+    else:
+        allowed = "an integer" if high is None else f"an integer <= {high:g}"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+            or (low is not None and value < low) or (high is not None and value > high):
+        raise ValueError(f"{name} must be {'None or ' if none else ''}{allowed}, got {value!r}")
+    return int(value)
+
+
+def check_choice(name: str, value: Any, choices: Sequence[Any]) -> Any:
+    """``value`` if it is one of ``choices``, else a ValueError naming ``name`` and the choices."""
+    if isinstance(value, (list, dict, set)) or value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+    return value
 
 
 def canonical_json(obj: Any) -> str:

@@ -35,14 +35,17 @@ from cloth_eval.policies import POLICIES, get_spec
 from cloth_eval.reports import write_csv, write_json
 from cloth_eval.seeds import TEST_SEEDS
 
-# CLI flag -> the registry's parameter name
-FLAGS = {"dictionary": "dictionary", "model": "model", "gain": "gain", "rho": "rho", "max_atoms": "max_atoms",
-         "n_components": "n_components", "damping": "damping", "gamma": "gamma", "reach_tol": "reach_tol",
-         "stall_window": "stall_window", "stall_progress": "stall_progress", "stall_speed": "stall_speed",
-         "hold_converged": "hold_converged", "approach_error": "approach_error",
-         "approach_speed": "approach_speed", "approach_rise": "approach_rise", "local_demos": "local_demos",
-         "stall_drop": "stall_drop", "keep_separation": "keep_separation", "pose_words": "pose_words",
-         "pose_shift": "pose_shift", "pose_turn": "pose_turn"}
+PARAMETERS = {"dictionary", "model"}  # the flags that are registry parameters besides the settings
+
+
+def setting_flags() -> dict[str, tuple[Any, dict[str, Any]]]:
+    """Every servo setting of the registry: name -> (its :class:`how_policy.settings.Setting`, the default of
+    each method that has it)."""
+    out: dict[str, tuple[Any, dict[str, Any]]] = {}
+    for method, spec in POLICIES.items():
+        for s in spec.settings.settings() if spec.settings is not None else ():
+            out.setdefault(s.name, (s, {}))[1][method] = s.default
+    return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -54,45 +57,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--dictionary", default=None, help="dictionary .npz (servo methods)")
     p.add_argument("--model", default=None, help="run folder or model .zip (ppo, sac)")
     p.add_argument("--seeds", default=f"{TEST_SEEDS[0]}-{TEST_SEEDS[-1]}")
-    p.add_argument("--gain", type=float, default=None, help="λ, 1/s (default: the class default, 2)")
-    p.add_argument("--rho", type=float, default=None, help="relative L1 penalty (how)")
-    p.add_argument("--max-atoms", type=int, default=None, help="words per solve (how)")
-    p.add_argument("--n-components", type=int, default=None, help="PCA size (interaction/broyden)")
-    p.add_argument("--damping", type=float, default=None, help="relative damping (interaction/broyden)")
-    p.add_argument("--gamma", type=float, default=None, help="Broyden rate")
-    p.add_argument("--reach-tol", type=float, default=None,
-                   help="relative feature error at which a sequence goal counts as reached (servos)")
-    p.add_argument("--stall-window", type=int, default=None,
-                   help="steps without feature-error progress after which a sequence goal counts as reached (servos)")
-    p.add_argument("--stall-progress", type=float, default=None,
-                   help="relative error decrease over the window that counts as progress (servos)")
-    p.add_argument("--stall-speed", type=float, default=None,
-                   help="share of a goal's first commanded speed below which it may count as converged (servos)")
-    p.add_argument("--stall-drop", type=float, default=None,
-                   help="share by which a goal's relative error must have fallen before it may count as "
-                        "converged (servos; default 0)")
-    p.add_argument("--keep-separation", action="store_true", default=None,
-                   help="keep the two grippers' distance at its first-step value (servos; reads the robot's "
-                        "configuration)")
-    p.add_argument("--hold-converged", action="store_true", default=None,
-                   help="hold still once converged on the last goal of a sequence (servos)")
-    p.add_argument("--approach-error", type=float, default=None,
-                   help="relative error of the last goal of a sequence below which the servo slows to "
-                        "--approach-speed (servos; default: no final approach)")
-    p.add_argument("--approach-speed", type=float, default=None,
-                   help="largest action component on the final approach (servos; default 0.2)")
-    p.add_argument("--approach-rise", type=float, default=None,
-                   help="on the final approach, hold still once the relative error rises this share above "
-                        "its minimum (servos; default 0.03)")
-    p.add_argument("--local-demos", type=int, default=None,
-                   help="on a final goal, code the error over the goal-local words of this many demonstrations "
-                        "that end nearest it (how; the dictionary built with --local-stride)")
-    p.add_argument("--pose-words", type=int, default=None,
-                   help="on the final approach, code the error also over this many pose words of the goal image "
-                        "(its cloth moved on the table plane) and move the grippers in the plane by that "
-                        "estimate (how; needs --approach-error)")
-    p.add_argument("--pose-shift", type=float, default=None, help="pose words' largest shift, metres (default 0.06)")
-    p.add_argument("--pose-turn", type=float, default=None, help="pose words' largest turn, radians (default 0.15)")
+    settings = p.add_argument_group("servo settings", "the servo methods' settings (how_policy.settings); a flag "
+                                                       "the chosen method has not is refused")
+    flags = setting_flags()
+    for s, defaults in flags.values():
+        s.add_argument(settings, "default " + ", ".join(f"{m} {d!r}" for m, d in defaults.items()))
     p.add_argument("--env-kwargs", default=None, metavar="JSON",
                    help='further env arguments as a JSON object, e.g. \'{"camera": "wide", "intermediate_goals": '
                         '["carried"]}\'')
@@ -108,11 +77,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                   f"parameters {list(spec.params)}")
         return 0
     accepted = set(get_spec(a.method).params)
-    given = {FLAGS[k]: v for k, v in vars(a).items() if k in FLAGS and v is not None}
-    ignored = sorted(k for k in given if k not in accepted)
+    params: dict[str, Any] = {k: v for k, v in vars(a).items() if k in flags.keys() | PARAMETERS and v is not None}
+    ignored = sorted(k for k in params if k not in accepted)
     if ignored:
         p.error(f"--method {a.method} takes no {', '.join('--' + k.replace('_', '-') for k in ignored)}")
-    params: dict[str, Any] = given
     try:
         env_kwargs = parse_env_kwargs(a.env_kwargs)
     except ValueError as exc:

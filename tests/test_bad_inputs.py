@@ -203,7 +203,7 @@ PREDICT_CASES = [
     ("nan image", lambda im: {"image": np.full(im.shape, np.nan), "goal_image": im}, r"observation\['image'\].*uint8"),
     ("bool image", lambda im: {"image": im > 3, "goal_image": im}, r"observation\['image'\].*dtype bool"),
     ("2-D image", lambda im: {"image": im[..., 0], "goal_image": im}, r"observation\['image'\].*shape \(64, 64\)"),
-    ("out of range", lambda im: {"image": im.astype(np.int16) - 300, "goal_image": im}, r"outside \[0, 255\]"),
+    ("int16 image", lambda im: {"image": im.astype(np.int16), "goal_image": im}, r"uint8 .*, got dtype int16"),
     ("tiny", lambda im: {"image": im[:8, :8], "goal_image": im[:8, :8]}, r"too small: 8x8"),
     ("no image key", lambda im: {"goal_image": im}, r"needs an 'image' key"),
     ("no goal", lambda im: {"image": im}, r"no goal"),
@@ -228,14 +228,16 @@ def test_predict_refuses_bad_flags(policy_parts):
 
 
 POLICY_CASES = [
-    ({"gain": NAN}, r"gain must be a positive finite number, got nan"),
-    ({"gain": True}, r"gain must be a real number, got True"),
-    ({"gain": -1.0}, r"gain must be a positive"),
-    ({"control_rate": "10"}, r"control_rate must be a real number, got '10'"),
-    ({"reach_tol": None}, r"reach_tol must be a real number, got None"),
-    ({"rho": -1.0}, r"rho must be in \(0, 1\), got -1"),
-    ({"max_atoms": 2.5}, r"max_atoms must be a positive integer or None, got 2\.5"),
-    ({"solver": "cd"}, r"solver must be 'homotopy' or 'lars', got 'cd'"),
+    ({"gain": NAN}, r"gain must be a number in \(0, inf\), got nan"),
+    ({"gain": True}, r"gain must be a number in \(0, inf\), got True"),
+    ({"gain": -1.0}, r"gain must be a number in \(0, inf\), got -1"),
+    ({"control_rate": "10"}, r"control_rate must be a number in \(0, inf\), got '10'"),
+    ({"reach_tol": None}, r"reach_tol must be a number in \[0, inf\), got None"),
+    ({"rho": -1.0}, r"rho must be a number in \(0, 1\), got -1"),
+    ({"max_atoms": 2.5}, r"max_atoms must be None or an integer >= 1, got 2\.5"),
+    ({"solver": "cd"}, r"solver must be one of 'homotopy', 'lars', got 'cd'"),
+    ({"solver": "lars"}, r"max_atoms=32 needs solver='homotopy'"),
+    ({"gian": 2.0}, r"DictionaryServoPolicy takes no argument 'gian' \(did you mean 'gain'\?\)"),
     ({"max_step": "0.02"}, r"max_step: expected a numeric array"),
     ({"goal_mode": "any"}, r"goal_mode must be one of"),
 ]

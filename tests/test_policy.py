@@ -175,8 +175,8 @@ def test_predict_shapes_layouts_and_dict_observations(feat, vfd):
     pol.set_goals([gimg])
     a_img, _ = pol.predict(img)
     np.testing.assert_allclose(a_img, a_dict, atol=1e-6)
-    a_chw, _ = pol.predict(np.transpose(img, (2, 0, 1)))
-    np.testing.assert_allclose(a_chw, a_img, atol=1e-6)
+    with pytest.raises(ValueError, match=r"channel-last .* got shape \(3, 8, 8\); it looks channel-first"):
+        pol.predict(np.transpose(img, (2, 0, 1)))
     batch = np.stack([img, render(-r), img])
     a_b, _ = pol.predict(batch, episode_start=np.ones(3, bool))
     assert a_b.shape == (3, NDOF) and a_b.dtype == np.float32
@@ -184,14 +184,15 @@ def test_predict_shapes_layouts_and_dict_observations(feat, vfd):
     # AMD EPYC its actions differed from the single image's by 1.2e-6 (3e-6 relative), over atol 1e-6 alone
     np.testing.assert_allclose(a_b[0], a_img, rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(a_b[2], a_img, rtol=1e-5, atol=1e-6)
-    a_bchw, _ = pol.predict(np.transpose(batch, (0, 3, 1, 2)))
-    np.testing.assert_allclose(a_bchw, a_b, atol=1e-6)
+    with pytest.raises(ValueError, match="it looks channel-first: pass np.moveaxis"):
+        pol.predict(np.transpose(batch, (0, 3, 1, 2)))
     a_bd, _ = pol.predict({"image": batch, "goal_image": np.stack([gimg] * 3)})
     np.testing.assert_allclose(a_bd, a_b, atol=1e-6)
     with pytest.raises(ValueError, match="channel"):
         pol.predict(np.zeros((H, W, 4), np.uint8))
-    with pytest.raises(ValueError, match="uint8"):
-        pol.predict(img.astype(np.float32))
+    for dtype in (np.float32, np.int64):
+        with pytest.raises(ValueError, match=f"expected uint8 images .*, got dtype {np.dtype(dtype)}"):
+            pol.predict(img.astype(dtype))
     with pytest.raises(ValueError, match="goal_image batch"):
         pol.predict({"image": batch, "goal_image": np.stack([gimg] * 2)})
 
@@ -426,33 +427,35 @@ def test_final_approach_slows_down_below_approach_error_and_holds_once_the_error
 
 
 def test_a_goal_counts_as_converged_only_once_the_servo_has_slowed_down():
-    from how_policy.servo import _EnvState
+    from how_policy.goal_schedule import stalled
+    from how_policy.settings import GoalSchedule
 
     _, _, vfd = linear_problem(7)
     plateau = [1.0, 0.9, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8]  # no progress over the last 5 steps
     for stall_speed, speeds, expected in ((1.0, [1.0, 1.0], True), (0.5, [1.0, 0.9], False),
                                           (0.5, [1.0, 0.4], True)):
-        pol = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5, stall_speed=stall_speed)
-        assert pol._stalled(_EnvState(history=plateau, speeds=speeds)) is expected
-    pol = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5)
-    assert not pol._stalled(_EnvState(history=[1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4], speeds=[1.0, 0.1]))  # progress
-    assert not pol._stalled(_EnvState(history=plateau[:5], speeds=[1.0, 0.1]))  # fewer steps than the window
+        assert stalled(GoalSchedule(stall_window=5, stall_speed=stall_speed), plateau, speeds) is expected
+    schedule = GoalSchedule(stall_window=5)
+    assert not stalled(schedule, [1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4], [1.0, 0.1])  # progress
+    assert not stalled(schedule, plateau[:5], [1.0, 0.1])  # fewer steps than the window
+    assert not stalled(GoalSchedule(stall_window=0), plateau, [1.0, 0.1])  # the rule off
     with pytest.raises(ValueError, match="stall_speed"):
         DictionaryServoPolicy(vfd, None, stall_speed=0.0)
 
 
 def test_a_flat_error_far_from_the_goal_is_not_convergence_with_stall_drop():
-    from how_policy.servo import _EnvState
+    from how_policy.goal_schedule import stalled
+    from how_policy.settings import GoalSchedule
 
     _, _, vfd = linear_problem(7)
     flat = [1.0, 0.97, 0.95, 0.95, 0.95, 0.95, 0.95, 0.95]  # stopped falling, but hardly fell at all
     near = [1.0, 0.7, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]  # stopped falling after a fall of one half
     slowed = [1.0, 0.1]
-    off = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5)
-    assert off._stalled(_EnvState(history=flat, speeds=slowed)) and off._stalled(_EnvState(history=near, speeds=slowed))
-    on = DictionaryServoPolicy(vfd, None, goal_mode="sequence", stall_window=5, stall_drop=0.2)
-    assert not on._stalled(_EnvState(history=flat, speeds=slowed))
-    assert on._stalled(_EnvState(history=near, speeds=slowed))
+    off = GoalSchedule(stall_window=5)
+    assert stalled(off, flat, slowed) and stalled(off, near, slowed)
+    on = GoalSchedule(stall_window=5, stall_drop=0.2)
+    assert not stalled(on, flat, slowed)
+    assert stalled(on, near, slowed)
     for bad in (-0.1, 1.0, "x"):
         with pytest.raises(ValueError, match=r"stall_drop must be a number in \[0, 1\)"):
             DictionaryServoPolicy(vfd, None, stall_drop=bad)
@@ -485,14 +488,17 @@ def test_keep_separation_holds_the_grippers_distance_and_keeps_their_mean_motion
     kept, kept_seps = run(True)
     assert np.abs(kept_seps - 0.4).max() < 1e-3 < 0.03 < np.ptp(free_seps)
     assert np.abs(kept).max() <= 1.0 and np.abs(kept).max() > 0.5
-    pol = DictionaryServoPolicy(vfd, feat, max_step=MAX_STEP, keep_separation=True)
-    pol._ensure_envs(1, [True])
+    from how_policy.shaping import keep_distance
+
     act = np.array([[0.3, -0.2, 0.1, -0.1, 0.2, 0.0]], np.float32)  # closes the grippers up
-    out = pol._keep_separation(act, start[None])[0].astype(np.float64)
+    out = keep_distance(act, start[None], np.array([0.4]), MAX_STEP, np.array([False]))[0].astype(np.float64)
     assert np.abs(out).max() < 1.0  # not rescaled: exact distance, the same mean motion
     moved = start + MAX_STEP * out
     assert np.linalg.norm(moved[:3] - moved[3:]) == pytest.approx(0.4, abs=1e-6)
     assert np.allclose(out[:3] + out[3:], act[0, :3] + act[0, 3:], atol=1e-6)
+    held = keep_distance(act, start[None], np.array([0.4]), MAX_STEP, np.array([True]))  # holding: unchanged
+    np.testing.assert_array_equal(held, act)
+    pol = DictionaryServoPolicy(vfd, feat, max_step=MAX_STEP, keep_separation=True)
     with pytest.raises(ValueError, match="keep_separation needs the robot's configuration"):
         pol.predict({"image": render(start), "goal_image": render(goal)})
     with pytest.raises(ValueError, match=r"configuration: expected shape \(6,\) or \(1, 6\), got \(3,\)"):
@@ -546,6 +552,8 @@ def test_local_demos_code_the_final_goal_over_the_words_of_the_nearest_demonstra
     assert pol.reached_goals(0)[:1] == [0] and np.linalg.norm(x - goals_r[1]) < 0.02
     with pytest.raises(ValueError, match="needs a dictionary with goal-local words; build it with local_stride"):
         DictionaryServoPolicy(build_dictionary(feats, confs, 100, 20, 10.0, rng), None, local_demos=2)
-    for bad in (0, 7, 2.5, True):
-        with pytest.raises(ValueError, match=r"local_demos must be None or an integer in \[1, 6\]"):
+    with pytest.raises(ValueError, match=r"local_demos must be None or an integer in \[1, 6\]"):
+        DictionaryServoPolicy(vfd, None, local_demos=7)  # more than the dictionary's demonstrations
+    for bad in (0, 2.5, True):
+        with pytest.raises(ValueError, match=r"local_demos must be None or an integer >= 1, got"):
             DictionaryServoPolicy(vfd, None, local_demos=bad)

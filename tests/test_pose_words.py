@@ -126,9 +126,9 @@ def test_the_final_approach_moves_the_grippers_by_the_pose_words_estimate(featur
     at = np.array([[0.0 - 0.2 + 0.03, 0.15, 0.02], [0.2 + 0.03, 0.15, 0.02]])  # the cloth 3 cm right, edge 2 cm up
     image = scene(0.03, 0.0)[0]
     pol.predict({"image": scene(0.08, 0.0)[0], "configuration": at.ravel()}, episode_start=np.array([True]))
-    assert pol._envs[0].approach_min == 1.0
+    assert pol.episode_state(0).progress.approach_min == 1.0
     act = pol.predict({"image": image, "configuration": at.ravel()})[0].reshape(2, 3)
-    assert pol._envs[0].approach_min < 0.9  # on the final approach
+    assert pol.episode_state(0).progress.approach_min < 0.9  # on the final approach
     assert np.all(act[:, 0] < 0) and np.abs(act[:, 1]).max() < 0.5 * np.abs(act[:, 0]).min()  # back to the left
     assert np.all(act[:, 2] <= 0)  # never up on the final approach
     # without the scene, the configuration or approach_error: named errors
