@@ -20,7 +20,7 @@ pose words is printed and recorded beside it).
 
 Usage::
 
-    python -m benchmarks.perf_controller [--repeats 5] [--steps 30] [--rho 0.1] [--max-atoms 32] [--no-images]
+    python -m benchmarks.perf_controller [--repeats 5] [--steps 30] [--rho 0.1] [--max-atoms 32|none] [--no-images]
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from threadpoolctl import threadpool_limits
 from benchmarks import records
 from how_policy.dictionary import build_dictionary
 from how_policy.policy import DictionaryServoPolicy
+from how_policy.settings import HowSettings
 
 CODING_TARGET_MS = 1.5  # D ~ 3000, N = 500, one thread
 STEP_TARGET_MS = 3.0  # features (128x128) plus coding, N <= 500
@@ -92,10 +93,9 @@ def _bench_synthetic(args, record: records.Record) -> list[dict]:
             s, vfd = _synthetic_dictionary(D, n_dic, rng)
             res = {"D": D, "N": n_dic}
             for mode in ("cold", "warm"):
-                kw = dict(rho=args.rho, max_atoms=args.max_atoms or None)
-                pol = DictionaryServoPolicy(vfd, None, warm_start=(mode == "warm"), **kw)
+                pol = DictionaryServoPolicy(vfd, None, settings=args.settings, warm_start=(mode == "warm"))
                 if mode == "cold":  # record the active-set size with a warm twin (same solutions)
-                    probe = DictionaryServoPolicy(vfd, None, warm_start=True, **kw)
+                    probe = DictionaryServoPolicy(vfd, None, settings=args.settings, warm_start=True)
                     _, res["k"], res["final_rel_err"] = _episode(probe, s, np.random.default_rng(1), args.steps)
                 _episode(pol, s, np.random.default_rng(1), 3)  # warm-up
                 times = [_episode(pol, s, np.random.default_rng(1), args.steps)[0] for _ in range(args.repeats)]
@@ -156,8 +156,7 @@ def _bench_images(args, record: records.Record) -> None:
     for local_demos, pose_words in ((None, None), (6, None), (6, 80)):
         extra = {} if pose_words is None else dict(pose_words=pose_words, goal_mode="sequence", approach_error=1e9,
                                                    approach_speed=1.0, approach_rise=None)
-        pol = DictionaryServoPolicy(vfd, feat, rho=args.rho, max_atoms=args.max_atoms or None, local_demos=local_demos,
-                                    **extra)
+        pol = DictionaryServoPolicy(vfd, feat, settings=args.settings, local_demos=local_demos, **extra)
         pol.set_goals([render(goal)])
         t_pose = 0.0
         if pose_words is not None:
@@ -211,12 +210,16 @@ def main(argv: list[str] | None = None) -> list[dict]:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeats", type=int, default=5, help="timed episodes per setting (best is reported)")
     p.add_argument("--steps", type=int, default=30, help="servo steps per episode")
-    p.add_argument("--rho", type=float, default=0.1, help="relative L1 penalty")
-    p.add_argument("--max-atoms", type=int, default=32, help="cap on active words per solve (0: none)")
+    coding = [s for s in HowSettings.settings() if s.group == "Coding" and s.rule.kind != "flag"
+              and s.name != "local_demos"]  # the benchmark times with and without goal-local words itself
+    for setting in coding:
+        setting.add_argument(p)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-images", action="store_true", help="skip the features-plus-coding part")
     records.add_json_argument(p)
     args = p.parse_args(argv)
+    args.settings = HowSettings.from_values({s.name: getattr(args, s.name) for s in coding
+                                            if getattr(args, s.name) is not None})
     record = records.Record("controller", packages=("scikit-learn",))
     with threadpool_limits(limits=1):
         rows = _bench_synthetic(args, record)

@@ -31,6 +31,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from how_policy.settings import Coding, HowSettings
+
 from cloth_eval.datasets import Trajectory, load_dataset, load_trajectories
 from cloth_eval.dictionaries import (build_from_trajectories, load_training_data, needs_background,
                                      set_trajectory_background, trajectory_features)
@@ -109,14 +111,15 @@ def constant_direction(train: Queries) -> np.ndarray:
     return (train.d / np.linalg.norm(train.d, axis=1, keepdims=True)).mean(axis=0)
 
 
-def dictionary_directions(dictionary: Any, test: Queries, rho: float = 0.1, max_atoms: int | None = 32,
+def dictionary_directions(dictionary: Any, test: Queries, coding: Coding | None = None,
                           chunk: int = 256) -> np.ndarray | None:
-    """The dictionary servo's velocities (None when every word has ``Δs = 0``: a constant feature)."""
+    """The dictionary servo's velocities with its ``coding`` settings (None: the defaults); None when every
+    word has ``Δs = 0`` (a constant feature)."""
     from how_policy.policy import DictionaryServoPolicy
 
     if not np.any(np.linalg.norm(dictionary.delta_s, axis=1) > 0):
         return None
-    controller = DictionaryServoPolicy(dictionary, None, rho=rho, max_atoms=max_atoms)
+    controller = DictionaryServoPolicy(dictionary, None, settings=HowSettings(coding=coding or Coding()))
     return np.concatenate([controller.velocity(test.s[lo:lo + chunk], test.g[lo:lo + chunk])
                            for lo in range(0, len(test.d), chunk)])
 
@@ -133,10 +136,11 @@ def _goal_features(feature: Any, trajs: Sequence[Trajectory]) -> list[np.ndarray
 
 def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] = DEFAULT_FEATURES, *,
         protocols: Sequence[str] = PROTOCOLS, root: str | None = None, n_pairs: int = 5000, n_words: int = 300,
-        seed: int = 0, fit_frames: int = 64, rho: float = 0.1, max_atoms: int | None = 32,
+        seed: int = 0, fit_frames: int = 64, coding: Coding | None = None,
         progress: bool = True) -> list[dict[str, Any]]:
     """Rows ``{env_id, protocol, predictor, feature, accuracy, n_queries, paper, ...}`` for every task
-    with training and held-out datasets; baselines and dictionaries are scored on the same queries."""
+    with training and held-out datasets; baselines and dictionaries are scored on the same queries.
+    ``coding``: the dictionary servo's coding settings (None: the defaults)."""
     for p in protocols:
         if p not in PROTOCOLS:
             raise ValueError(f"protocols: {p!r} is not one of {PROTOCOLS}")
@@ -176,7 +180,7 @@ def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] =
                 base = {"env_id": env, "benchmark": BENCHMARK.get(env), "protocol": protocol,
                         "n_queries": int(len(q_test.d)), "n_trajectories": len(test), "test_seeds": seeds,
                         "train_seeds": f"{meta['train_seeds'][0]}-{meta['train_seeds'][-1]}"}
-                v = dictionary_directions(vfd, q_test, rho, max_atoms)
+                v = dictionary_directions(vfd, q_test, coding)
                 rows.append({**base, "predictor": "dictionary", "feature": name,
                              "accuracy": 0.0 if v is None else hit_rate(v, q_test.d),
                              "note": "constant feature: every word has zero feature change" if v is None else "",
@@ -237,14 +241,16 @@ STUDY_RHOS = (0.01, 0.05, 0.1, 0.3)
 def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature: str = "how+hog", *,
                          sizes: Sequence[int] = STUDY_SIZES, rhos: Sequence[float] = STUDY_RHOS,
                          root: str | None = None, n_pairs: int = 5000, seed: int = 0, fit_frames: int = 64,
-                         max_atoms: int | None = 32, progress: bool = True) -> list[dict[str, Any]]:
+                         coding: Coding | None = None, progress: bool = True) -> list[dict[str, Any]]:
     """The paper's parameter study: the velocity error ``|v - v*|`` on held-out one-step pairs
     (``v* = (r_{t+1} - r_t) C_fr``, ``v`` the dictionary's decoding of ``(s_{t+1} - s_t) C_fr``,
     the same rates the words hold) for dictionaries of each size in ``sizes`` (K-means over the
     same ``n_pairs`` sampled pairs) and each relative penalty ``rho`` (``α_t = rho |Dᵀe|_∞``; the
-    paper's α). Also the error of the zero velocity (the scale) per row."""
+    paper's α; ``coding``'s other settings, None: the defaults). Also the error of the zero velocity (the
+    scale) per row."""
     from how_policy.sparse import SparseCoder
 
+    coding = coding or Coding()
     trajs, meta = load_training_data(list(train), root, with_goal_images=needs_background(feature))
     test: list[Trajectory] = []
     for s in held_out:  # each held-out dataset regenerated with its own env arguments
@@ -264,7 +270,8 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
             q = make_queries(test_f, test, "next")
             s_dot, v_star = (q.g - q.s) * rate, q.d * rate
         for rho in rhos:
-            coder = SparseCoder(vfd.delta_s, vfd.delta_r, rho=float(rho), max_atoms=max_atoms)
+            coder = SparseCoder(vfd.delta_s, vfd.delta_r, rho=float(rho), alpha=coding.alpha, solver=coding.solver,
+                                max_atoms=coding.max_atoms)
             v = np.concatenate([coder.decode(s_dot[lo:lo + 256]) for lo in range(0, len(s_dot), 256)])
             err = np.linalg.norm(v - v_star, axis=1)
             rows.append({"env_id": meta["env_id"], "feature": feature, "n_words": int(vfd.n_words),

@@ -66,8 +66,8 @@ def word_projection(delta_s: np.ndarray, n_components: int | None) -> np.ndarray
     return np.ascontiguousarray(vt[:k])
 
 
-def fit_interaction_matrix(delta_s: np.ndarray, delta_r: np.ndarray, ridge: float = 0.0) -> np.ndarray:
-    """Least-squares ``L`` (D x n_dof) with ``Δs_i ≈ L Δr_i`` (optional ridge on ``L``)."""
+def fit_interaction_matrix(delta_s: np.ndarray, delta_r: np.ndarray, ridge: float) -> np.ndarray:
+    """Least-squares ``L`` (D x n_dof) with ``Δs_i ≈ L Δr_i`` (``ridge`` > 0: a ridge penalty on ``L``)."""
     S = check_float_array(delta_s, "delta_s", ndim=2)
     R = check_float_array(delta_r, "delta_r", ndim=2)
     if S.shape[0] != R.shape[0]:
@@ -89,7 +89,7 @@ def _damped_pinv(J: np.ndarray, damping: float) -> np.ndarray:
     return np.linalg.pinv(J)
 
 
-def broyden_update(J: np.ndarray, ds: np.ndarray, dr: np.ndarray, gamma: float = 0.5) -> np.ndarray:
+def broyden_update(J: np.ndarray, ds: np.ndarray, dr: np.ndarray, gamma: float) -> np.ndarray:
     """One Broyden step ``J + γ (Δs - J Δr) Δrᵀ / (Δrᵀ Δr)`` (returns a new array; ``J`` for
     ``Δr = 0``)."""
     J = np.asarray(J, dtype=np.float64)

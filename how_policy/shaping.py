@@ -15,7 +15,7 @@ def velocity_to_action(
     velocity: np.ndarray,
     control_rate: float,
     max_step: float | np.ndarray,
-    saturation: str = "scale",
+    saturation: str,
 ) -> np.ndarray:
     """Convert velocities ``(..., n_dof)`` (units/s) into env actions in ``[-1, 1]`` (float32).
 

@@ -17,6 +17,7 @@ flatten/place/fold) beside the dictionary rows, and writes ``<out>.json`` / ``<o
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -35,6 +36,7 @@ from cloth_eval.offline import (
     velocity_error_study,
 )
 from cloth_eval.reports import write_csv, write_json
+from how_policy.settings import Coding, HowSettings
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -49,8 +51,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--n-words", type=int, default=300)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--fit-frames", type=int, default=64)
-    p.add_argument("--rho", type=float, default=0.1)
-    p.add_argument("--max-atoms", type=int, default=32)
+    for setting in HowSettings.settings():
+        if setting.group == "Coding":
+            setting.add_argument(p)
     p.add_argument("--out", default=str(DEFAULT_OUTPUTS / "offline_direction"), help="output stem")
     p.add_argument("--study", action="store_true",
                    help="the parameter study instead: velocity error against --sizes and --rhos (one feature)")
@@ -58,6 +61,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--rhos", default=",".join(map(str, STUDY_RHOS)))
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    a.coding = Coding(**{s.name: getattr(a, s.name) for s in HowSettings.settings()
+                         if s.group == "Coding" and getattr(a, s.name) is not None})
     if a.study:
         return _study(a)
     feats = [f.strip() for f in a.features.split(",") if f.strip()]
@@ -65,10 +70,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     t0 = time.perf_counter()
     with single_thread():
         rows = run(a.train_dataset, a.dataset, feats, protocols=protocols, root=a.datasets_root,
-                   n_pairs=a.n_pairs, n_words=a.n_words, seed=a.seed, fit_frames=a.fit_frames, rho=a.rho,
-                   max_atoms=a.max_atoms, progress=not a.quiet)
+                   n_pairs=a.n_pairs, n_words=a.n_words, seed=a.seed, fit_frames=a.fit_frames, coding=a.coding,
+                   progress=not a.quiet)
     stem = Path(a.out)
-    settings = {k: v for k, v in vars(a).items() if k != "quiet"}
+    settings = {**{k: v for k, v in vars(a).items() if k not in ("quiet", "coding")},
+                "coding": dataclasses.asdict(a.coding)}
     write_json(stem.with_suffix(".json"), {"settings": settings, "rows": rows,
                                            "wall_s": round(time.perf_counter() - t0, 1)})
     write_csv(stem.with_suffix(".csv"), rows)
@@ -87,10 +93,12 @@ def _study(a: argparse.Namespace) -> int:
         rows = velocity_error_study(a.train_dataset, a.dataset, feats[0],
                                     sizes=[int(x) for x in a.sizes.split(",")],
                                     rhos=[float(x) for x in a.rhos.split(",")], root=a.datasets_root,
-                                    n_pairs=a.n_pairs, seed=a.seed, fit_frames=a.fit_frames, max_atoms=a.max_atoms,
+                                    n_pairs=a.n_pairs, seed=a.seed, fit_frames=a.fit_frames, coding=a.coding,
                                     progress=not a.quiet)
     stem = Path(a.out)
-    write_json(stem.with_suffix(".json"), {"settings": vars(a), "rows": rows,
+    write_json(stem.with_suffix(".json"), {"settings": {**{k: v for k, v in vars(a).items() if k != "coding"},
+                                                        "coding": dataclasses.asdict(a.coding)},
+                                           "rows": rows,
                                            "wall_s": round(time.perf_counter() - t0, 1)})
     write_csv(stem.with_suffix(".csv"), rows)
     plot_velocity_error(rows, str(stem.with_suffix(".png")))

@@ -41,7 +41,7 @@ def cosines(ctrl, A, rng, n=12):
 
 def test_interaction_matrix_servo_recovers_direction():
     rng, A, ds, dr = linear_words(0)
-    L = fit_interaction_matrix(ds, dr)
+    L = fit_interaction_matrix(ds, dr, 0.0)
     assert np.linalg.norm(L - A) < 0.05 * np.linalg.norm(A)
     full = InteractionMatrixServo((ds, dr), None, gain=1.0)
     assert np.mean(cosines(full, A, rng)) >= 0.95
@@ -91,7 +91,7 @@ def test_broyden_update_reduces_jacobian_error():
         errors.append(np.linalg.norm(J - A))
     assert np.all(np.diff(errors) <= 1e-12)  # never worse on a linear system
     assert errors[-1] < 0.05 * errors[0]
-    np.testing.assert_array_equal(broyden_update(J, np.ones(20), np.zeros(NDOF)), J)
+    np.testing.assert_array_equal(broyden_update(J, np.ones(20), np.zeros(NDOF), 0.5), J)
 
 
 def test_broyden_servo_adapts_online_and_resets_per_episode():
