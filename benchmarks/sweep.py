@@ -15,8 +15,8 @@ again next time) and ``cache/`` (demonstrations and dictionaries, named by conte
 
 Kill it at any point and start it again with the same arguments: finished episodes are kept and
 skipped, the rest run. A changed config gives the changed cells new hashes; their old rows stay
-in ``rows.jsonl`` and are ignored. The config schema, row format and hashing rules are in the
-docstring of :mod:`cloth_eval.sweep`.
+in ``rows.jsonl`` and are ignored. The config schema, row format and hashing rules are in
+``docs/evaluation.md`` ("Sweep configuration reference"); the code is the package :mod:`cloth_eval.sweep`.
 
 ``--backend local`` (default) runs ``--workers`` spawned processes (0: in this process);
 ``--backend ray`` runs the same rows as Ray tasks on a local instance with ``--workers`` CPUs, or

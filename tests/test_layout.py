@@ -11,7 +11,7 @@ LIBRARIES = ("cloth_envs", "how_policy", "cloth_eval")
 TOOLS = ("benchmarks", "scripts")
 MAX_LINES = 700
 # Modules still over MAX_LINES; the test fails when one of them shrinks under it or another grows over.
-OVERSIZE = {"cloth_eval/sweep.py"}
+OVERSIZE: set[str] = set()
 
 
 def _modules(packages: tuple[str, ...]) -> dict[str, Path]:

@@ -1,0 +1,134 @@
+"""``rows.jsonl``: row keys, sealed rows, the append-only store, the folder lock, reading rows back."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+from pathlib import Path
+from typing import Any, Iterable, Iterator, Mapping
+
+from cloth_eval.reports import json_default
+from cloth_eval.sweep.keys import ROW_FORMAT, digest
+from cloth_eval.sweep.plan import Plan
+
+KEY_FIELDS = ("task", "method", "condition", "seed", "config_hash")
+VOLATILE_FIELDS = ("wall_s", "latency_median_ms", "latency_first_ms", "finished_at", "backend", "git_revision",
+                   "row_sha256")
+"""Row fields that legitimately differ between two runs of the same row (times and bookkeeping)."""
+ROWS_FILE = "rows.jsonl"
+
+
+def row_key(row: Mapping[str, Any]) -> tuple:
+    return tuple(row[k] for k in KEY_FIELDS)
+
+
+def seal_row(row: Mapping[str, Any]) -> dict[str, Any]:
+    """The row with its format and SHA-256 (over every other field)."""
+    body = {k: v for k, v in row.items() if k != "row_sha256"}
+    body["format"] = ROW_FORMAT
+    return {**body, "row_sha256": digest(body)}
+
+
+class RowStore:
+    """The append-only ``rows.jsonl`` of a sweep folder; :meth:`open` reads it and repairs a
+    half-written last line; :meth:`append` writes one sealed row (flush + fsync)."""
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = Path(path)
+        self.rows: list[dict[str, Any]] = []
+        self.keys: set[tuple] = set()
+        self.repaired_bytes = 0
+        self.duplicates = 0
+
+    def open(self) -> "RowStore":
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if not self.path.exists():
+            self.path.touch()
+            _fsync_dir(self.path.parent)
+        data = self.path.read_bytes()
+        end = data.rfind(b"\n") + 1
+        if end < len(data):  # the last write was cut short: drop it, its episode runs again
+            self.repaired_bytes = len(data) - end
+            with open(self.path, "r+b") as fh:
+                fh.truncate(end)
+                fh.flush()
+                os.fsync(fh.fileno())
+        for lineno, line in enumerate(data[:end].splitlines(), 1):
+            if not line.strip():
+                continue
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"{self.path}:{lineno}: not a JSON row ({exc}); the file is damaged: "
+                                 "move it away or delete that line") from None
+            if not isinstance(row, dict) or row.get("format") != ROW_FORMAT:
+                raise ValueError(f"{self.path}:{lineno}: format {row.get('format') if isinstance(row, dict) else row!r}"
+                                 f", expected {ROW_FORMAT!r}")
+            if digest({k: v for k, v in row.items() if k != "row_sha256"}) != row.get("row_sha256"):
+                raise ValueError(f"{self.path}:{lineno}: row_sha256 does not match the row; the file is damaged")
+            k = row_key(row)
+            if k in self.keys:
+                self.duplicates += 1
+                continue
+            self.keys.add(k)
+            self.rows.append(row)
+        return self
+
+    def __contains__(self, key: tuple) -> bool:
+        return key in self.keys
+
+    def append(self, row: Mapping[str, Any]) -> dict[str, Any]:
+        row = seal_row(row)
+        line = json.dumps(row, default=json_default) + "\n"
+        with open(self.path, "a", encoding="utf-8") as fh:
+            fh.write(line)
+            fh.flush()
+            os.fsync(fh.fileno())
+        self.keys.add(row_key(row))
+        self.rows.append(row)
+        return row
+
+
+def _fsync_dir(path: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+@contextlib.contextmanager
+def folder_lock(out: Path) -> Iterator[None]:
+    """An exclusive ``flock`` on ``<out>/.sweep.lock`` (released by the kernel if the process dies)."""
+    import fcntl
+
+    out.mkdir(parents=True, exist_ok=True)
+    fh = open(out / ".sweep.lock", "a+")
+    try:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RuntimeError(f"another sweep is writing to {out} (it holds {out / '.sweep.lock'}); "
+                               "wait for it or use another --out") from None
+        yield
+    finally:
+        fh.close()
+
+
+def current_rows(plan: Plan, rows: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The rows whose key belongs to the plan (current config hashes and seeds), in plan order."""
+    keys = plan.keys()
+    by_key = {row_key(r): r for r in rows if row_key(r) in keys}
+    return [by_key[c.key(s)] for c in plan.cells for s in plan.seeds if c.key(s) in by_key]
+
+
+def read_rows(path: str | os.PathLike) -> list[dict[str, Any]]:
+    """Every valid row of a ``rows.jsonl`` (read only: a half-written last line is skipped, not cut)."""
+    rows = []
+    data = Path(path).read_bytes()
+    for line in data[: data.rfind(b"\n") + 1].splitlines():
+        if line.strip():
+            rows.append(json.loads(line))
+    return rows
