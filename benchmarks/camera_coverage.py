@@ -15,6 +15,8 @@ camera). A margin of 0 means it touches the border.
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import time
 
@@ -24,6 +26,7 @@ from cloth_envs.registry import TASKS, task_ids
 from cloth_envs.simulator import CAMERAS, VisualRandomization
 from cloth_eval.reports import write_json
 from cloth_eval.seeds import parse_seeds
+from cloth_eval.cli import run_cli
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -74,4 +77,4 @@ def main(argv: list[str] | None = None) -> list[dict]:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

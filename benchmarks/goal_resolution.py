@@ -17,6 +17,8 @@ convergence rule), which are chosen on validation seeds only.
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import math
 import time
@@ -27,6 +29,7 @@ from cloth_envs.simulator import CAMERAS
 from cloth_eval.goal_resolution import DEFAULT_SHIFTS, GoalResolution, goal_resolution
 from cloth_eval.reports import write_json
 from cloth_eval.seeds import parse_seeds
+from cloth_eval.cli import run_cli
 
 ROBOT_TASKS = "ClothFlatten-v0,ClothPlace-v0,ClothFold-v0"
 FORMAT = "cloth_servo_suite.goal_resolution/1"
@@ -98,4 +101,4 @@ def main(argv: list[str] | None = None) -> list[GoalResolution]:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -10,10 +10,13 @@ alike, so every panel shows the same frame.
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 from pathlib import Path
 
 import numpy as np
+from cloth_eval.cli import run_cli
 
 CAMERAS = ("main", "wide", "top")
 
@@ -95,4 +98,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+from cloth_eval.cli import run_cli
 
 SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",
           "controller": "benchmarks.perf_controller", "peer": "benchmarks.perf_peer",
@@ -33,4 +34,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -25,6 +25,8 @@ Usage::
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import time
 from typing import Callable
@@ -36,6 +38,7 @@ from benchmarks import records
 from how_policy.dictionary import build_dictionary
 from how_policy.policy import DictionaryServoPolicy
 from how_policy.settings import HowSettings
+from cloth_eval.cli import run_cli
 
 CODING_TARGET_MS = 1.5  # D ~ 3000, N = 500, one thread
 STEP_TARGET_MS = 3.0  # features (128x128) plus coding, N <= 500
@@ -235,4 +238,4 @@ def main(argv: list[str] | None = None) -> list[dict]:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -11,12 +11,15 @@ feature, pairs, clustering). Target: under 20 s a build.
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import time
 import warnings
 from pathlib import Path
 
 from benchmarks import records
+from cloth_eval.cli import run_cli
 
 TARGET_S = 20.0
 LEAD_PLACE = {"seeds": "0-59", "n_pairs": 15000, "n_words": 500, "pairs": "final", "local_stride": 3, "seed": 0}
@@ -68,4 +71,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -11,6 +11,8 @@ tasks), reset under 1 s. Every figure also goes into a JSON record (``--json``, 
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import multiprocessing as mp
 import resource
@@ -18,6 +20,7 @@ import time
 from typing import Any
 
 from benchmarks import records
+from cloth_eval.cli import run_cli
 
 STEP_TARGET = 30.0  # steps/s
 HUMAN_STEP_TARGET = 40.0  # steps/s, the human-in-the-loop tasks
@@ -109,4 +112,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -9,6 +9,8 @@ Usage::
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import time
 
@@ -19,6 +21,7 @@ from threadpoolctl import threadpool_limits
 from benchmarks import records
 from how_policy.features import make_feature
 from how_policy.features.synthetic import cloth_image, table_image
+from cloth_eval.cli import run_cli
 
 FEATURES = ["how", "hog", "color", "how+hog", "how+hog+color"]
 SIZES = [(128, 128), (480, 640)]
@@ -101,4 +104,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

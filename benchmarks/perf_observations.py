@@ -10,11 +10,14 @@ figures go into a JSON record (``--json``, see :mod:`benchmarks.records`).
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 from typing import Any
 
 from benchmarks import records
 from benchmarks.perf_envs import run_fresh
+from cloth_eval.cli import run_cli
 
 THREE_CAMERAS = ("main", "wide", "top")
 
@@ -55,4 +58,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -20,6 +20,8 @@ with rendering. Fold success on both: the fold metric below the task's 0.04 m.
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import time
 from typing import Any
@@ -27,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks import records
+from cloth_eval.cli import run_cli
 
 RATIO_TARGET = 3.0  # ours / PyBullet real-time factor, 12x12 with rendering
 RATIO_TARGET_COUNT = 12
@@ -187,4 +190,4 @@ def _settings_note() -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -19,6 +19,7 @@ import os
 import subprocess
 import sys
 import time
+from cloth_eval.cli import run_cli
 
 SCALING_TARGET = 1.8
 PPO_TARGET = 40.0
@@ -98,4 +99,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

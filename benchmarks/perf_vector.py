@@ -31,6 +31,7 @@ import subprocess
 import sys
 import time
 from typing import Any
+from cloth_eval.cli import run_cli
 
 METHODS = ("single", "cloth_vector", "async", "subproc")
 TARGET_RATIO = 1.8  # ClothVectorEnv, N = 2, 2 threads, against the single env (N = 1)
@@ -209,4 +210,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

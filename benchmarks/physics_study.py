@@ -22,6 +22,8 @@ Writes ``<out>.json`` (every figure) and ``<out>.md`` (the table).
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 import json
 import time
@@ -30,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from cloth_eval.cli import run_cli
 
 
 
@@ -177,4 +180,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -31,6 +31,7 @@ import shutil
 import sys
 from pathlib import Path
 from typing import Any, Mapping, Sequence
+from cloth_eval.cli import run_cli
 
 RESULTS = Path("benchmarks/results")
 STRIP_METHODS = ("how", "expert", "ppo")
@@ -264,4 +265,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

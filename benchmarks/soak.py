@@ -25,6 +25,7 @@ import traceback
 from typing import Any
 
 import numpy as np
+from cloth_eval.cli import run_cli
 
 ACTION_KINDS = ("uniform", "corners", "huge", "integer", "zeros", "flip")
 # (material, obs_mode) of the envs each worker cycles through, one episode each.
@@ -195,4 +196,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

@@ -31,6 +31,7 @@ import os
 import sys
 from pathlib import Path
 from typing import Sequence
+from cloth_eval.cli import run_cli
 
 CONFIGS = Path(__file__).resolve().parent / "configs"
 QUICK = CONFIGS / "quick.yml"
@@ -99,4 +100,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

@@ -29,6 +29,7 @@ from typing import Sequence
 from cloth_eval.dictionaries import build_from_trajectories, load_training_data
 from cloth_eval.episodes import single_thread
 from how_policy.dictionary import PAIRINGS
+from cloth_eval.cli import run_cli
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -73,4 +74,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

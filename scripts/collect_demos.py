@@ -18,6 +18,7 @@ from typing import Sequence
 from cloth_eval.datasets import DEFAULT_DATASETS, collect, load_dataset
 from cloth_eval.envs import parse_env_kwargs
 from cloth_eval.seeds import parse_seeds
+from cloth_eval.cli import run_cli
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -52,4 +53,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

@@ -34,6 +34,7 @@ from cloth_eval.episodes import evaluate, format_result
 from cloth_eval.policies import POLICIES, get_spec
 from cloth_eval.reports import write_csv, write_json
 from cloth_eval.seeds import TEST_SEEDS
+from cloth_eval.cli import run_cli
 
 PARAMETERS = {"dictionary", "model"}  # the flags that are registry parameters besides the settings
 
@@ -100,4 +101,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

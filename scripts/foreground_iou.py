@@ -21,6 +21,7 @@ from typing import Sequence
 
 from cloth_eval.foreground import foreground_iou
 from cloth_eval.reports import write_json
+from cloth_eval.cli import run_cli
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -44,4 +45,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_cli(main))

@@ -37,6 +37,7 @@ from cloth_eval.offline import (
 )
 from cloth_eval.reports import write_csv, write_json
 from how_policy.settings import Coding, HowSettings
+from cloth_eval.cli import run_cli
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -111,4 +112,4 @@ def _study(a: argparse.Namespace) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

@@ -8,6 +8,8 @@ Per task it writes ``<task>/strip.png`` (the goal images, then frames of the fir
 
 from __future__ import annotations
 
+import sys
+
 import argparse
 from pathlib import Path
 
@@ -22,6 +24,7 @@ from cloth_eval.plots import episode_strip
 from cloth_eval.reports import write_csv, write_json
 from cloth_eval.policies import make_policy
 from cloth_eval.seeds import parse_seeds
+from cloth_eval.cli import run_cli
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -59,4 +62,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

@@ -22,6 +22,7 @@ from typing import Sequence
 from cloth_eval.rl_models import ALGOS
 
 from cloth_eval.rl import train
+from cloth_eval.cli import run_cli
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -62,4 +63,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_cli(main))

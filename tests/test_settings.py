@@ -168,3 +168,15 @@ def test_a_rule_refuses_what_it_does_not_allow() -> None:
         Rule("number", 0.0, 1.0, low_open=True).parse("x")
     assert Rule("integer", 2, optional=True).allowed() == "None or an integer >= 2"
     assert Rule("number", 0.0, 0.5, low_open=True).allowed() == "a number in (0, 0.5]"
+
+
+def test_a_sweep_config_checks_each_tasks_settings_when_it_is_read() -> None:
+    from cloth_eval import sweep
+
+    config = {"name": "t", "tasks": ["ClothFold-v0", "ClothPlace-v0"], "seeds": "2000", "conditions": [{}],
+              "methods": [{"method": "how", "params": {"stall_speed": {"ClothFold-v0": 1.0, "ClothPlace-v0": 0.0}}}]}
+    with pytest.raises(ValueError, match=r"config methods\[0\].params \(ClothPlace-v0\): stall_speed must be a "
+                                         r"number in \(0, 1\], got 0"):
+        sweep.parse_config(config)
+    config["methods"][0]["params"] = {"stall_speed": {"ClothFold-v0": 1.0, "ClothPlace-v0": 0.5}}
+    assert sweep.parse_config(config).methods[0].params["stall_speed"]["ClothPlace-v0"] == 0.5

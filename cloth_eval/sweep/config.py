@@ -419,6 +419,11 @@ def _method_entry(i: int, data: Any, tasks: Sequence[str], dictionary: Dictionar
                          f"it takes {list(spec.params)}")
     for k, v in params.items():
         check_per_task(f"{where}.params.{k}", v, tasks)
+    for task in tasks:  # each task's settings, checked by the method's settings dataclass
+        try:
+            spec.check_params({k: per_task(v, task) for k, v in params.items()})
+        except ValueError as exc:
+            raise ValueError(f"config {where}.params ({task}): {exc}") from None
     required = [k for k in spec.required if k not in params and not (k == "dictionary" and method in SERVO_METHODS)]
     if required:
         raise ValueError(f"config {where}.params: method {method!r} needs {required}"
