@@ -71,7 +71,7 @@ def results_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Seq
 
 
 def offline_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    from cloth_eval.offline import format_tables
+    from benchmarks.offline_direction import format_tables
 
     return format_tables(rows)
 

@@ -4,7 +4,7 @@ The check behind the camera pose in ``assets/scene.xml``: every frame of every t
 expert must show the whole cloth and both robot grippers, also under ``randomize_visuals``' camera
 jitter. :func:`frame_view` measures one frame from MuJoCo's segmentation render (the cloth is the
 flex, each gripper its geoms) and by projecting the robot grippers' positions;
-:func:`cloth_eval.coverage.expert_coverage` runs a task's expert over seeds and sums the frames
+``benchmarks.camera_coverage.expert_coverage`` runs a task's expert over seeds and sums the frames
 up; ``python -m benchmarks.camera_coverage`` prints the table.
 
 A *margin* is in pixels: how many pixel rows/columns lie between an object and the nearest image

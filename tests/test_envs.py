@@ -415,7 +415,7 @@ def test_camera_sees_the_whole_work(env_id: str) -> None:
     # the 8 corners of randomize_visuals' camera jitter: the cloth's pixels in the segmentation
     # render stay off the image border and the robot grippers project inside it (the default
     # "main" camera loses the lifted cloth off the top in flatten and place: checked below).
-    from cloth_eval.coverage import expert_coverage
+    from benchmarks.camera_coverage import expert_coverage
     from cloth_envs.simulator import VisualRandomization
 
     jitter = VisualRandomization().camera_jitter

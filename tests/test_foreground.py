@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cloth_eval.envs import make_env
-from cloth_eval.foreground import iou
+from benchmarks.foreground_iou import iou
 from how_policy.features import feature_from_config, make_feature, upgrade_config
 from how_policy.features.synthetic import cloth_image, table_image
 

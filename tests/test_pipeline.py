@@ -132,7 +132,7 @@ def test_how_policy_actions(data):
 
 
 def test_offline_direction_protocols_and_baselines(data):
-    from cloth_eval import offline
+    from benchmarks import offline_direction as offline
 
     rows = offline.run([str(data["train"])], [str(data["test"])], ["hog", "how+hog"], n_pairs=120, n_words=16,
                        fit_frames=8, progress=False)
@@ -154,7 +154,7 @@ def test_offline_direction_protocols_and_baselines(data):
 
 
 def test_offline_baselines_on_synthetic_queries():
-    from cloth_eval.offline import Queries, constant_direction, hit_rate, nearest_directions
+    from benchmarks.offline_direction import Queries, constant_direction, hit_rate, nearest_directions
 
     rng = np.random.default_rng(0)
     A = rng.normal(size=(6, 20))  # a linear image model: s = r A
@@ -239,7 +239,7 @@ def test_evaluate_cli_env_kwargs_reach_the_env(tmp_path):
 
 
 def test_velocity_error_study(data, tmp_path):
-    from cloth_eval.offline import plot_velocity_error, velocity_error_study
+    from benchmarks.offline_direction import plot_velocity_error, velocity_error_study
 
     rows = velocity_error_study([str(data["train"])], [str(data["test"])], "hog", sizes=(4, 16), rhos=(0.05, 0.3),
                                 n_pairs=60, fit_frames=8, progress=False)
@@ -266,7 +266,7 @@ def test_collect_records_env_kwargs_and_regenerates_goals_with_them(tmp_path):
 
 
 def test_goal_resolution_curve_and_expert_error():
-    from cloth_eval.goal_resolution import goal_resolution
+    from benchmarks.goal_resolution import goal_resolution
 
     r = goal_resolution("ClothPlace-v0", [500], shifts=(0.01, 0.03, 0.08), env_kwargs={"camera": "wide"})
     errors = np.array(r.shift_errors)
@@ -283,7 +283,7 @@ def test_goal_resolution_curve_and_expert_error():
 
 
 def test_goal_resolution_equivalent_shift_interpolates():
-    from cloth_eval.goal_resolution import _equivalent_shift
+    from benchmarks.goal_resolution import _equivalent_shift
 
     assert _equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.3) == pytest.approx(0.015)
     assert _equivalent_shift([0.01, 0.02], [0.2, 0.4], 0.1) == pytest.approx(0.005)

@@ -1,4 +1,16 @@
-"""How well the features' foreground segmentation finds the cloth: IoU against MuJoCo's segmentation render.
+"""Foreground segmentation against MuJoCo's segmentation render: background subtraction and colour GMM.
+
+    python -m benchmarks.foreground_iou [--frames 100] [--seeds-from 2000] [--out outputs/foreground_iou.json]
+
+Collects ``--frames`` frames with ``randomize_visuals=True`` along expert episodes of ClothFlatten-v0,
+ClothPlace-v0 and ClothFold-v0 (4 evenly spaced steps per episode, seeds from ``--seeds-from``: the
+held-out test range by default; tune on the validation range 500-1999), and scores, per frame, the IoU of
+the HOW feature's foreground mask against ``sim.cloth_mask`` for ``segmentation="mog2"`` (given each
+episode's ``background_image``) and ``"gmm"`` (fitted per task on 64 frames of default-visual expert
+episodes, seeds 0-3, as a dictionary's feature is). Writes the summary (min, mean, median, share of frames
+>= 0.95; all pixels and without the gripper pixels) and every frame's figures as JSON.
+
+How well the features' foreground segmentation finds the cloth: IoU against MuJoCo's segmentation render.
 
 :func:`collect_frames` runs the scripted expert on the robot-only tasks and keeps, at evenly spaced steps
 of each episode, the observation image, the episode's ``background_image`` (reset info), the ground-truth
@@ -17,11 +29,18 @@ measures what the grippers cost.
 
 from __future__ import annotations
 
+import argparse
+import json
+import sys
 import time
 from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
+
+from cloth_eval.cli import run_cli
+from cloth_eval.reports import write_json
+
 
 ROBOT_TASKS = ("ClothFlatten-v0", "ClothPlace-v0", "ClothFold-v0")
 TARGET_IOU = 0.95
@@ -172,3 +191,27 @@ def foreground_iou(n_frames: int = 100, seeds_from: int = 2000, frames_per_episo
         "seconds": round(time.perf_counter() - t0, 1),
     }
     return result
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--frames", type=int, default=100)
+    p.add_argument("--seeds-from", type=int, default=2000, help="first episode seed (default: the test range)")
+    p.add_argument("--out", default="outputs/foreground_iou.json")
+    p.add_argument("--quiet", action="store_true")
+    a = p.parse_args(argv)
+    if a.frames < 1:
+        p.error(f"--frames must be >= 1, got {a.frames}")
+    result = foreground_iou(a.frames, a.seeds_from, progress=not a.quiet)
+    write_json(a.out, result)
+    if not a.quiet:
+        for name, s in result["summary"].items():
+            print(f"{name}: IoU {json.dumps({k: round(v, 4) for k, v in s['iou'].items()})}; without grippers "
+                  f"{json.dumps({k: round(v, 4) for k, v in s['iou_without_grippers'].items()})}")
+        print(f"wrote {a.out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli(main))
