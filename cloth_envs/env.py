@@ -114,8 +114,7 @@ class ClothEnv(gym.Env, EzPickle):
         ``solver_tolerance``, ``solver_iterations``).
     :param camera: ``"main"`` (default) or ``"wide"``: a camera that shows the whole cloth and both
         robot grippers in every frame of every task's expert (also under the camera jitter of
-        ``randomize_visuals``), at the cost of a smaller cloth (5-12% of the pixels against 10-19%;
-        ``python -m benchmarks.camera_coverage``).
+        ``randomize_visuals``), at the cost of a smaller cloth in the image.
     :param goal_settle: seconds of physics (gravity, contact, the grippers held at the goal's
         positions) applied to each goal configuration before its image is rendered, so that the
         goal image shows a shape the cloth can take rather than the rigid geometry; goals marked

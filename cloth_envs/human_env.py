@@ -21,14 +21,16 @@ class HumanClothEnv(ClothEnv):
     gives the person's possible intentions (:meth:`_intentions`). The hands are mocap grippers with
     a visible palm, fingers and forearm (:func:`cloth_envs.simulator.human_hand`); ``rgb``
     observations show them, and only ``obs_mode="state"`` contains their positions (the first
-    entries of the state vector are every gripper: the robot's, then the hands).
+    entries of the state vector are every gripper: the robot's, then the hands). Goal images are
+    not settled by default here (``default_goal_settle = 0``; ``goal_settle`` sets it).
+
+    Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
 
     :param human: ``None`` for the task's :class:`~cloth_envs.human.ScriptedHuman`, or a callable
         ``human(t, state, rng) -> (n_hands, 3)`` hand targets (see :mod:`cloth_envs.human`); its
         output must be finite, of that shape and inside the workspace, or ``step`` raises.
     :param human_speed: pace multiplier of the scripted human (2: twice as fast).
     :param human_noise: tremor multiplier of the scripted human (0: none).
-    Goal images are not settled by default here (``default_goal_settle = 0``; ``goal_settle`` sets it).
     """
 
     human_keypoints: ClassVar[tuple[str, ...]] = ()

@@ -62,9 +62,11 @@ TASKS: dict[str, TaskSpec] = {
                  tags=("robot", "table")),
     )
 }
+"""Every task by Gymnasium id, in the paper's benchmark order: a :class:`TaskSpec` each."""
 
 
 def register_all() -> None:
+    """Register every task of :data:`TASKS` with Gymnasium (``import cloth_envs`` does)."""
     for spec in TASKS.values():
         register(id=spec.env_id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps,
                  # A string (the spec stays serialisable, e.g. for Minari): cloth_envs.vector resolves

@@ -44,10 +44,11 @@ class ClothFlattenEnv(ClothEnv):
       the lay-down, beyond the goal; there is no ``lifted`` goal, since the crumpled cloth is
       lifted with its corners together).
 
+    Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
+
     :param success_threshold: coverage counted as success.
     :param crumple_height: (low, high) height range the corners are lifted to while crumpling, m.
     :param yaw_noise: half-range of the random rotation of the cloth before the crumple, radians.
-    Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
     default_material = "stretchable"

@@ -40,14 +40,13 @@ class ClothFoldEnv(ClothEnv):
       ``lifted`` (turned 45 degrees about the crease), ``upright`` (90 degrees) and ``over`` (laid
       over but slid 4 cm past the fold, its held edge 3 cm up).
 
-    Version history: v0 sequence goals were lifted, upright, folded; ``over`` was added before
-    ``folded`` (a servo that knows every goal's r* went from 0% to 100% success on validation
-    seeds 500-509, normalized performance +0.74 to +0.92).
+    Version history: v0, first release.
+
+    Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
 
     :param success_threshold: fold distance counted as success, metres.
     :param position_noise: half-range of the random start offset, metres.
     :param yaw_noise: half-range of the random start rotation, radians.
-    Other arguments: see :class:`cloth_envs.env.ClothEnv`.
     """
 
     default_material = "stretchable"

@@ -51,11 +51,12 @@ class ClothHumanFoldEnv(HumanClothEnv):
     - Goal: hidden (``goal_mode="set"``): one goal per intention of the person, the towel folded
       at that intention's meeting place with the hands there; the current goal is the nearest.
 
+    Version history: v0, first release.
+
+    Its own keywords (the others: :class:`~cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`):
+
     :param success_threshold: pair distance counted as success, metres.
     :param position_noise: half-range of the random offset of the held towel, metres.
-    Other arguments: see :class:`cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
-
-    Version history: v0, first release.
     """
 
     default_material = "towel"

@@ -54,11 +54,12 @@ class ClothHumanShirtEnv(HumanClothEnv):
 
     ``cloth_size`` and ``cloth_count`` set the grid spacing, ``cloth_size / (cloth_count - 1)``.
 
+    Version history: v0, first release.
+
+    Its own keywords (the others: :class:`~cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`):
+
     :param position_noise: half-range of the random start offset, metres.
     :param yaw_noise: half-range of the random start turn, radians.
-    Other arguments: see :class:`cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
-
-    Version history: v0, first release.
     """
 
     default_material = "stretchable"

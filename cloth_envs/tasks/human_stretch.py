@@ -66,12 +66,13 @@ class ClothHumanStretchEnv(HumanClothEnv):
     - Goal: ``goal_mode="single"``, the stretched sheet at its reset pose (the person's hands where
       they started).
 
+    Version history: v0, first release.
+
+    Its own keywords (the others: :class:`~cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`):
+
     :param tolerance: shape deviation counted as keeping the shape, metres.
     :param grace_steps: steps at the start not counted (the first second).
     :param position_noise: half-range of the random offset of the held sheet, metres.
-    Other arguments: see :class:`cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`.
-
-    Version history: v0, first release.
     """
 
     default_material = "unstretchable"

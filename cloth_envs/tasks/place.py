@@ -37,23 +37,17 @@ class ClothPlaceEnv(ClothEnv):
       adds ``lifted`` (hanging above where it is held) and ``carried`` (hanging above the start of
       the lay-down beyond the target).
 
+    Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
+
     :param success_threshold: placement distance counted as success, metres.
     :param target_range: half-range of the target centre on the table, metres.
     :param yaw_range: half-range of start and target rotation, radians.
     :param intermediate_goals: the goals of ``goal_mode="sequence"`` before ``placed``, from
         ``("lifted", "carried")`` in that order. ``("carried",)`` (as ClothFlatten-v0's sequence)
-        leaves out the lift straight up: the cloth already hangs at reset, and a servo that lifts
-        first and then carries spends about 15 of its 100 steps on it (the dictionary servo of the
-        servo profile reached the last goal at steps 33-58 with the lift, 12-48 without, on
-        validation seeds 500-539).
+        leaves out the lift straight up (the cloth already hangs at reset).
     :param carried_overshoot: how far beyond the target the ``carried`` goal holds the edge, in cloth
-        lengths (the start of the lay-down; the scripted expert's own waypoints keep 1.3, where it
-        laid the cloth best). A servo that reaches the carried goal only roughly lays the cloth better
-        from a nearer one: the dictionary servo of the servo profile (validation seeds 500-559,
-        dictionary seeds 0 / 1) succeeded in 40.5 / 53 / 55.5 / 53 / 51 / 41 of 60 episodes (mean of
-        the two) at 0.9 / 1.0 / 1.1 / 1.2 / 1.3 / 1.5; its failures at 1.3 left the carried goal 13-16 cm
-        too low, and the cloth was laid short of its length.
-    Other arguments: see :class:`cloth_envs.env.ClothEnv`.
+        lengths, from 0.5 to 2 (the start of the lay-down; the scripted expert's own waypoints keep
+        1.3 whatever it is).
     """
 
     default_material = "stretchable"

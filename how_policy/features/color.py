@@ -21,7 +21,9 @@ __all__ = ["ColorBlock"]
 class ColorBlock(FeatureBlock):
     """Hue-saturation histogram of the cloth pixels.
 
-    :param color_bins: (hue bins, saturation bins).
+    Keywords (``**params``; the defaults are ``PARAMS``):
+
+    - ``color_bins``: (hue bins, saturation bins).
     """
 
     name: ClassVar[str] = "color"

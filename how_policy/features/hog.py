@@ -19,11 +19,13 @@ __all__ = ["HOGBlock"]
 class HOGBlock(FeatureBlock):
     """Histogram of oriented gradients on a ``hog_size`` x ``hog_size`` grayscale resize.
 
-    :param hog_size: side of the square resize (and of the HOG window), in pixels.
-    :param hog_cell: cell side in pixels.
-    :param hog_block_cells: block side in cells.
-    :param hog_stride_cells: block stride in cells.
-    :param hog_bins: orientation bins.
+    Keywords (``**params``; the defaults are ``PARAMS``):
+
+    - ``hog_size``: side of the square resize (and of the HOG window), in pixels.
+    - ``hog_cell``: cell side in pixels.
+    - ``hog_block_cells``: block side in cells.
+    - ``hog_stride_cells``: block stride in cells.
+    - ``hog_bins``: orientation bins.
     """
 
     name: ClassVar[str] = "hog"

@@ -21,15 +21,17 @@ __all__ = ["HOWBlock"]
 class HOWBlock(FeatureBlock):
     """Histogram-of-oriented-wrinkles block.
 
-    :param wavelengths: Gabor wavelengths in pixels of a 128-px image (scaled with ``min(H, W) / 128``).
-    :param orientations: number of orientations over 180 degrees, or angles in degrees.
-    :param sigma: Gaussian standard deviation as a multiple of the wavelength.
-    :param gamma: spatial aspect ratio of the Gabor envelope.
-    :param kernel_radius: reference kernel half-size in envelope standard deviations.
-    :param window_sigmas: fast path spectral box half-width in frequency standard deviations.
-    :param samples_per_cell: fast path minimum samples per finest-grid cell and axis.
-    :param grids: grid sizes of the histograms.
-    :param method: ``"fast"`` (spectral windows) or ``"reference"`` (``cv2.filter2D`` at full resolution).
+    Keywords (``**params``; the defaults are ``PARAMS``):
+
+    - ``wavelengths``: Gabor wavelengths in pixels of a 128-px image (scaled with ``min(H, W) / 128``).
+    - ``orientations``: number of orientations over 180 degrees, or angles in degrees.
+    - ``sigma``: Gaussian standard deviation as a multiple of the wavelength.
+    - ``gamma``: spatial aspect ratio of the Gabor envelope.
+    - ``kernel_radius``: reference kernel half-size in envelope standard deviations.
+    - ``window_sigmas``: fast path spectral box half-width in frequency standard deviations.
+    - ``samples_per_cell``: fast path minimum samples per finest-grid cell and axis.
+    - ``grids``: grid sizes of the histograms.
+    - ``method``: ``"fast"`` (spectral windows) or ``"reference"`` (``cv2.filter2D`` at full resolution).
     """
 
     name: ClassVar[str] = "how"
