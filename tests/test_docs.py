@@ -31,6 +31,8 @@ def _load_hook(name: str):
 
 env_reference = _load_hook("env_reference")
 repo_links = _load_hook("repo_links")
+settings_reference = _load_hook("settings_reference")
+GENERATED = {env_reference.GENERATED_PAGE, settings_reference.GENERATED_PAGE}
 
 
 def _accepted_keywords(env_class: type) -> set[str]:
@@ -117,8 +119,8 @@ def _nav_pages(entries) -> list[str]:
 def test_every_nav_page_exists() -> None:
     config = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
     pages = _nav_pages(config["nav"])
-    assert env_reference.GENERATED_PAGE in pages
-    missing = [p for p in pages if p != env_reference.GENERATED_PAGE and not (DOCS / p).is_file()]
+    assert GENERATED <= set(pages)
+    missing = [p for p in pages if p not in GENERATED and not (DOCS / p).is_file()]
     assert missing == []
     # Every page is in the nav (MkDocs only reports the others at INFO level).
     written = {p.relative_to(DOCS).as_posix() for p in DOCS.rglob("*.md")}
@@ -159,7 +161,7 @@ def test_the_pages_relative_links_point_at_files() -> None:
             if not target or repo_links.SCHEME.match(target):
                 continue
             path = (page.parent / target).resolve()
-            if not path.is_file() and path != DOCS / env_reference.GENERATED_PAGE:
+            if not path.is_file() and path not in {DOCS / g for g in GENERATED}:
                 broken.append(f"{page.relative_to(ROOT)}: {target}")
     assert broken == []
 
@@ -169,3 +171,12 @@ def test_the_home_page_takes_existing_readme_sections() -> None:
     titles = repo_links.README_SECTION.findall((DOCS / "index.md").read_text())
     assert titles == ["Quick start", "Tasks"]
     assert all(repo_links.readme_section(readme, title) for title in titles)
+
+
+def test_the_settings_reference_lists_every_servo_setting() -> None:
+    from how_policy.settings import BroydenSettings, HowSettings, InteractionSettings
+
+    page = settings_reference.settings_reference_markdown()
+    for cls in (HowSettings, InteractionSettings, BroydenSettings):
+        for s in cls.settings():
+            assert f"| `{s.name}` | {s.group} |" in page and s.rule.allowed() in page
