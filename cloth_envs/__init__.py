@@ -8,7 +8,7 @@ import os
 # Headless offscreen rendering by default (Mesa llvmpipe works without a GPU); set MUJOCO_GL to override.
 os.environ.setdefault("MUJOCO_GL", "egl")
 # Mesa llvmpipe without worker threads: a process that rendered can then fork workers (with the
-# threads, a forked child deadlocks at its first render). Measured reason in cloth_envs.simulator.
+# threads, a forked child deadlocks at its first render; see cloth_envs.simulator).
 os.environ.setdefault("LP_NUM_THREADS", "0")
 
 from cloth_envs.env import ClothEnv  # noqa: E402

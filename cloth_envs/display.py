@@ -1,8 +1,7 @@
 """On-screen viewing: the display check shared by ``render_mode="human"`` and ``cloth_envs.view``.
 
 Both need a window system. Without one, MuJoCo's GLFW fails deep inside with "Failed to create
-window" (measured on the headless CI machine kind); :func:`require_display` fails first with a
-message that says what to do instead.
+window"; :func:`require_display` fails first with a message that says what to do instead.
 """
 
 from __future__ import annotations
@@ -80,7 +79,7 @@ class PassiveViewer:
         if self._handle is not None:
             self._handle.close()
             # Wait for the viewer's thread to tear its window down: exiting while it still runs
-            # raced GLFW's atexit terminate and aborted in libGLdispatch (1 of 4 runs under Xvfb).
+            # races GLFW's atexit terminate and can abort in libGLdispatch.
             for thread in self._threads:
                 thread.join(timeout=5.0)
             self._handle = None

@@ -246,7 +246,7 @@ def load(env_id: str, seed: int | None = None, **env_kwargs: Any) -> ClothEnviro
         raise ValueError(f"seed={seed!r} must be None or a non-negative int")
     physics = ClothPhysics(gym.make(env_id, **env_kwargs))
     # The time limit is the Gymnasium TimeLimit's (a truncation); legacy_step=False because
-    # dm_control's legacy step applies mocap targets one substep late (1.5 mm drift over 300 steps).
+    # dm_control's legacy step applies mocap targets one substep late.
     return ClothEnvironment(physics, ClothTask(seed=seed), n_sub_steps=1, legacy_step=False)
 
 

@@ -1,11 +1,10 @@
 """A second EGL display, so that renders in two threads do not queue for one software rasteriser.
 
 Mesa's llvmpipe keeps one rasteriser per *screen*, i.e. per EGL display, behind one mutex: two
-threads rendering with two contexts of MuJoCo's display take turns (measured on 2 cores, 128x128
-ClothFold-v0 frames, mjr_render + mjr_readPixels: 1.12-1.27x the rate of one thread). A context on a
-second display of the same driver (Mesa's surfaceless platform beside MuJoCo's device platform)
-has its own rasteriser: 1.66-1.71x, and the same pixels (both are llvmpipe;
-``tests/test_vector.py`` compares the observations with single envs bit for bit).
+threads rendering with two contexts of MuJoCo's display take turns. A context on a second display
+of the same driver (Mesa's surfaceless platform beside MuJoCo's device platform) has its own
+rasteriser, and gives the same pixels (both are llvmpipe; ``tests/test_vector.py`` compares the
+observations with single envs bit for bit). The speed-ups are in ``docs/environments.md``.
 
 :class:`cloth_envs.vector.ClothVectorEnv` gives its second lane this display
 (:meth:`ClothSimulator.set_render_display`); a single env never uses it. Where there is no such

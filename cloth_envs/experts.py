@@ -20,8 +20,7 @@ def lay_down_waypoints(current: np.ndarray, goal: np.ndarray, toward_far_edge: n
 
     The hanging cloth touches the table first at the far side; moving the held edge back to its goal
     while lowering it lays the cloth down behind it. Starting ``overshoot`` cloth lengths beyond
-    the goal drags the laid part taut (1.3 and the highest lift measured best: coverage about 1.0
-    on stretchable cloth, against 0.7-0.8 at 0.9).
+    the goal drags the laid part taut.
 
     :param current: (2, 3) gripper positions now.
     :param goal: (2, 3) goal positions of the held corners.

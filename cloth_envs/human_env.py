@@ -37,7 +37,7 @@ class HumanClothEnv(ClothEnv):
     human_side: ClassVar[tuple[float, float]] = (0.0, 1.0)
     intentions: ClassVar[tuple[Intention, ...]] = ()  # what the person may do (hand offsets)
     _episode_state_attrs = ClothEnv._episode_state_attrs + ("_human_rng", "_human_start", "_human_episode")
-    default_goal_settle: ClassVar[float] = 0.0  # the human tasks' published figures predate settled goal images
+    default_goal_settle: ClassVar[float] = 0.0  # unsettled, as in the human tasks' published figures
 
     def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
                  **kwargs: Any) -> None:

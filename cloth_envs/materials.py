@@ -29,8 +29,8 @@ class Material:
     friction: float = 1.0
 
     def __post_init__(self) -> None:
-        # Measured before these checks: young=nan or < 0 built a cloth with no elasticity, young=0
-        # raised ZeroDivisionError at reset, negative damping made every episode unstable at step 0.
+        # Values outside these ranges build a broken cloth (no elasticity, a reset that raises, or
+        # an episode unstable from its first step).
         for name in ("young", "thickness", "mass"):
             object.__setattr__(self, name, check_positive(f"Material.{name}", getattr(self, name)))
         for name in ("damping", "friction"):
@@ -65,7 +65,6 @@ class Randomization:
 
     def __post_init__(self) -> None:
         # Scales are drawn log-uniformly, so they must be > 0; friction is absolute, >= 0.
-        # (Before: bad bounds surfaced as a numpy OverflowError at reset.)
         for name in ("young_scale", "damping_scale", "mass_scale"):
             object.__setattr__(self, name, check_range(f"Randomization.{name}", getattr(self, name)))
         object.__setattr__(self, "friction", check_range("Randomization.friction", self.friction, strict=False))

@@ -35,14 +35,12 @@ _DIVERGENCE_WARNINGS = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoc
 
 # Fork after rendering. Mesa's software rasteriser (llvmpipe) starts worker threads ("llvmpipe-N")
 # with the first GL context; a child forked while they exist inherits their locks but not the
-# threads, and its first render waits forever on a futex in swrast_dri.so (reproduced: gym.make_vec
-# ("ClothFold-v0", 2, vectorization_mode="async") after one env.reset() hangs). Closing the
-# renderers before the fork does not help (the thread pool outlives them; measured: still hangs).
-# LP_NUM_THREADS=0 (rasterise in the calling thread; cloth_envs sets it by default) removes the
-# threads, and forked workers then work. Measured on 2 cores, one render: 128x128 0.75 ms with it
-# against 0.90 ms without; 480x640 3.2 ms against 2.9 ms. For a process that still forks while such
-# threads exist (LP_NUM_THREADS set by the user, or mujoco rendered before cloth_envs was imported)
-# the child's render raises at once instead of hanging.
+# threads, and its first render waits forever on a futex in swrast_dri.so. Closing the renderers
+# before the fork does not help (the thread pool outlives them). LP_NUM_THREADS=0 (rasterise in the
+# calling thread; cloth_envs sets it by default) removes the threads, and forked workers then work
+# (render times with and without it: docs/environments.md). For a process that still forks while
+# such threads exist (LP_NUM_THREADS set by the user, or mujoco rendered before cloth_envs was
+# imported) the child's render raises at once instead of hanging.
 _LLVMPIPE_THREADS_AT_FORK = 0
 
 
@@ -222,11 +220,8 @@ class SimConfig:
     mesh: ClothMesh = field(default_factory=square_grid)
     material: Material | str = "unstretchable"
     grippers: tuple[GripperSpec, ...] = ROBOT_GRIPPERS
-    # The default physics, chosen by benchmarks/physics_study.py (benchmarks/results/physics_study.md):
-    # 0.025 s x 4 substeps per 10 Hz control step with CG tolerance 1e-4 ran the expert 1.7-3.3x
-    # faster than 0.01 s x 10 at 1e-5 (fold 3.3x), every expert still succeeding, particles within
-    # 0.8 cm (mean) of the reference trajectories, no unstable soak episode; 0.05 s x 2 broke the
-    # flatten expert.
+    # The default physics (0.025 s x 4 substeps per 10 Hz control step, CG tolerance 1e-4), chosen by
+    # benchmarks/physics_study.py (benchmarks/results/physics_study.md; figures in docs/environments.md).
     timestep: float = 0.025
     vertex_radius: float = 0.004
     self_collision: bool = True
@@ -314,7 +309,7 @@ class ClothSimulator:
                                         name2=vertex_body(vertex))
                 eq.active = False
                 eq.data[:3] = 0.0  # anchor at the gripper's origin (MjSpec's default is (0, 1, 0))
-                # A stiff impedance: the default one lets a hanging cloth sag 1.2 cm out of the grasp.
+                # A stiff impedance: the default one lets a hanging cloth sag out of the grasp.
                 eq.solimp[:3] = [0.99, 0.999, 0.001]
         return scene
 
@@ -575,8 +570,7 @@ class ClothSimulator:
         """(3, 3) homography from the table plane at the flat cloth's height (world x, y in metres) to
         the pixels (column, row) of a ``height`` x ``width`` render, for the camera at its nominal
         pose: a robot's camera calibration, which knows nothing of ``randomize_visuals``' camera
-        jitter (its 1 cm moved the wide camera's 128x128 image of the table by up to 1.2 pixels,
-        ClothPlace-v0 seed 3)."""
+        jitter."""
         check_image_size(height, width)
         m, cam = self.model, self.camera_id
         if m.cam_bodyid[cam] != 0 or m.cam_mode[cam] != mujoco.mjtCamLight.mjCAMLIGHT_FIXED:

@@ -17,19 +17,12 @@ before any physics runs); then each env's physics, goal update, info and image r
 *lane*, a single-thread executor: env i lives in lane ``i % num_threads`` and is built, reset,
 stepped, rendered and closed there only. An EGL context belongs to the thread that made it
 current (MuJoCo's renderer makes it current on every render and never releases it), so pinning
-each env to one thread lets the renders run in parallel too: ``mj_step`` releases the GIL
-(measured: 100 substeps of two ClothFold envs, 1.7-1.9x faster in 2 threads than one after the
-other), and so does the render; odd lanes render on a second EGL display (:mod:`cloth_envs.egl`),
-since llvmpipe rasterises one display's frames one at a time (two 128x128 renders in two threads:
-1.1-1.3x on one display, 1.7x on two). Each env has its own
-MjModel and MjData and runs exactly the code of a single env (hence identical results). What
-remains serial is the Python of each step (targets, goals, infos, batching), which holds the GIL.
-
-``mujoco.rollout`` was the other route, not taken: it returns states of ``mjSTATE_FULLPHYSICS``
-(no grasp switches) and no final warmstart, it cannot stop at the first unstable substep as
-:meth:`ClothSimulator.step` does, and a first try (mocap positions as controls, the initial
-warmstart given) did not reproduce ``mj_step``'s states (max difference 0.2 after 20 substeps;
-the cause was not pursued, since the threads above are exact by construction).
+each env to one thread lets the renders run in parallel too: ``mj_step`` releases the GIL, and
+so does the render; odd lanes render on a second EGL display (:mod:`cloth_envs.egl`), since
+llvmpipe rasterises one display's frames one at a time. Each env has its own MjModel and MjData
+and runs exactly the code of a single env (hence identical results). What remains serial is the
+Python of each step (targets, goals, infos, batching), which holds the GIL. The speed-ups, and why
+``mujoco.rollout`` is not used, are in ``docs/environments.md`` ("Batched vector env").
 """
 
 from __future__ import annotations
@@ -146,7 +139,7 @@ class ClothVectorEnv(VectorEnv):
         if not self._lanes or len(cloth) < 2:
             return [self._finish(i, _physics_and_finish(env, t)) for i, env, t in zip(indices, cloth, targets)]
         # Each env's physics, goal update, info and image run in its lane: mj_step and the render
-        # release the GIL (two renders in two threads: 1.86x one after the other, measured).
+        # release the GIL.
         futures = [self._lanes[i % len(self._lanes)].submit(_physics_and_finish, env, t)
                    for i, env, t in zip(indices, cloth, targets)]
         return [self._finish(i, f.result()) for i, f in zip(indices, futures)]

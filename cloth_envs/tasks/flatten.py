@@ -15,9 +15,9 @@ from cloth_envs.validation import check_interval, check_nonnegative, check_range
 
 HELD = ("corner_mm", "corner_pm")  # the edge nearest the camera
 FAR = ("corner_mp", "corner_pp")
-# Mean particle distance (m) at which a goal counts as reached: the expert's flattened cloth ends
-# 2.3-2.6 cm from the exact flat goal (3 seeds); a hanging cloth swings and stretches, passing
-# 4.5-5 cm from the straight-down geometry, while a cloth on the table is more than 20 cm from it.
+# Mean particle distance (m) at which a goal counts as reached: above what the expert's flattened
+# cloth keeps from the flat goal and a hanging cloth from the straight-down geometry, far below a
+# cloth on the table's distance to it (figures in docs/environments.md).
 GOAL_TOLERANCE = 0.035
 LIFT_TOLERANCE = 0.06
 

@@ -86,8 +86,7 @@ class ClothFoldEnv(ClothEnv):
     def _over(self, final: Goal) -> Goal:
         """``over``: the moving half laid on the other but slid ``OVERSHOOT`` beyond it (along the
         held corners' path), its held edge ``OVER_HEIGHT`` above the table; laying the half down
-        from there and pulling it back leaves it flat (measured with a servo that knows every goal's
-        r*: without this goal the fold stalls at normalized performance +0.74 and 0% success)."""
+        from there and pulling it back leaves it flat."""
         start = self._flat[[self.sim.mesh.keypoints[k] for k in HELD]]
         path = (final.robot_grippers - start)[:, :2].mean(axis=0)
         shift = np.append(OVERSHOOT * path / np.linalg.norm(path), 0.0)

@@ -15,9 +15,9 @@ from cloth_envs.validation import check_nonnegative
 
 ROBOT_HELD = ("left_sleeve", "right_sleeve")
 HUMAN_HELD = ("hem_center",)
-# Mean particle distance (m) at which a goal of the sequence counts as reached. Measured under the
-# scripted expert with the person tugging: it passes 1-2 cm from each goal; the next goal of the
-# sequence starts at least 3 cm away.
+# Mean particle distance (m) at which a goal of the sequence counts as reached: above what the
+# scripted expert passes each goal by with the person tugging, below the distance to the next goal
+# (figures in docs/environments.md).
 GOAL_TOLERANCE = 0.025
 # The person tugs the hem (offsets of the hand, m) and puts it back, at their own pace.
 INTENTIONS = (

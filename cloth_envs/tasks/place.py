@@ -58,8 +58,8 @@ class ClothPlaceEnv(ClothEnv):
                  carried_overshoot: float = LAY_DOWN_OVERSHOOT, **kwargs: Any) -> None:
         success_threshold = check_positive("success_threshold", success_threshold)
         # The target is redrawn until it lies > 8 cm from the start: below a half-range of
-        # 0.08 / (2 sqrt 2) = 0.028 m reset looped forever. Measured share of accepted draws: 3e-5 at
-        # 0.03, 0.15 at 0.05, 0.74 at the default 0.12. 0.3 keeps the cloth on the 0.9 m workspace.
+        # 0.08 / (2 sqrt 2) = 0.028 m no draw is accepted, and near it few are (0.05 is the floor).
+        # 0.3 keeps the cloth on the 0.9 m workspace.
         target_range = check_interval("target_range", target_range, 0.05, 0.3)
         yaw_range = check_nonnegative("yaw_range", yaw_range)
         intermediate_goals = check_lay_down_stages("intermediate_goals", intermediate_goals)
