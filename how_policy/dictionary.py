@@ -57,7 +57,7 @@ from .validation import check_float_array, canonical_json, feature_config_of
 __all__ = ["FORMAT_VERSION", "LOCAL_ARRAYS", "PAIRINGS", "VisualFeedbackDictionary", "build_dictionary",
            "goal_local_words", "sample_word_pairs"]
 
-# 2: the checksum covers the header too (version 1 covered the arrays only).
+# 2: the checksum covers the header and the arrays; version 1 files (arrays only) are refused.
 FORMAT_VERSION = 2
 PAIRINGS = ("random", "final", "next")  # how build_dictionary pairs frames into samples (module doc)
 _KIND = "how_policy.VisualFeedbackDictionary"

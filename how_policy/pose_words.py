@@ -2,10 +2,9 @@
 
 Near a goal the words of the demonstrations lose the direction: the features are laid out on image
 grids and each demonstration ends at another pose, so a difference ``s_t - s_T`` of one
-demonstration says little about a small move of the cloth at the goal's place (ClothPlace-v0, wide
-camera: the cosine between the coded and the true r - r* fell from 0.94-0.99 beyond 20 cm to
-0.13-0.26 within 10 cm). Pose words are made where that breaks down: the goal image's foreground
-(the cloth lying flat, and the grippers) is moved on the table plane by small known rigid motions,
+demonstration says little about a small move of the cloth at the goal's place (measured in
+``docs/settings.md``, ``local_demos``). Pose words are made where that breaks down: the goal image's
+foreground (the cloth lying flat, and the grippers) is moved on the table plane by small known rigid motions,
 a shift ``(dx, dy)`` and a turn ``dθ`` about the goal cloth's centre, and laid over the empty scene.
 Each warped image gives a word ``(s(warped) - s*, (dx, dy, dθ))`` around ``s*`` itself; sparse
 coding an error ``s - s*`` over them (the controller's own Lasso) estimates how far the cloth lies

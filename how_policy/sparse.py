@@ -150,9 +150,8 @@ def _homotopy(
                             bool(capped))
 
 
-# The path in compiled code (numba): the numpy version of the same loop spent about 28 µs per
-# breakpoint in ~35 small array calls, 0.9-1.1 ms for the 32 words of a capped solve at N = 500,
-# a third of the controller's 3 ms step; compiled, 0.15 ms (measured 2026-12-16, one thread).
+# The path in compiled code (numba): in numpy its many small array calls per breakpoint cost a large
+# share of the controller's step (figures in docs/controller.md).
 # Each side of an atom (it enters with sign + when c_j = α, with sign - when c_j = -α,
 # c = q - Gβ) has a slack in one 2N vector (inf when closed); G[A, A]⁻¹ is updated by Schur
 # complements on each add and drop.

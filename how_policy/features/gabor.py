@@ -29,10 +29,9 @@ Two paths compute the same pooled values:
   the magnitude is pooled with two small matrix products. The FFT is circular where the reference pads
   with zeros: both agree when the (masked) image is dark near its border, as a segmented cloth is.
 
-Measured agreement of the final L2-normalised HOW vector (defaults, synthetic cloth images): cosine
->= 0.9998 and relative L2 error 0.7-1.6 % at 128x128, 96x160 and 480x640. Wavelengths scale with the image,
-so below ~96 px (smaller side) the finest default band (4 px at 128) nears the Nyquist limit and the two
-paths drift apart (relative L2 error 6-8 % at 64x64; cosine still >= 0.997).
+Wavelengths scale with the image, so below ~96 px (smaller side) the finest default band (4 px at 128)
+nears the Nyquist limit and the two paths drift apart (the measured agreement is in
+``docs/controller.md``; ``python -m benchmarks.perf features`` prints it).
 """
 
 from __future__ import annotations
@@ -302,9 +301,8 @@ class GaborBank:
             resp = np.empty((f, m, n, 2), dtype=np.float32)
             for j in range(f):
                 resp[j] = cv2.idft(zf[j], flags=cv2.DFT_COMPLEX_OUTPUT)
-            # |resp| by numpy, not cv2.magnitude: on strided inputs the latter rounded the same values
-            # differently from call to call (its temporary buffers' alignment; 1 ulp in 2 of 2784
-            # feature values, enough to part two runs of one seed after ~20 closed-loop steps).
+            # |resp| by numpy, not cv2.magnitude, which rounds the same strided values differently from
+            # call to call (its temporary buffers' alignment), enough to part two runs of one seed.
             sq = resp * resp  # elementwise IEEE operations: the same bits wherever the arrays lie
             mags = np.sqrt(sq[..., 0] + sq[..., 1])
             pooled = (win.rows @ mags @ win.cols).reshape(f, -1)
