@@ -26,7 +26,7 @@ from cloth_eval.seeds import TEST_SEEDS, parse_seeds
 
 @contextlib.contextmanager
 def single_thread() -> Iterator[None]:
-    """One BLAS/OpenMP thread (per-frame work stalls with two threads on this 2-core VM)."""
+    """One BLAS/OpenMP thread (on a 2-core machine, per-frame work stalls with two)."""
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(1):

@@ -109,9 +109,7 @@ def blas_kernels() -> str:
     """numpy's BLAS as loaded: library, version and the kernel set chosen for this CPU (threadpoolctl),
     e.g. ``"openblas 0.3.31.188.0 Haswell"``: one of the CPU-dependent parts of a servo's arithmetic
     (OpenCV's and numba's code paths depend on the CPU as well), whose rounding a closed loop amplifies.
-    The servo profile's rows on an AMD EPYC with the Haswell kernels were other episodes than on the
-    machine of the earlier tables, although the env images are bit for bit the same on both. Read
-    once per process (every sweep row records it)."""
+    Read once per process (every sweep row records it)."""
     from threadpoolctl import threadpool_info
 
     libs = [i for i in threadpool_info() if i.get("user_api") == "blas"]

@@ -226,8 +226,8 @@ def success_strips(plan: Any, rows: Sequence[Mapping[str, Any]], out: str | os.P
             path = Path(out) / "strips" / f"{task}-{label}-success.png"
             draft = path.with_name(path.stem + ".draft.png")
             again = run_row({"cell": dict(cell.job), "seed": int(row["seed"]), "strip": str(draft)})
-            # Not bit for bit: the HOW feature's fast path varies by ~1e-9 between calls (measured:
-            # returns 1e-8 apart relative), the actions with it.
+            # Not bit for bit: the HOW feature's fast path varies slightly between calls, and the
+            # actions with it.
             if not np.isclose(again["return"], row["return"], rtol=1e-5, atol=1e-6) or not again["is_success"]:
                 draft.unlink()
                 raise RuntimeError(f"{task} / {label} / {row['condition']} seed {row['seed']}: the rerun gave return "
