@@ -41,10 +41,8 @@ class PeerSettings:
     50 g cloth (ours' ``stretchable`` mass): a 5 cm margin would hold the two folded layers apart by
     more than a grid spacing (2.7-3.6 cm), so the margin is 4 mm (our vertex radius);
     ``springDampingAllDirections=0`` as the issue asks (DEDO has 1); friction 1 like our table.
-    Bending: measured on the 12x12 fold (seed 0), final fold distance with bending 30 (DEDO's
-    default) 7.4 cm (the folded half stands in a 10 cm arch over the crease), 1: 5-6 cm arch,
-    0.3: 5.6 cm, 0.1: 7.6 cm (the bottom layer is dragged 3.4 cm); elastic 100 with bending 0.3
-    blew up (vertices through the floor). 0.3 is kept: the closest to a fold of those tried.
+    Bending stiffness 0.3 instead of DEDO's 30, which leaves the folded half standing in an arch over
+    the crease (the values tried: ``docs/benchmarks.md``).
     """
 
     mass: float = 0.05
@@ -281,8 +279,8 @@ def fold_episode(task: FoldTask, render_hz: float | None, settings: PeerSettings
     finally:
         cloth.close()
     total, pair, drift = fold_distance(final, task.moving, task.fixed, task.start[task.fixed])
-    # Measured: one 16x16 episode of three ended with vertices metres away (fold distance 6.1 m) while
-    # its twins folded (3.7 cm); PyBullet's self-collision is not deterministic run to run.
+    # PyBullet's self-collision is not deterministic run to run: an episode whose vertices flew off
+    # is unstable, and no success.
     stable = bool(np.isfinite(final).all() and np.abs(final).max() < FLEW_OFF)
     return {"sim_s": sim_time, "wall_s": wall, "rtf": sim_time / wall, "frames": frames,
             "fold_distance": total, "pair_distance": pair, "fixed_drift": drift,

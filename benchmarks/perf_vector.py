@@ -10,13 +10,13 @@ Each measurement runs in a fresh interpreter, one at a time; the best of ``--rep
 (``max_episode_steps=10_000``) so that the timed steps hold no resets: this measures stepping.
 Target: ClothVectorEnv with 2 threads at N = 2 at least 1.8x the single-env rate. That rate is
 ``single`` at the same N: the same envs (seeds 0..N-1) and actions, each env stepped alone, one after
-the other (interleaving them in one thread measured ~14% slower, two models' data alternating in
-the caches; and env 0 alone, the N = 1 figure, has other contacts than env 1, so its rate is not
+the other (interleaving them in one thread is slower, two models' data alternating in the
+caches; and env 0 alone, the N = 1 figure, has other contacts than env 1, so its rate is not
 that of two envs). The ratio to the N = 1 rate is recorded beside it.
 
 Beside it, what two threads give this machine in the same run on the physics part of two envs'
 steps alone (``_step_targets`` and ``_physics_step``, what a lane runs before the goals, info and
-image; about 80% of a fold step): two threads against one after the other, the two timings
+image; most of a fold step): two threads against one after the other, the two timings
 alternated ``--repeats`` x 4 times (the machine's speed drifts within a run; the median ratio is
 recorded, and the best).
 """

@@ -4,8 +4,8 @@
         [--settings ref,dt0.02x5,...] [--out benchmarks/results/physics_study]
 
 Every setting keeps the 10 Hz control rate (timestep x substeps = 0.1 s) and is compared with the
-reference (timestep 0.01 s x 10 substeps, CG tolerance 1e-5, self-collision "auto": the default
-until this study chose 0.025 s x 4 at tolerance 1e-4, ``dt0.025x4-tol1e-4``) on every
+reference (timestep 0.01 s x 10 substeps, CG tolerance 1e-5, self-collision "auto"; the default
+physics is the setting ``dt0.025x4-tol1e-4``, 0.025 s x 4 at tolerance 1e-4) on every
 registered task:
 
 - ``cpu ms/step``: process CPU time per control step of the scripted expert with 128x128 images
