@@ -2,7 +2,7 @@
 # and its K-means)? python -m benchmarks.sweep benchmarks/configs/dictionary_seeds.yml
 # The servo profile's goal-sequence servo (main camera, its settings) with dictionaries that differ
 # only in `dictionary: {seed: k}`, k = 0-3 (0 is the servo profile's), on validation seeds 500-519.
-# 3 tasks x 4 dictionaries x 20 seeds = 240 episodes (about 10 minutes on 2 cores, 9 new dictionaries).
+# 3 tasks x 4 dictionaries x 20 seeds = 240 episodes (9 new dictionaries).
 name: dictionary_seeds
 tasks: [ClothFlatten-v0, ClothPlace-v0, ClothFold-v0]
 seeds: 500-519

@@ -17,7 +17,7 @@ methods:
   - method: expert
   - method: random
   - method: zero
-  # servo gains chosen on validation seeds 500-509 (by mean normalized performance among 0.5, 1, 2, 4)
+  # servo gains per task (where they were chosen: docs/benchmarks.md)
   - method: how
     params: &gains
       gain: {ClothFlatten-v0: 4.0, ClothPlace-v0: 0.5, ClothFold-v0: 2.0, ClothHumanFold-v0: 1.0,

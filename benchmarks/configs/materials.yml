@@ -15,7 +15,7 @@ conditions:
     material: unstretchable
 methods:
   - method: expert
-  # the goal-sequence settings of benchmarks/configs/servo.yml (validation seeds 500-509 / 500-519)
+  # the goal-sequence settings of benchmarks/configs/servo.yml's how-sequence row
   - method: how
     name: how-sequence
     goal_mode: sequence

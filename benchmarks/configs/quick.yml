@@ -14,7 +14,7 @@ methods:
   - method: zero
   - method: how
     params:
-      # chosen on validation seeds 500-509 (by mean normalized performance among 0.5, 1, 2, 4)
+      # the full profile's gains (where they were chosen: docs/benchmarks.md)
       gain: {ClothFold-v0: 2.0, ClothPlace-v0: 0.5}
 dictionary:
   seeds: 0-9
