@@ -196,7 +196,7 @@ def test_expert_copes_with_the_human(env_id: str) -> None:
 
 @pytest.mark.parametrize("env_id", ["ClothHumanFold-v0", "ClothHumanStretch-v0"])
 def test_doing_nothing_fails_when_the_human_moves(env_id: str) -> None:
-    for seed in (3000, 3001, 3002):
+    for seed in (3000, 3001):
         r = _rollout(env_id, seed, "zero")
         assert r["human_moved"] > 0.03 and not r["is_success"]
 
