@@ -557,3 +557,17 @@ def test_local_demos_code_the_final_goal_over_the_words_of_the_nearest_demonstra
     for bad in (0, 2.5, True):
         with pytest.raises(ValueError, match=r"local_demos must be None or an integer >= 1, got"):
             DictionaryServoPolicy(vfd, None, local_demos=bad)
+
+
+def test_predict_names_the_image_size_the_dictionary_was_built_from():
+    feat = ProjFeature()
+    vfd = env_dictionary(feat)
+    sized = VisualFeedbackDictionary(vfd.delta_s, vfd.delta_r, vfd.feature_config,
+                                     meta={"observation": {"camera": "main", "image_size": [H, W]}})
+    pol = DictionaryServoPolicy(sized, feat)
+    img = render(np.zeros(NDOF))
+    pol.predict({"image": img, "goal_image": img})  # the size it was built from
+    small = np.ascontiguousarray(img[: H // 2, : W // 2])
+    with pytest.raises(ValueError, match=rf"built from {H}x{W} images \(height x width\), got {H // 2}x{W // 2}; "
+                                         rf"make the env with image_size=\({H}, {W}\)"):
+        pol.predict({"image": small, "goal_image": small})
