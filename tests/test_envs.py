@@ -473,3 +473,23 @@ def test_randomized_conditions_keep_the_seeds_episode(env_id: str) -> None:
     finally:
         for env in (plain, looks, physics):
             env.close()
+
+
+def test_the_fold_expert_lays_a_stiff_cloth_lower_and_folds_it() -> None:
+    from cloth_envs.experts import ScriptedExpert
+    from cloth_envs.tasks.fold import OVER_HEIGHT, STIFF_OVER_HEIGHT
+
+    heights = {}
+    for material in ("stretchable", "unstretchable"):
+        env = gym.make("ClothFold-v0", obs_mode="state", material=material)
+        env.reset(seed=1000)
+        heights[material] = float(env.unwrapped.expert_waypoints()[2][0, 2])
+        expert = ScriptedExpert(env)
+        expert.reset()
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(expert.act())
+            done = terminated or truncated
+        assert info["is_success"], (material, info["fold_distance"])
+        env.close()
+    assert heights == {"stretchable": OVER_HEIGHT, "unstretchable": STIFF_OVER_HEIGHT}

@@ -16,6 +16,8 @@ HELD = ("corner_mp", "corner_pp")  # the far edge (+y in the cloth frame) folds 
 INTERMEDIATE_TOLERANCE = 0.025  # mean particle distance (m) at which lifted/upright count as reached
 OVERSHOOT = 0.04  # m: the "over" goal slides the folded half this far past the fold (as the expert does)
 OVER_HEIGHT = 0.03  # m: height of the held edge at the "over" goal
+STIFF_YOUNG = 4e4  # Pa: from this Young's modulus on, the expert lays the folded edge lower
+STIFF_OVER_HEIGHT = 0.015  # m: the expert's height of the held edge over the fold, for a stiff cloth
 
 
 class ClothFoldEnv(ClothEnv):
@@ -114,9 +116,11 @@ class ClothFoldEnv(ClothEnv):
         return terms["fold_distance"] < self.success_threshold
 
     def expert_waypoints(self) -> list[np.ndarray]:
-        """Through the ``lifted`` and ``upright`` goals' r*, then just past and onto the fold."""
+        """Through the ``lifted`` and ``upright`` goals' r*, then just past and onto the fold; over the
+        fold the held edge is ``OVER_HEIGHT`` above the table, ``STIFF_OVER_HEIGHT`` for a cloth with a
+        Young's modulus of ``STIFF_YOUNG`` or more (a stiff half laid from higher springs back open)."""
         start, goal = self.robot_gripper_positions(), self.final_goal.robot_grippers
         lifted, upright = (self._folded(f, "", 0.0).robot_grippers for f in (0.25, 0.5))
         over = goal + OVERSHOOT * (goal - start) / np.linalg.norm(goal - start, axis=1, keepdims=True)
-        over[:, 2] = OVER_HEIGHT
+        over[:, 2] = STIFF_OVER_HEIGHT if self.sim.material.young >= STIFF_YOUNG else OVER_HEIGHT
         return [lifted, upright, over, goal + [0.0, 0.0, 0.004]]
