@@ -95,13 +95,17 @@ class ScriptedHuman:
     :param amplitude: (low, high) scale applied to the intention's offsets.
     :param tremor: tremor amplitude at ``noise=1``, metres.
     :param clip: optional (low, high) box the targets are kept in.
+    :param amplitude_scale: multiplies the drawn amplitude (``human_amplitude``: how far the person moves).
+    :param tug: multiplies each offset's component toward the person (``human_tug``: how hard they pull).
+    :param pull_direction: (x, y) direction on the table toward the person (the component ``tug`` scales).
     """
 
     def __init__(self, intentions: Sequence[Intention], dt: float, speed: float = 1.0, noise: float = 1.0, *,
                  segment_time: tuple[float, float] = (1.2, 2.4), start_delay: tuple[float, float] = (0.0, 1.0),
                  pause_probability: float = 0.35, pause_time: tuple[float, float] = (0.3, 1.2),
                  switch_probability: float = 0.3, amplitude: tuple[float, float] = (0.85, 1.15),
-                 tremor: float = 0.0015, clip: tuple[Sequence[float], Sequence[float]] | None = None) -> None:
+                 tremor: float = 0.0015, clip: tuple[Sequence[float], Sequence[float]] | None = None,
+                 amplitude_scale: float = 1.0, tug: float = 1.0, pull_direction: Sequence[float] = (0.0, 1.0)) -> None:
         if not intentions:
             raise ValueError("ScriptedHuman needs at least one intention")
         self.intentions = tuple(intentions)
@@ -114,6 +118,10 @@ class ScriptedHuman:
         self.pause_time = pause_time
         self.switch_probability = switch_probability if len(self.intentions) > 1 else 0.0
         self.amplitude_range = amplitude
+        self.amplitude_scale = check_positive("human_amplitude", amplitude_scale)
+        self.tug = check_positive("human_tug", tug)
+        d = np.asarray(pull_direction, np.float64)
+        self.pull_direction = np.append(d / np.linalg.norm(d), 0.0)
         self.tremor = tremor
         self.clip = None if clip is None else (np.asarray(clip[0], np.float64), np.asarray(clip[1], np.float64))
         self.start_positions = np.zeros_like(self.intentions[0].final_offset)
@@ -137,6 +145,8 @@ class ScriptedHuman:
                              f"got {start.shape}")
         self.start_positions = start.copy()
         self.amplitude = float(rng.uniform(*self.amplitude_range))
+        if self.amplitude_scale != 1.0:
+            self.amplitude *= self.amplitude_scale
         first = int(rng.integers(len(self.intentions)))
         final = first
         switch = rng.random() < self.switch_probability
@@ -147,8 +157,9 @@ class ScriptedHuman:
         here = start.copy()
         points: list[np.ndarray] = []
         if switch:  # start toward the first intention, then change one's mind
-            points.append(start + self.amplitude * rng.uniform(0.3, 0.7) * self.intentions[first].keyframes[0])
-        points += [start + self.amplitude * k for k in self.intentions[final].keyframes]
+            first_offset = self._tugged(self.intentions[first].keyframes[0])
+            points.append(start + self.amplitude * rng.uniform(0.3, 0.7) * first_offset)
+        points += [start + self.amplitude * self._tugged(k) for k in self.intentions[final].keyframes]
         segments = []
         for point in points:
             if rng.random() < self.pause_probability:
@@ -159,6 +170,13 @@ class ScriptedHuman:
         self._segments = segments
         self._tremor_freq = rng.uniform(0.6, 2.0, (2, *start.shape))  # Hz, two sinusoids per axis
         self._tremor_phase = rng.uniform(0.0, 2 * np.pi, (2, *start.shape))
+
+    def _tugged(self, offset: np.ndarray) -> np.ndarray:
+        """``offset`` (n_hands, 3) with its component toward the person scaled by ``tug``."""
+        if self.tug == 1.0:
+            return offset
+        toward = np.maximum(offset @ self.pull_direction, 0.0)
+        return offset + (self.tug - 1.0) * toward[:, None] * self.pull_direction
 
     _EPISODE_FIELDS = ("start_positions", "intention_index", "first_intention_index", "amplitude", "_segments",
                        "_tremor_freq", "_tremor_phase")

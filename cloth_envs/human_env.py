@@ -11,6 +11,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.env import ClothEnv
 from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
 from cloth_envs.simulator import SimConfig, human_hand
+from cloth_envs.validation import check_interval
 
 
 class HumanClothEnv(ClothEnv):
@@ -31,6 +32,12 @@ class HumanClothEnv(ClothEnv):
         output must be finite, of that shape and inside the workspace, or ``step`` raises.
     :param human_speed: pace multiplier of the scripted human (2: twice as fast).
     :param human_noise: tremor multiplier of the scripted human (0: none).
+    :param human_amplitude: how far the scripted human moves, a multiplier of their drawn amplitude.
+    :param human_tug: how hard the scripted human pulls: a multiplier of their hands' motion toward
+        themselves.
+    :param human_pause: the chance that the scripted human pauses before each move (None: the task's own).
+    :param human_switch: the chance that the scripted human changes their mind part-way (None: the
+        task's own; tasks with one intention never do).
     """
 
     human_keypoints: ClassVar[tuple[str, ...]] = ()
@@ -40,14 +47,23 @@ class HumanClothEnv(ClothEnv):
     default_goal_settle: ClassVar[float] = 0.0  # unsettled, as in the human tasks' published figures
 
     def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
-                 **kwargs: Any) -> None:
+                 human_amplitude: float = 1.0, human_tug: float = 1.0, human_pause: float | None = None,
+                 human_switch: float | None = None, **kwargs: Any) -> None:
         if human is not None and not callable(human):
             raise TypeError(f"human must be None or a callable (t, state, rng) -> targets, got {type(human).__name__}")
+        options = dict(self._human_options())
+        for name, value, key in (("human_pause", human_pause, "pause_probability"),
+                                 ("human_switch", human_switch, "switch_probability")):
+            if value is not None:
+                options[key] = check_interval(name, value, 0.0, 1.0)
         super().__init__(**kwargs)
-        EzPickle.__init__(self, human=human, human_speed=human_speed, human_noise=human_noise, **kwargs)
+        EzPickle.__init__(self, human=human, human_speed=human_speed, human_noise=human_noise,
+                          human_amplitude=human_amplitude, human_tug=human_tug, human_pause=human_pause,
+                          human_switch=human_switch, **kwargs)
         ws = self.sim.workspace
         self.scripted_human = ScriptedHuman(self.intentions, self.dt, human_speed, human_noise,
-                                            clip=(ws.low, ws.high), **self._human_options())
+                                            clip=(ws.low, ws.high), amplitude_scale=human_amplitude, tug=human_tug,
+                                            pull_direction=self.human_side, **options)
         self.human: HumanPolicy = human if human is not None else self.scripted_human
         self._human_rng = np.random.default_rng(0)
         self._human_start = np.zeros((len(self.human_keypoints), 3))

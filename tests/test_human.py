@@ -218,3 +218,51 @@ def test_same_seed_same_human_and_images_across_processes() -> None:
     digests = {subprocess.run([sys.executable, "-c", _SCRIPT], capture_output=True, text=True, timeout=120,
                               check=True).stdout.strip() for _ in range(2)}
     assert len(digests) == 1 and len(next(iter(digests))) == 64
+
+
+def _person_path(env_id: str, seed: int, **kwargs) -> np.ndarray:
+    env = gym.make(env_id, obs_mode="state", **kwargs)
+    env.reset(seed=seed)
+    path = [env.unwrapped.scripted_human.nominal_targets(t) for t in range(0, 80, 5)]
+    env.close()
+    return np.array(path)
+
+
+@pytest.mark.parametrize("env_id, axis, value", [
+    ("ClothHumanFold-v0", "human_amplitude", 1.5), ("ClothHumanStretch-v0", "human_amplitude", 0.5),
+    ("ClothHumanShirt-v0", "human_tug", 2.0), ("ClothHumanShirt-v0", "human_pause", 1.0),
+    ("ClothHumanFold-v0", "human_switch", 1.0)])
+def test_each_disturbance_axis_changes_the_person_the_same_way_per_seed(env_id: str, axis: str, value: float) -> None:
+    seeds = range(6)
+    base = [_person_path(env_id, s) for s in seeds]
+    neutral = {"human_amplitude": 1.0, "human_tug": 1.0}
+    assert all(np.array_equal(b, _person_path(env_id, s, **neutral)) for s, b in zip(seeds, base))
+    moved = [_person_path(env_id, s, **{axis: value}) for s in seeds]
+    assert any(not np.array_equal(b, m) for b, m in zip(base, moved))
+    assert all(np.array_equal(m, _person_path(env_id, s, **{axis: value})) for s, m in zip(seeds, moved))
+    if axis == "human_amplitude":  # the hands go value times as far from where they start
+        for b, m in zip(base, moved):
+            np.testing.assert_allclose(m - m[0], value * (b - b[0]), atol=1e-9)
+
+
+def test_disturbance_axes_are_checked_by_name() -> None:
+    for kwargs, message in (({"human_amplitude": 0.0}, "human_amplitude must be > 0"),
+                            ({"human_tug": -1.0}, "human_tug must be > 0"),
+                            ({"human_pause": 1.5}, r"human_pause must lie in \[0.0, 1.0\], got 1.5"),
+                            ({"human_switch": -0.1}, r"human_switch must lie in \[0.0, 1.0\]")):
+        with pytest.raises(ValueError, match=message):
+            gym.make("ClothHumanShirt-v0", **kwargs)
+
+
+def test_disturbance_axes_are_sweep_conditions_of_the_human_tasks() -> None:
+    from cloth_eval import sweep
+
+    config = sweep.parse_config({"name": "t", "tasks": ["ClothFold-v0", "ClothHumanShirt-v0"], "seeds": "2000",
+                                 "conditions": [{"human_tug": 2.0, "human_pause": 0.5}],
+                                 "methods": [{"method": "zero"}]})
+    condition = config.conditions[0]
+    assert condition.env_kwargs() == {"human_tug": 2.0, "human_pause": 0.5}
+    assert condition.applies_to("ClothHumanShirt-v0") and not condition.applies_to("ClothFold-v0")
+    with pytest.raises(ValueError, match=r"conditions\[0\]\.human_switch: got 2; expected a number in \[0, 1\]"):
+        sweep.parse_config({**{"name": "t", "tasks": ["ClothHumanShirt-v0"], "seeds": "2000",
+                               "methods": [{"method": "zero"}]}, "conditions": [{"human_switch": 2}]})

@@ -14,7 +14,9 @@ import numpy as np
 from cloth_eval.seeds import SPLITS, parse_seeds, split_of
 
 CONFIG_FORMAT = "cloth_servo_suite.sweep_config/1"
-CONDITION_KEYS = ("material", "randomize_visuals", "randomize_physics", "human_speed")
+CONDITION_KEYS = ("material", "randomize_visuals", "randomize_physics", "human_speed", "human_amplitude", "human_tug",
+                  "human_pause", "human_switch")
+HUMAN_KEYS = ("human_speed", "human_amplitude", "human_tug", "human_pause", "human_switch")  # human tasks only
 SEED_SPLITS = ("test", "validation")
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
@@ -28,13 +30,18 @@ _REPORT_KEYS = ("bootstrap_reps", "seed", "pools")
 
 @dataclass(frozen=True)
 class Condition:
-    """Env settings of one condition (None: the task's own). ``human_speed`` applies to human tasks only."""
+    """Env settings of one condition (None: the task's own). The person's settings (``human_*``) apply
+    to the human-in-the-loop tasks only."""
 
     name: str = "default"
     material: str | None = None
     randomize_visuals: bool | None = None
     randomize_physics: bool | None = None
     human_speed: float | None = None
+    human_amplitude: float | None = None
+    human_tug: float | None = None
+    human_pause: float | None = None
+    human_switch: float | None = None
 
     def env_kwargs(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in CONDITION_KEYS if getattr(self, k) is not None}
@@ -42,7 +49,7 @@ class Condition:
     def applies_to(self, task: str) -> bool:
         import cloth_envs
 
-        return self.human_speed is None or cloth_envs.TASKS[task].human
+        return all(getattr(self, k) is None for k in HUMAN_KEYS) or cloth_envs.TASKS[task].human
 
 
 @dataclass(frozen=True)
@@ -188,6 +195,14 @@ def check_positive(where: str, value: Any, none: bool = False) -> float | None:
     out = check_real(where, value, none)
     if out is not None and out <= 0:
         raise _fail(where, value, "expected a number > 0")
+    return out
+
+
+def check_share(where: str, value: Any) -> float | None:
+    """A finite number in [0, 1] (a probability); None stays None."""
+    out = check_real(where, value, True)
+    if out is not None and not 0.0 <= out <= 1.0:
+        raise _fail(where, value, "expected a number in [0, 1]")
     return out
 
 
@@ -385,6 +400,10 @@ def _condition(i: int, data: Any) -> Condition:
         randomize_visuals=check_bool(f"{where}.randomize_visuals", d.get("randomize_visuals"), none=True),
         randomize_physics=check_bool(f"{where}.randomize_physics", d.get("randomize_physics"), none=True),
         human_speed=check_positive(f"{where}.human_speed", d.get("human_speed"), none=True),
+        human_amplitude=check_positive(f"{where}.human_amplitude", d.get("human_amplitude"), none=True),
+        human_tug=check_positive(f"{where}.human_tug", d.get("human_tug"), none=True),
+        human_pause=check_share(f"{where}.human_pause", d.get("human_pause")),
+        human_switch=check_share(f"{where}.human_switch", d.get("human_switch")),
     )
     default_name = ",".join(f"{k}={v}" for k, v in c.env_kwargs().items()) or "default"
     return replace(c, name=check_name(f"{where}.name", d.get("name", default_name)))
