@@ -266,3 +266,22 @@ def test_disturbance_axes_are_sweep_conditions_of_the_human_tasks() -> None:
     with pytest.raises(ValueError, match=r"conditions\[0\]\.human_switch: got 2; expected a number in \[0, 1\]"):
         sweep.parse_config({**{"name": "t", "tasks": ["ClothHumanShirt-v0"], "seeds": "2000",
                                "methods": [{"method": "zero"}]}, "conditions": [{"human_switch": 2}]})
+
+
+def test_disturbance_plots_place_each_condition_on_its_axis(tmp_path) -> None:
+    import json
+
+    from benchmarks import disturbance_plots
+
+    rows = [{"task": "ClothHumanShirt-v0", "method": m, "condition": c, "seed": s, "is_success": ok}
+            for m, c, ok in (("expert", "default", True), ("expert", "tug-2.0", True), ("how", "default", True),
+                             ("how", "tug-2.0", False), ("how", "pause-1.0", False)) for s in range(4)]
+    sweep_dir = tmp_path / "sweep"
+    sweep_dir.mkdir()
+    (sweep_dir / "rows.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    assert disturbance_plots.main([str(sweep_dir), "--out", str(tmp_path / "out")]) == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())["rates"]["ClothHumanShirt-v0"]
+    assert [(p["level"], p["success"]) for p in summary["how"]["tug"]] == [(1.0, 1.0), (2.0, 0.0)]
+    assert [p["level"] for p in summary["how"]["pause"]] == [0.35, 1.0]  # the task's own chance of a pause
+    assert summary["how"]["pause"][1]["high"] < 0.5 < summary["how"]["pause"][0]["low"]  # Wilson, 4 episodes
+    assert (tmp_path / "out" / "ClothHumanShirt-v0.png").stat().st_size > 5000
