@@ -151,10 +151,10 @@ class DictionaryServoPolicy(ServoPolicyBase):
         observation's size) and the camera's homography from the table plane (x, y metres) to pixels
         (column, row). Call it at every reset whose scene may differ (``cloth_eval``'s servo wrapper
         does, from the reset info); the pose words made under the previous scene are dropped."""
-        from .features.base import validate_image
+        from .features.base import check_image
         from .pose_words import check_homography
 
-        self._scene = (validate_image(background_image, "background_image").copy(), check_homography(table_homography))
+        self._scene = (check_image(background_image, "background_image").copy(), check_homography(table_homography))
         self._pose_coders.clear()
 
     def _pose_coder(self, goal: np.ndarray) -> tuple[SparseCoder, np.ndarray]:

@@ -26,7 +26,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from .features.base import validate_image
+from .features.base import check_image
 from .validation import check_float_array, check_number
 
 __all__ = ["PoseWords", "warp_on_table", "make_pose_words", "gripper_error", "table_points", "check_homography"]
@@ -61,7 +61,7 @@ def warp_on_table(image: np.ndarray, mask: np.ndarray, background: np.ndarray, h
     """The foreground of ``image`` (``mask`` True) moved on the table plane by a turn ``turn`` (radians,
     counter-clockwise seen from above) about ``center`` (x, y metres), then by ``shift`` (dx, dy metres),
     laid over ``background`` (the scene without it). Returns an RGB uint8 image of ``image``'s size."""
-    image, background = validate_image(image, "image"), validate_image(background, "background")
+    image, background = check_image(image, "image"), check_image(background, "background")
     if background.shape != image.shape:
         raise ValueError(f"background {background.shape} and image {image.shape} differ in size")
     mask = np.asarray(mask)
@@ -100,7 +100,7 @@ def make_pose_words(feature: Any, goal_image: np.ndarray, background: np.ndarray
         raise ValueError(f"n_words must be an integer >= 2, got {n_words!r}")
     max_shift = check_number("max_shift", max_shift, low=0.0, low_open=True, high=0.5, none=False)
     max_turn = check_number("max_turn", max_turn, low=0.0, high=np.pi / 2, none=False)
-    goal_image, background = validate_image(goal_image, "goal_image"), validate_image(background, "background")
+    goal_image, background = check_image(goal_image, "goal_image"), check_image(background, "background")
     h = check_homography(homography)
     mask = np.asarray(feature.foreground_mask(goal_image), bool)
     rows, cols = np.nonzero(mask)

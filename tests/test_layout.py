@@ -114,3 +114,15 @@ def test_headless_rendering_is_set_up_in_one_place() -> None:
     setters = [str(p.relative_to(ROOT)) for p in [*MODULES.values(), *(ROOT / "tests").glob("*.py")]
                if 'environ.setdefault("MUJOCO_GL"' in p.read_text() and p != Path(__file__).resolve()]
     assert setters == ["cloth_envs/__init__.py"]
+
+
+def test_one_checker_vocabulary() -> None:
+    # Input checks are named check_<what>; the older as_*, validate_* and _int/_float/_bool names are gone.
+    import re
+
+    old = re.compile(r"^_?validate_|^as_(number|bool|int|float|float_array|image|image_batch|choice)$"
+                     r"|^_(int|float|bool|name|seeds)$")
+    found = [f"{path.relative_to(ROOT)}:{node.lineno} {node.name}" for name, path in MODULES.items()
+             for node in ast.walk(ast.parse(path.read_text()))
+             if isinstance(node, ast.FunctionDef) and old.match(node.name)]
+    assert not found, found

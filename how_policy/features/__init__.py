@@ -51,7 +51,7 @@ from how_policy.features.base import (
     CompositeFeature,
     Feature,
     FeatureBlock,
-    validate_image,
+    check_image,
 )
 from how_policy.features.color import ColorBlock
 from how_policy.features.foreground import ForegroundGMM
@@ -75,7 +75,7 @@ __all__ = [
     "make_feature",
     "available_features",
     "feature_from_config",
-    "validate_image",
+    "check_image",
 ]
 
 _BLOCKS: dict[str, type[FeatureBlock]] = {"how": HOWBlock, "hog": HOGBlock, "color": ColorBlock}

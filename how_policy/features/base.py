@@ -12,7 +12,7 @@ import numpy as np
 from how_policy.features.background import ForegroundMOG2
 from how_policy.features.foreground import ForegroundGMM
 
-__all__ = ["Feature", "FeatureBlock", "CompositeFeature", "Frame", "validate_image", "MIN_SIZE"]
+__all__ = ["Feature", "FeatureBlock", "CompositeFeature", "Frame", "check_image", "MIN_SIZE"]
 
 MIN_SIZE = 32
 """Smallest accepted image height and width, in pixels."""
@@ -41,7 +41,7 @@ FOREGROUND_PARAMS: dict[str, Any] = {
 }
 
 
-def validate_image(image: Any, what: str = "image") -> np.ndarray:
+def check_image(image: Any, what: str = "image") -> np.ndarray:
     """Check that ``image`` is an RGB uint8 array of shape (H, W, 3) with H, W >= ``MIN_SIZE``.
 
     :return: the image as a C-contiguous uint8 array.
@@ -67,7 +67,7 @@ def validate_image(image: Any, what: str = "image") -> np.ndarray:
     return np.ascontiguousarray(image)
 
 
-def _validate_shape(image_shape: Sequence[int]) -> tuple[int, int]:
+def _check_shape(image_shape: Sequence[int]) -> tuple[int, int]:
     shape = tuple(int(s) for s in image_shape)
     if len(shape) != 3 or shape[2] != 3:
         raise ValueError(f"image_shape must be (H, W, 3), got {tuple(image_shape)}")
@@ -240,7 +240,7 @@ class CompositeFeature(Feature):
         no ``how``/``color`` block), so callers can always give it."""
         if isinstance(images, np.ndarray) and images.ndim == 3:
             images = [images]
-        imgs = [validate_image(im, f"background images[{i}]") for i, im in enumerate(images)]
+        imgs = [check_image(im, f"background images[{i}]") for i, im in enumerate(images)]
         if not imgs:
             raise ValueError("set_background needs at least one background image")
         if isinstance(self.foreground, ForegroundMOG2):
@@ -254,7 +254,7 @@ class CompositeFeature(Feature):
         """
         if isinstance(images, np.ndarray) and images.ndim == 3:
             images = [images]
-        imgs = [validate_image(im, f"images[{i}]") for i, im in enumerate(images)]
+        imgs = [check_image(im, f"images[{i}]") for i, im in enumerate(images)]
         if not imgs:
             raise ValueError("fit needs at least one image")
         if self.foreground is not None:
@@ -262,7 +262,7 @@ class CompositeFeature(Feature):
         return self
 
     def _frame(self, image: np.ndarray) -> Frame:
-        image = validate_image(image)
+        image = check_image(image)
         if self.foreground is not None and not self.foreground.fitted:
             self.foreground.fit([image])
         return Frame(image, self.foreground)
@@ -277,7 +277,7 @@ class CompositeFeature(Feature):
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     def dim(self, image_shape: Sequence[int]) -> int:
-        _validate_shape(image_shape)
+        _check_shape(image_shape)
         return sum(b.dim for b in self.blocks)
 
     def block_slices(self) -> dict[str, slice]:
