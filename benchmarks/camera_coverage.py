@@ -29,6 +29,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
+import cloth_envs
 from cloth_envs.framing import MARGIN_KEYS, gripper_geom_ids, jitter_offsets, view_over_offsets
 from cloth_envs.registry import TASKS, task_ids
 from cloth_envs.simulator import CAMERAS, VisualRandomization
@@ -38,7 +39,6 @@ from cloth_eval.episodes import run_episode
 from cloth_eval.policies import make_policy
 from cloth_eval.reports import write_json
 from cloth_eval.seeds import parse_seeds
-import cloth_envs
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,6 @@ import numpy as np
 from cloth_eval.cli import run_cli
 from cloth_eval.reports import write_json
 
-
 ROBOT_TASKS = ("ClothFlatten-v0", "ClothPlace-v0", "ClothFold-v0")
 TARGET_IOU = 0.95
 

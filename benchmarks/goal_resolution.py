@@ -49,7 +49,6 @@ from cloth_eval.policies import make_policy
 from cloth_eval.reports import write_json
 from cloth_eval.seeds import parse_seeds
 
-
 __all__ = ["GoalResolution", "goal_resolution", "DEFAULT_SHIFTS"]
 
 DEFAULT_SHIFTS = (0.01, 0.02, 0.035, 0.05, 0.08)  # metres

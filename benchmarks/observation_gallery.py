@@ -10,12 +10,12 @@ alike, so every panel shows the same frame.
 
 from __future__ import annotations
 
-import sys
-
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
+
 from cloth_eval.cli import run_cli
 
 CAMERAS = ("main", "wide", "top")

@@ -50,15 +50,18 @@ from typing import Any, Sequence
 import numpy as np
 
 from cloth_eval.cli import run_cli
-from cloth_eval.datasets import DEFAULT_OUTPUTS
-from cloth_eval.datasets import Trajectory, load_dataset, load_trajectories
-from cloth_eval.dictionaries import (build_from_trajectories, load_training_data, needs_background,
-                                     set_trajectory_background, trajectory_features)
+from cloth_eval.datasets import DEFAULT_OUTPUTS, Trajectory, load_dataset, load_trajectories
+from cloth_eval.dictionaries import (
+    build_from_trajectories,
+    load_training_data,
+    needs_background,
+    set_trajectory_background,
+    trajectory_features,
+)
 from cloth_eval.envs import task_name
 from cloth_eval.episodes import single_thread
 from cloth_eval.reports import write_csv, write_json
 from how_policy.settings import Coding, HowSettings
-
 
 PROTOCOLS = ("pairs", "next", "final")
 PREDICTORS = ("dictionary", "nearest", "constant")

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+
 from cloth_eval.cli import run_cli
 
 SUITES = {"envs": "benchmarks.perf_envs", "features": "benchmarks.perf_features",

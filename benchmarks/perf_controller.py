@@ -25,9 +25,8 @@ Usage::
 
 from __future__ import annotations
 
-import sys
-
 import argparse
+import sys
 import time
 from typing import Callable
 
@@ -35,10 +34,10 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from benchmarks import records
+from cloth_eval.cli import run_cli
 from how_policy.dictionary import build_dictionary
 from how_policy.policy import DictionaryServoPolicy
 from how_policy.settings import HowSettings
-from cloth_eval.cli import run_cli
 
 CODING_TARGET_MS = 1.5  # D ~ 3000, N = 500, one thread
 STEP_TARGET_MS = 3.0  # features (128x128) plus coding, N <= 500

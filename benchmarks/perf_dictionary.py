@@ -11,9 +11,8 @@ feature, pairs, clustering). Target: under 20 s a build.
 
 from __future__ import annotations
 
-import sys
-
 import argparse
+import sys
 import time
 import warnings
 from pathlib import Path

@@ -11,11 +11,10 @@ tasks), reset under 1 s. Every figure also goes into a JSON record (``--json``, 
 
 from __future__ import annotations
 
-import sys
-
 import argparse
 import multiprocessing as mp
 import resource
+import sys
 import time
 from typing import Any
 

@@ -9,9 +9,8 @@ Usage::
 
 from __future__ import annotations
 
-import sys
-
 import argparse
+import sys
 import time
 
 import cv2
@@ -19,9 +18,9 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from benchmarks import records
+from cloth_eval.cli import run_cli
 from how_policy.features import make_feature
 from how_policy.features.synthetic import cloth_image, table_image
-from cloth_eval.cli import run_cli
 
 FEATURES = ["how", "hog", "color", "how+hog", "how+hog+color"]
 SIZES = [(128, 128), (480, 640)]

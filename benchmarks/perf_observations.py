@@ -10,9 +10,8 @@ figures go into a JSON record (``--json``, see :mod:`benchmarks.records`).
 
 from __future__ import annotations
 
-import sys
-
 import argparse
+import sys
 from typing import Any
 
 from benchmarks import records

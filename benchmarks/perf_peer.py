@@ -20,9 +20,8 @@ with rendering. Fold success on both: the fold metric below the task's 0.04 m.
 
 from __future__ import annotations
 
-import sys
-
 import argparse
+import sys
 import time
 from typing import Any
 

@@ -19,6 +19,7 @@ import os
 import subprocess
 import sys
 import time
+
 from cloth_eval.cli import run_cli
 
 SCALING_TARGET = 1.8

@@ -31,6 +31,7 @@ import subprocess
 import sys
 import time
 from typing import Any
+
 from cloth_eval.cli import run_cli
 
 METHODS = ("single", "cloth_vector", "async", "subproc")

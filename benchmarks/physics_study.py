@@ -22,18 +22,17 @@ Writes ``<out>.json`` (every figure) and ``<out>.md`` (the table).
 
 from __future__ import annotations
 
-import sys
-
 import argparse
 import json
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from cloth_eval.cli import run_cli
 
+from cloth_eval.cli import run_cli
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ import shutil
 import sys
 from pathlib import Path
 from typing import Any, Mapping, Sequence
+
 from cloth_eval.cli import run_cli
 
 RESULTS = Path("benchmarks/results")

@@ -25,6 +25,7 @@ import traceback
 from typing import Any
 
 import numpy as np
+
 from cloth_eval.cli import run_cli
 
 ACTION_KINDS = ("uniform", "corners", "huge", "integer", "zeros", "flip")

@@ -31,6 +31,7 @@ import os
 import sys
 from pathlib import Path
 from typing import Sequence
+
 from cloth_eval.cli import run_cli
 
 CONFIGS = Path(__file__).resolve().parent / "configs"

@@ -26,10 +26,10 @@ import time
 from pathlib import Path
 from typing import Sequence
 
+from cloth_eval.cli import run_cli
 from cloth_eval.dictionaries import build_from_trajectories, load_training_data
 from cloth_eval.episodes import single_thread
 from how_policy.dictionary import PAIRINGS
-from cloth_eval.cli import run_cli
 
 
 def main(argv: Sequence[str] | None = None) -> int:

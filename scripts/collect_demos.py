@@ -15,10 +15,10 @@ import argparse
 import sys
 from typing import Sequence
 
+from cloth_eval.cli import run_cli
 from cloth_eval.datasets import DEFAULT_DATASETS, collect, load_dataset
 from cloth_eval.envs import parse_env_kwargs
 from cloth_eval.seeds import parse_seeds
-from cloth_eval.cli import run_cli
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -28,13 +28,13 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
+from cloth_eval.cli import run_cli
 from cloth_eval.datasets import DEFAULT_OUTPUTS
 from cloth_eval.envs import parse_env_kwargs, task_name
 from cloth_eval.episodes import evaluate, format_result
 from cloth_eval.policies import POLICIES, get_spec
 from cloth_eval.reports import write_csv, write_json
 from cloth_eval.seeds import TEST_SEEDS
-from cloth_eval.cli import run_cli
 
 PARAMETERS = {"dictionary", "model"}  # the flags that are registry parameters besides the settings
 

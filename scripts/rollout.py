@@ -8,9 +8,8 @@ Per task it writes ``<task>/strip.png`` (the goal images, then frames of the fir
 
 from __future__ import annotations
 
-import sys
-
 import argparse
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -19,12 +18,13 @@ import numpy as np
 from tqdm import tqdm
 
 import cloth_envs
+from cloth_eval.cli import run_cli
 from cloth_eval.episodes import run_episode
 from cloth_eval.plots import episode_strip
-from cloth_eval.reports import write_csv, write_json
 from cloth_eval.policies import make_policy
+from cloth_eval.reports import write_csv, write_json
 from cloth_eval.seeds import parse_seeds
-from cloth_eval.cli import run_cli
+
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

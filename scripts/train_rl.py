@@ -19,10 +19,9 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from cloth_eval.rl_models import ALGOS
-
-from cloth_eval.rl import train
 from cloth_eval.cli import run_cli
+from cloth_eval.rl import train
+from cloth_eval.rl_models import ALGOS
 
 
 def main(argv: Sequence[str] | None = None) -> int:
