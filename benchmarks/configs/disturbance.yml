@@ -5,7 +5,7 @@
 # Plots: python -m benchmarks.disturbance_plots outputs/sweeps/disturbance
 name: disturbance
 tasks: [ClothHumanFold-v0, ClothHumanShirt-v0, ClothHumanStretch-v0]
-seeds: 2000-2009
+seeds: 2000-2019
 conditions:
   - name: default
   - {name: amplitude-0.5, human_amplitude: 0.5}
