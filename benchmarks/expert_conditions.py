@@ -30,6 +30,7 @@ TASKS = ("ClothFlatten-v0", "ClothPlace-v0", "ClothFold-v0")
 CONDITIONS: dict[str, dict[str, Any]] = {"default": {}, **{name: {"material": name} for name in MATERIALS},
                                          "randomize_physics": {"randomize_physics": True}}
 TARGET = 0.95
+METRIC_KEYS = ("coverage", "placement_distance", "fold_distance", "pair_distance", "fixed_drift")
 
 
 def expert_cell(task: str, condition: str, seeds: Sequence[int]) -> dict[str, Any]:
@@ -41,8 +42,6 @@ def expert_cell(task: str, condition: str, seeds: Sequence[int]) -> dict[str, An
     return {"task": task, "condition": condition, "episodes": len(seeds), "success_rate": res["success_rate"],
             "mean_normalized_performance": res["mean_normalized_performance"], "failed": failed}
 
-
-METRIC_KEYS = ("coverage", "placement_distance", "fold_distance", "pair_distance", "fixed_drift")
 
 
 def table(rows: Sequence[dict[str, Any]]) -> str:

@@ -110,10 +110,7 @@ class _JacobianServo(ServoPolicyBase):
                  settings: ServoSettings | None, values: dict[str, Any]) -> None:
         if words is None and jacobian is None:
             raise ValueError("give words (a dictionary or (delta_s, delta_r)) or a jacobian")
-        self.check_arguments(values)
-        names = set(self.settings_type.names())
-        chosen = self.make_settings(settings, {k: v for k, v in values.items() if k in names})
-        robot = {k: v for k, v in values.items() if k not in names}
+        chosen, robot = self.split_arguments(settings, values)
         fit = chosen.jacobian
         S = R = None
         if words is not None:
@@ -140,7 +137,7 @@ class _JacobianServo(ServoPolicyBase):
         self.jacobian0 = J  # (k, n_dof) in the (projected) working space
         self._dim = (S.shape[1] if S is not None else (P.shape[1] if P is not None else J.shape[0]))
         if isinstance(words, VisualFeedbackDictionary):
-            robot.setdefault("image_size", (words.meta.get("observation") or {}).get("image_size"))
+            robot.setdefault("image_size", words.image_size)
         super().__init__(feature, n_dof=J.shape[1], settings=chosen, **robot)
 
     @property

@@ -207,6 +207,12 @@ class VisualFeedbackDictionary:
         """Demonstrations with goal-local words (0: none stored)."""
         return 0 if self.group_goals is None else int(self.group_goals.shape[0])
 
+    @property
+    def image_size(self) -> tuple[int, int] | None:
+        """``(height, width)`` of the demonstrations' images (``meta["observation"]``; None: not recorded)."""
+        size = (self.meta.get("observation") or {}).get("image_size")
+        return None if size is None else (int(size[0]), int(size[1]))
+
     def _local(self) -> tuple[np.ndarray, ...]:
         return () if self.group_goals is None else tuple(getattr(self, k) for k in LOCAL_ARRAYS)
 

@@ -63,10 +63,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
                  settings: HowSettings | None = None, **values: Any) -> None:
         if not isinstance(dictionary, VisualFeedbackDictionary):
             raise ValueError(f"dictionary must be a VisualFeedbackDictionary, got {type(dictionary).__name__}")
-        self.check_arguments(values)
-        names = set(HowSettings.names())
-        chosen = self.make_settings(settings, {k: v for k, v in values.items() if k in names})
-        robot = {k: v for k, v in values.items() if k not in names}
+        chosen, robot = self.split_arguments(settings, values)
         local_demos = chosen.coding.local_demos
         if local_demos is not None:
             if dictionary.n_groups == 0:
@@ -87,8 +84,7 @@ class DictionaryServoPolicy(ServoPolicyBase):
         self._local_coders: dict[bytes, SparseCoder] = {}  # per goal feature, the last few
         self._scene: tuple[np.ndarray, np.ndarray] | None = None  # (background image, table homography)
         self._pose_coders: dict[bytes, tuple[SparseCoder, np.ndarray]] = {}  # per goal feature: coder, pivot
-        built_for = dictionary.meta.get("observation") or {}
-        robot.setdefault("image_size", built_for.get("image_size"))
+        robot.setdefault("image_size", dictionary.image_size)
         super().__init__(feature, n_dof=dictionary.n_dof, settings=chosen, **robot)
 
     @property

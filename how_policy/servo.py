@@ -130,6 +130,16 @@ class ServoPolicyBase:
                              f"{list(cls.ROBOT_ARGUMENTS)}")
 
     @classmethod
+    def split_arguments(cls, settings: ServoSettings | None, values: Mapping[str, Any]) \
+            -> tuple[ServoSettings, dict[str, Any]]:
+        """A subclass's keywords checked and split: the settings (``settings`` with the named ones on top)
+        and the robot and goal arguments left for :class:`ServoPolicyBase`."""
+        cls.check_arguments(values)
+        names = set(cls.settings_type.names())
+        chosen = cls.make_settings(settings, {k: v for k, v in values.items() if k in names})
+        return chosen, {k: v for k, v in values.items() if k not in names}
+
+    @classmethod
     def make_settings(cls, settings: ServoSettings | None, values: Mapping[str, Any]) -> ServoSettings:
         """``settings`` (default: the class's defaults) with ``values`` by flat name on top, checked."""
         if settings is None:
