@@ -311,12 +311,21 @@ def test_homotopy_with_many_active_atoms_excluded_and_duplicated_ones():
     beta = lasso_gram_homotopy(G, q, alpha, usable=usable)
     assert np.count_nonzero(beta) > 64
     assert np.all(beta[~usable] == 0.0) and (beta[3] == 0.0 or beta[149] == 0.0)
-    ref = lasso_gram_lars(G, q, alpha, usable=usable)
+    # The Lasso optimality conditions (c = q - Gβ: c_j = α sign β_j on the active atoms, |c_j| <= α
+    # on the others), not a comparison with LARS: with the duplicated atom, scikit-learn's LARS path
+    # drops a "degenerate" regressor and misses the optimum under some BLAS thread counts.
+    c = q - G @ beta
+    active = beta != 0
+    np.testing.assert_allclose(c[active], alpha * np.sign(beta[active]), atol=1e-9)
+    assert np.abs(c[~active & usable]).max() <= alpha + 1e-9
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # scikit-learn's ConvergenceWarning about that regressor
+        ref = lasso_gram_lars(G, q, alpha, usable=usable)
 
-    def merged(b):  # the two copies' coefficients are one (the split between them is not unique)
-        return np.r_[b[:3], b[3] + b[149], b[4:149]]
+    def objective(b):
+        return 0.5 * b @ G @ b - q @ b + alpha * np.abs(b).sum()
 
-    np.testing.assert_allclose(merged(beta), merged(ref), atol=1e-7)
+    assert objective(beta) <= objective(ref) + 1e-9
     with pytest.raises(ValueError, match=r"G must be \(150, 150\)"):
         lasso_gram_homotopy(G[:5, :5], q, alpha)
 

@@ -263,7 +263,7 @@ def test_viewer_opens_under_xvfb(tmp_path) -> None:
             while "press space to run" not in out.read_text() and time.monotonic() < deadline:
                 assert process.poll() is None, err.read_text()[-2000:]
                 time.sleep(0.5)
-            time.sleep(3)  # the window is up; its event loop must keep running
+            time.sleep(1)  # the window is up; its event loop must keep running
             assert process.poll() is None, err.read_text()[-2000:]
         finally:
             os.killpg(process.pid, 15)

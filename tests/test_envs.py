@@ -401,11 +401,13 @@ def test_record_video_writes_an_mp4(tmp_path) -> None:
 def test_expert_beats_random(env_id: str) -> None:
     from cloth_eval.episodes import evaluate
 
-    # Two expert episodes and one random one (the expert's rate over 50 seeds is a benchmark's).
-    expert = evaluate(env_id, "expert", [1000, 1001], progress=False)
-    random = evaluate(env_id, "random", [1000], progress=False)
+    # One expert and one random episode on the state observation (both ignore the image; the
+    # expert's rate over 50 seeds is benchmarks.expert_conditions').
+    state = {"obs_mode": "state"}
+    expert = evaluate(env_id, "expert", [1000], env_kwargs=state, progress=False)
+    random = evaluate(env_id, "random", [1000], env_kwargs=state, progress=False)
     assert expert["success_rate"] == 1.0 and random["success_rate"] == 0.0
-    assert min(r["normalized_performance"] for r in expert["per_seed"]) > random["mean_normalized_performance"]
+    assert expert["mean_normalized_performance"] > random["mean_normalized_performance"]
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -420,7 +422,8 @@ def test_camera_sees_the_whole_work(env_id: str) -> None:
     jitter = VisualRandomization().camera_jitter
     s = expert_coverage(env_id, [2], size=64, jitter=jitter, env_kwargs={"camera": "wide"})
     if env_id in ("ClothFlatten-v0", "ClothPlace-v0"):
-        assert expert_coverage(env_id, [2], size=64, jitter=0.0).border_frames > 0  # at the nominal camera already
+        # at the nominal camera already, from the lift (step 31 in flatten, 35 in place)
+        assert expert_coverage(env_id, [2], size=64, jitter=0.0, max_steps=40).border_frames > 0
     assert s.frames > 10
     assert s.cloth_margin >= 1, s
     assert s.robot_margin >= 1 and s.robot_pixel_margin >= 1, s

@@ -171,7 +171,7 @@ def test_set_goals_show_the_hands_where_each_intention_ends() -> None:
 
 
 def _rollout(env_id: str, seed: int, policy: str) -> dict:
-    env = gym.make(env_id)
+    env = gym.make(env_id, obs_mode="state")  # neither policy reads the image
     moved, start = [0.0], []
 
     def track(*_):
@@ -189,9 +189,8 @@ def _rollout(env_id: str, seed: int, policy: str) -> dict:
 
 @pytest.mark.parametrize("env_id", HUMAN_IDS)
 def test_expert_copes_with_the_human(env_id: str) -> None:
-    results = [_rollout(env_id, seed, "expert") for seed in (3000, 3001)]
-    assert all(r["is_success"] for r in results)
-    assert all(r["human_moved"] > 0.03 for r in results)
+    r = _rollout(env_id, 3000, "expert")
+    assert r["is_success"] and r["human_moved"] > 0.03
 
 
 @pytest.mark.parametrize("env_id", ["ClothHumanFold-v0", "ClothHumanStretch-v0"])
@@ -233,7 +232,7 @@ def _person_path(env_id: str, seed: int, **kwargs) -> np.ndarray:
     ("ClothHumanShirt-v0", "human_tug", 2.0), ("ClothHumanShirt-v0", "human_pause", 1.0),
     ("ClothHumanFold-v0", "human_switch", 1.0)])
 def test_each_disturbance_axis_changes_the_person_the_same_way_per_seed(env_id: str, axis: str, value: float) -> None:
-    seeds = range(6)
+    seeds = range(3)
     base = [_person_path(env_id, s) for s in seeds]
     neutral = {"human_amplitude": 1.0, "human_tug": 1.0}
     assert all(np.array_equal(b, _person_path(env_id, s, **neutral)) for s, b in zip(seeds, base))

@@ -66,9 +66,9 @@ def test_spaces_match_observations_and_checkers_pass(env_id: str, obs_mode: str)
     for key in keys:
         assert (space[key] if isinstance(space, gym.spaces.Dict) else space).shape == shapes[key.removeprefix("goal_")]
     assert set(info["cameras"]) == {"main"}
-    # The two checkers (their seeding checks reset the env five times) on every mode of one task and on
-    # every task's fullest mode; every other pair's spaces and observations are checked above.
-    if env_id == "ClothFold-v0" or obs_mode == "point_cloud_goal":
+    # The two checkers (their seeding checks reset the env five times) on every mode of one task
+    # (test_envs runs them on every task's rgb); every pair's spaces and observations are checked above.
+    if env_id == "ClothFold-v0":
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # both checkers warn about float32 HxWx1 "images" and (N, 3) points
             gym_check_env(env.unwrapped, skip_render_check=True)

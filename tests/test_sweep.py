@@ -176,7 +176,7 @@ def test_a_pool_reports_its_methods_rows_together(tiny, tmp_path):
 
 
 def test_killed_cli_sweep_resumes_without_lost_or_repeated_rows(tmp_path):
-    cfg = {**TINY, "name": "kill", "max_steps": 30}
+    cfg = {**TINY, "name": "kill", "max_steps": 20}
     path = tmp_path / "kill.yml"
     path.write_text(yaml.safe_dump(cfg))
     out = tmp_path / "out"
@@ -218,7 +218,7 @@ def test_killed_cli_sweep_resumes_without_lost_or_repeated_rows(tmp_path):
     assert {(r["task"], r["method"], r["seed"]) for r in after} == \
         {(t, m, s) for t in TASKS for m in ("expert", "zero") for s in (2000, 2001)}
     assert after[:len(before)] == before  # the rows finished before the kill were kept, not run again
-    assert all(r["steps"] == 30 for r in after)
+    assert all(r["steps"] == 20 for r in after)
 
 
 def test_ray_backend_gives_the_local_rows(tiny, tmp_path, tmp_path_factory):
