@@ -11,7 +11,8 @@ servo's settings. :data:`RECIPES` names them per task:
   pairs, 300 words) and one goal image, with the gains of the full profile.
 
 :func:`cloth_eval.preset.servo_for` turns a recipe into a policy; a sweep method entry
-``{recipe: best}`` (:func:`method_entry`) runs the same configuration.
+``{recipe: best}`` (:func:`method_entry`) runs the same configuration, and ``{recipe: best,
+dictionary: {materials: [...]}}`` the same with those build settings replaced.
 """
 
 from __future__ import annotations
@@ -79,8 +80,12 @@ def recipe(name: str, task: str) -> Recipe:
     return RECIPES[name][task]
 
 
-def method_entry(name: str, tasks: Sequence[str], label: str | None = None) -> dict[str, Any]:
-    """A sweep method entry that runs recipe ``name`` on each of ``tasks`` (per-task values)."""
+def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
+                 dictionary: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A sweep method entry that runs recipe ``name`` on each of ``tasks`` (per-task values);
+    ``dictionary``: build settings that replace the recipe's own on every task (e.g. ``materials``)."""
+    if dictionary is not None and not isinstance(dictionary, Mapping):
+        raise ValueError(f"dictionary must be a mapping of build settings, got {dictionary!r}")
     chosen = {t: recipe(name, t) for t in tasks}
     methods = {r.method for r in chosen.values()}
     if len(methods) != 1:
@@ -92,6 +97,6 @@ def method_entry(name: str, tasks: Sequence[str], label: str | None = None) -> d
         "goal_mode": {t: r.goal_mode for t, r in chosen.items()},
         "camera": {t: r.camera for t, r in chosen.items()},
         "env": {t: dict(r.env) for t, r in chosen.items()},
-        "dictionary": {t: dict(r.dictionary) for t, r in chosen.items()},
+        "dictionary": {t: {**r.dictionary, **(dictionary or {})} for t, r in chosen.items()},
         "params": {k: {t: r.params.get(k) for t, r in chosen.items()} for k in keys},
     }

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -59,6 +60,26 @@ def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_p
     with pytest.raises(ValueError, match=r"methods\[0\]: unknown key\(s\) \['params'\]"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "params": {"gain": 1.0}}]})
+
+
+def test_a_recipe_entry_replaces_build_settings_of_its_dictionaries(tmp_path):
+    materials = ["stretchable", "towel"]
+    cells = _cells({"tasks": ["ClothFold-v0", "ClothPlace-v0"], "seeds": "2000",
+                    "methods": [{"recipe": "best"},
+                                {"recipe": "best", "name": "mixed", "dictionary": {"materials": materials}}]}, tmp_path)
+    for task in ("ClothFold-v0", "ClothPlace-v0"):
+        best, mixed = cells[(task, "best")], cells[(task, "mixed")]
+        assert best.dictionary.settings.materials == () and mixed.dictionary.settings.materials == tuple(materials)
+        # everything else of the recipe's construction, and the servo, stay the recipe's
+        assert replace(mixed.dictionary.settings, materials=()) == best.dictionary.settings
+        assert mixed.dictionary.key != best.dictionary.key
+        assert mixed.job["params"] == {**best.job["params"], "dictionary": mixed.job["params"]["dictionary"]}
+    with pytest.raises(ValueError, match=r"methods\[0\]\.recipe: dictionary must be a mapping of build settings"):
+        sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
+                            "methods": [{"recipe": "best", "dictionary": ["towel"]}]})
+    with pytest.raises(ValueError, match=r"materia"):
+        sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
+                            "methods": [{"recipe": "best", "dictionary": {"materia": ["towel"]}}]})
 
 
 def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):

@@ -21,7 +21,7 @@ SEED_SPLITS = ("test", "validation")
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera", "env")
-_RECIPE_KEYS = ("recipe", "name")  # a method entry naming a recipe of cloth_eval.recipes
+_RECIPE_KEYS = ("recipe", "name", "dictionary")  # a method entry naming a recipe of cloth_eval.recipes
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
               "randomize_visuals", "pairs", "local_stride", "kmeans_dims")
 _DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
@@ -422,7 +422,7 @@ def _method_entry(i: int, data: Any, tasks: Sequence[str], dictionary: Dictionar
 
         check_keys(where, data, _RECIPE_KEYS)
         try:
-            data = method_entry(data["recipe"], tasks, data.get("name"))
+            data = method_entry(data["recipe"], tasks, data.get("name"), data.get("dictionary"))
         except ValueError as exc:
             raise ValueError(f"config {where}.recipe: {exc}") from None
     d = check_keys(where, data, _METHOD_KEYS)
