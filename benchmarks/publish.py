@@ -3,7 +3,8 @@ and regenerate the result tables of the README and of the results page ``docs/re
 (the tables are never typed by hand).
 
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
-        [--materials outputs/sweeps/materials] [--dictionary-seeds outputs/sweeps/dictionary_seeds] \
+        [--materials outputs/sweeps/materials] [--materials-best outputs/sweeps/materials-best] \
+        [--dictionary-seeds outputs/sweeps/dictionary_seeds] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
         [--readme README.md] [--page docs/results.md]
@@ -16,6 +17,8 @@ randomized visuals), ``human-speed`` (the human tasks with a faster person), ``c
 (materials and randomized physics, from the conditions profile's folder), ``servo`` (the servo
 profile: single goal against the task's goal sequence, default and randomized visuals),
 ``materials`` (the materials profile: default against mixed-material dictionaries),
+``materials-best`` and ``materials-best-drops`` (the best recipe across materials and randomized
+physics, and each condition's paired change from the default cloth),
 ``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times). A block whose
@@ -68,6 +71,28 @@ def results_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Seq
                 row.append("n/a" if s is None else f"{_ci(s['success'], s['success_ci'], True)} / {s['mean']:+.2f}")
             if any(x != "n/a" for x in row):
                 lines.append(f"| {labels.get(m, m)} | " + (f"{c} | " if by_cond else "") + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+def drops_table(summary: Mapping[str, Any], tasks: Sequence[str], methods: Sequence[str],
+                labels: Mapping[str, str], base: str = "default") -> str:
+    """Method rows x condition: each task's success under the condition minus its success under
+    ``base`` on the same seeds, in points, then the two rates (``-25 (65% -> 40%)``)."""
+    cells = summary["per_cell"]
+    conds = [c for c in dict.fromkeys(k.split("|")[2] for k in cells) if c != base]
+    lines = ["| method | condition | " + " | ".join(tasks) + " |", "|---|---|" + "---|" * len(tasks)]
+    for m in methods:
+        for c in conds:
+            row = []
+            for t in tasks:
+                here, there = cells.get(f"{t}|{m}|{c}"), cells.get(f"{t}|{m}|{base}")
+                if here is None or there is None:
+                    row.append("n/a")
+                    continue
+                a, b = 100 * there["success"], 100 * here["success"]
+                row.append(f"{b - a:+.0f} ({a:.0f}% -> {b:.0f}%)")
+            if any(x != "n/a" for x in row):
+                lines.append(f"| {labels.get(m, m)} | {c} | " + " | ".join(row) + " |")
     return "\n".join(lines)
 
 
@@ -135,6 +160,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the servo profile's sweep folder (single goal against the goal sequence)")
     p.add_argument("--materials", type=Path, default=Path("outputs/sweeps/materials"),
                    help="the materials profile's sweep folder (default against mixed-material dictionaries)")
+    p.add_argument("--materials-best", type=Path, default=Path("outputs/sweeps/materials-best"),
+                   help="the materials-best profile's sweep folder (the best recipe across materials)")
     p.add_argument("--dictionary-seeds", type=Path, default=Path("outputs/sweeps/dictionary_seeds"),
                    help="the dictionary-seeds profile's sweep folder (one servo, dictionaries of 4 seeds)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
@@ -215,6 +242,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                            "how-sequence-mixed": "HOW+HOG servo, goal sequence, mixed-material dictionary"}
         blocks["materials"] = results_table(json.loads((a.materials / "summary.json").read_text()), tasks,
                                             ("how-sequence", "how-sequence-mixed", "expert"), material_labels)
+    if (a.materials_best / "summary.json").is_file():
+        _copy_present(a.materials_best, ("summary.md", "summary.json", "plan.json", "bars.png"),
+                      a.results / a.materials_best.name)
+        best_labels = {**labels, "best": "HOW+HOG servo, the `best` recipe",
+                       "best-mixed": "HOW+HOG servo, the `best` recipe, mixed-material dictionary"}
+        summary = json.loads((a.materials_best / "summary.json").read_text())
+        robot = cloth_envs.task_ids("robot")
+        blocks["materials-best"] = results_table(summary, robot, ("best", "best-mixed", "expert"), best_labels)
+        blocks["materials-best-drops"] = drops_table(summary, robot, ("best", "best-mixed", "expert"), best_labels)
     if (a.dictionary_seeds / "summary.json").is_file():
         _copy_present(a.dictionary_seeds, ("summary.md", "summary.json", "plan.json"),
                       a.results / a.dictionary_seeds.name)

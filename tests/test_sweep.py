@@ -446,6 +446,7 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
                        "--offline", str(tmp_path / "none"), "--study", str(tmp_path / "none"),
                        "--rl", str(tmp_path / "no-rl"), "--conditions", str(tmp_path / "none"),
                        "--servo", str(tmp_path / "none"), "--materials", str(tmp_path / "none"),
+                       "--materials-best", str(tmp_path / "none"),
                        "--dictionary-seeds", str(tmp_path / "none"), "--goal-resolution", str(tmp_path / "none")])
     text = readme.read_text()
     assert rc == 0 and "old, typed" not in text and text.startswith("intro\n") and text.endswith("end\n")
@@ -472,6 +473,19 @@ def test_success_strips_rerun_a_successful_row_and_check_it(tiny, tmp_path):
     with pytest.raises(RuntimeError, match="ClothFold-v0 / expert / default seed 2001: the rerun gave"):
         sweep.success_strips(plan, claimed, tmp_path, ["expert"])
     assert list((tmp_path / "strips").iterdir()) == []  # no strip of an episode that did not succeed
+
+
+def test_publish_drops_table_gives_each_conditions_change_from_the_default():
+    from benchmarks import publish
+
+    cell = {"success_ci": [0, 1], "mean": 0.5}
+    summary = {"per_cell": {"ClothFold-v0|best|default": {**cell, "success": 0.95},
+                            "ClothFold-v0|best|towel": {**cell, "success": 0.65},
+                            "ClothFold-v0|best|physics": {**cell, "success": 1.0},
+                            "ClothPlace-v0|best|default": {**cell, "success": 0.9}}}
+    table = publish.drops_table(summary, ["ClothFold-v0", "ClothPlace-v0"], ["best"], {"best": "servo"})
+    assert table.splitlines()[2:] == ["| servo | towel | -30 (95% -> 65%) | n/a |",
+                                      "| servo | physics | +5 (95% -> 100%) | n/a |"]
 
 
 def test_publish_goal_resolution_table():
