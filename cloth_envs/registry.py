@@ -24,6 +24,8 @@ class TaskSpec:
     :param goal_modes: the goal modes the task supports.
     :param human: whether a scripted human moves part of the cloth.
     :param tags: free labels for selecting tasks (``"robot"``, ``"human"``, ``"table"``, ``"air"``).
+    :param expert_revision: the scripted expert's revision, raised whenever its motions change
+        (it enters the key of cached demonstrations, so that none recorded before is reused).
     """
 
     env_id: str
@@ -36,6 +38,7 @@ class TaskSpec:
     goal_modes: tuple[str, ...] = ("single", "sequence")
     human: bool = False
     tags: tuple[str, ...] = ()
+    expert_revision: int = 0
 
 
 TASKS: dict[str, TaskSpec] = {
@@ -59,7 +62,7 @@ TASKS: dict[str, TaskSpec] = {
                  "placement_distance < 0.035 m", tags=("robot", "table")),
         TaskSpec("ClothFold-v0", "cloth_envs.tasks.fold:ClothFoldEnv", 60, 6,
                  ("fold_distance", "pair_distance", "fixed_drift"), "fold_distance < 0.04 m",
-                 tags=("robot", "table")),
+                 tags=("robot", "table"), expert_revision=1),
     )
 }
 """Every task by Gymnasium id, in the paper's benchmark order: a :class:`TaskSpec` each."""

@@ -291,6 +291,19 @@ def test_dictionary_key_is_a_content_hash():
         sweep.dataset_key("ClothFold-v0", sweep.DictionarySettings(seeds=(0, 1), n_pairs=99, n_words=3), v)
 
 
+def test_a_new_expert_revision_records_new_demonstrations(monkeypatch):
+    import cloth_envs
+
+    s = sweep.DictionarySettings(seeds=(0, 1), n_pairs=40, n_words=8)
+    v = sweep.package_versions()
+    before = sweep.dataset_key("ClothPlace-v0", s, v), sweep.dictionary_key("ClothPlace-v0", s, v)
+    spec = cloth_envs.TASKS["ClothPlace-v0"]
+    assert spec.expert_revision == 0
+    monkeypatch.setitem(cloth_envs.TASKS, "ClothPlace-v0", dataclasses.replace(spec, expert_revision=1))
+    after = sweep.dataset_key("ClothPlace-v0", s, v), sweep.dictionary_key("ClothPlace-v0", s, v)
+    assert after[0] != before[0] and after[1] != before[1]
+
+
 def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
     cfg = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000],
            "methods": [{"method": "how", "params": {"gain": 2.0}}],

@@ -31,11 +31,17 @@ def package_versions(names: Iterable[str] = VERSION_PACKAGES) -> dict[str, str |
 
 
 def dataset_key(task: str, s: DictionarySettings, versions: Mapping[str, Any] | None = None) -> str:
-    """The content hash of a sweep's demonstration dataset (what decides its episodes)."""
+    """The content hash of a sweep's demonstration dataset (what decides its episodes): the task and
+    its expert's revision (only when above 0, so that earlier keys stay valid), the seeds and the
+    recording settings, the dataset format and package versions."""
+    import cloth_envs
+
     from cloth_eval.datasets import DATASET_FORMAT
     from cloth_eval.envs import task_name
 
+    revision = cloth_envs.TASKS[task_name(task)].expert_revision
     return digest({"format": DICTIONARY_CACHE_FORMAT, "task": task_name(task), "source": "expert",
+                   **({"expert_revision": revision} if revision else {}),
                    "seeds": list(s.seeds), "max_steps": s.max_steps, "noise": s.noise,
                    **({"materials": list(s.materials)} if s.materials else {}),
                    **s.demo_env_kwargs(),
