@@ -3,11 +3,11 @@
     python -m benchmarks.disturbance_plots outputs/sweeps/disturbance [--out benchmarks/results/disturbance]
 
 Reads ``<sweep>/rows.jsonl`` of ``benchmarks/configs/disturbance.yml``: conditions named
-``<axis>-<level>`` (``amplitude``, ``tug``, ``pause``, ``switch``) and ``default``, placed on each axis
-at the scripted person's default level (``human_amplitude`` and ``human_tug`` 1; the task's own
-chance of a pause and of a change of mind). Writes one PNG per task (a panel per axis: success of each
-method against the level, 95% Wilson intervals) and ``summary.json`` (the rates per task, method, axis
-and level).
+``<axis>-<level>`` (``amplitude``, ``tug``, ``pause``, ``switch``, ``hands``) and ``default``, placed on
+each axis at the scripted person's default level (``human_amplitude``, ``human_tug`` and
+``human_hand_size`` 1; the task's own chance of a pause and of a change of mind). Writes one PNG per
+task (a panel per axis: success of each method against the level, 95% Wilson intervals) and
+``summary.json`` (the rates per task, method, axis and level).
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ from cloth_eval.cli import run_cli
 from cloth_eval.reports import write_json
 from cloth_eval.sweep import read_rows
 
-AXES = {"amplitude": "human_amplitude", "tug": "human_tug", "pause": "human_pause", "switch": "human_switch"}
+AXES = {"amplitude": "human_amplitude", "tug": "human_tug", "pause": "human_pause", "switch": "human_switch",
+        "hands": "human_hand_size"}
 FORMAT = "cloth_servo_suite.disturbance/1"
 
 
@@ -36,7 +37,7 @@ def default_levels(task: str) -> dict[str, float]:
     env = gym.make(task, obs_mode="state")
     person = env.unwrapped.scripted_human
     levels = {"amplitude": person.amplitude_scale, "tug": person.tug, "pause": person.pause_probability,
-              "switch": person.switch_probability}
+              "switch": person.switch_probability, "hands": env.unwrapped.human_hand_size}
     env.close()
     return levels
 

@@ -11,7 +11,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.env import ClothEnv
 from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
 from cloth_envs.simulator import SimConfig, human_hand
-from cloth_envs.validation import check_interval
+from cloth_envs.validation import check_interval, check_positive
 
 
 class HumanClothEnv(ClothEnv):
@@ -38,6 +38,9 @@ class HumanClothEnv(ClothEnv):
     :param human_pause: the chance that the scripted human pauses before each move (None: the task's own).
     :param human_switch: the chance that the scripted human changes their mind part-way (None: the
         task's own; tasks with one intention never do).
+    :param human_hand_size: the size of the person's hands, a multiple of the default hand's: how much
+        of the cloth they cover in the image (their geoms are visual only; the motion and the physics
+        stay those of the seed).
     """
 
     human_keypoints: ClassVar[tuple[str, ...]] = ()
@@ -48,7 +51,8 @@ class HumanClothEnv(ClothEnv):
 
     def __init__(self, human: HumanPolicy | None = None, human_speed: float = 1.0, human_noise: float = 1.0,
                  human_amplitude: float = 1.0, human_tug: float = 1.0, human_pause: float | None = None,
-                 human_switch: float | None = None, **kwargs: Any) -> None:
+                 human_switch: float | None = None, human_hand_size: float = 1.0, **kwargs: Any) -> None:
+        self.human_hand_size = check_positive("human_hand_size", human_hand_size)  # read by _sim_config
         if human is not None and not callable(human):
             raise TypeError(f"human must be None or a callable (t, state, rng) -> targets, got {type(human).__name__}")
         options = dict(self._human_options())
@@ -59,7 +63,7 @@ class HumanClothEnv(ClothEnv):
         super().__init__(**kwargs)
         EzPickle.__init__(self, human=human, human_speed=human_speed, human_noise=human_noise,
                           human_amplitude=human_amplitude, human_tug=human_tug, human_pause=human_pause,
-                          human_switch=human_switch, **kwargs)
+                          human_switch=human_switch, human_hand_size=human_hand_size, **kwargs)
         ws = self.sim.workspace
         self.scripted_human = ScriptedHuman(self.intentions, self.dt, human_speed, human_noise,
                                             clip=(ws.low, ws.high), amplitude_scale=human_amplitude, tug=human_tug,
@@ -82,7 +86,7 @@ class HumanClothEnv(ClothEnv):
         return [f"human{k}" for k in range(len(self.human_keypoints))]
 
     def _sim_config(self, config: SimConfig) -> SimConfig:
-        hands = tuple(human_hand(name, self.human_side) for name in self.human_names)
+        hands = tuple(human_hand(name, self.human_side, self.human_hand_size) for name in self.human_names)
         return replace(config, grippers=tuple(config.grippers) + hands)
 
     def _human_options(self) -> dict[str, Any]:

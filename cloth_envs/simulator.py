@@ -113,6 +113,8 @@ class GripperSpec:
         and forearm in skin colour, so that it shows in the image).
     :param arm_direction: for a hand, the direction on the table (x, y) its forearm points to: where
         the person stands.
+    :param scale: for a hand, its size as a multiple of the default hand's (every geom scaled about
+        the grasp point); the geoms are visual only, so it changes what the camera sees, not the physics.
     """
 
     name: str
@@ -120,10 +122,13 @@ class GripperSpec:
     radius: float = 0.012
     kind: str = "robot"
     arm_direction: tuple[float, float] = (0.0, 1.0)
+    scale: float = 1.0
 
     def __post_init__(self) -> None:
         if self.kind not in GRIPPER_KINDS:
             raise ValueError(f"gripper kind {self.kind!r} of {self.name!r} unknown; choose one of {GRIPPER_KINDS}")
+        if not (np.isfinite(self.scale) and self.scale > 0):
+            raise ValueError(f"gripper {self.name!r}: scale must be a finite number > 0, got {self.scale!r}")
 
 
 GRIPPER_KINDS = ("robot", "hand")
@@ -132,9 +137,10 @@ GRIPPER_GEOM_GROUP = 1
 SKIN_RGBA = (0.87, 0.66, 0.53, 1.0)
 
 
-def human_hand(name: str, arm_direction: tuple[float, float] = (0.0, 1.0)) -> GripperSpec:
-    """A human hand gripper whose forearm points along ``arm_direction`` (toward the person)."""
-    return GripperSpec(name, SKIN_RGBA, kind="hand", arm_direction=arm_direction)
+def human_hand(name: str, arm_direction: tuple[float, float] = (0.0, 1.0), scale: float = 1.0) -> GripperSpec:
+    """A human hand gripper whose forearm points along ``arm_direction`` (toward the person), ``scale``
+    times the default hand's size."""
+    return GripperSpec(name, SKIN_RGBA, kind="hand", arm_direction=arm_direction, scale=scale)
 
 
 ROBOT_GRIPPERS = (
@@ -157,24 +163,25 @@ def _gripper_spec(grip: GripperSpec, height: float) -> mujoco.MjSpec:
         return spec
     d = np.asarray(grip.arm_direction, dtype=np.float64)
     d = d / np.linalg.norm(d)
-    fwd = np.array([-d[0], -d[1], 0.0])  # from the person toward the grasp point
+    z = float(grip.scale)  # every length below is the default hand's times z
+    fwd = z * np.array([-d[0], -d[1], 0.0])  # from the person toward the grasp point
     side = np.array([-fwd[1], fwd[0], 0.0])
-    up = np.array([0.0, 0.0, 1.0])
+    up = z * np.array([0.0, 0.0, 1.0])
     yaw = np.arctan2(fwd[1], fwd[0])
     skin = dict(rgba=list(grip.rgba), **visual)
     capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
     palm_centre = -0.04 * fwd + 0.022 * up
-    body.add_geom(name="palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.04, 0.038, 0.011], pos=palm_centre,
+    body.add_geom(name="palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.04 * z, 0.038 * z, 0.011 * z], pos=palm_centre,
                   quat=[np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)], **skin)
     for k, offset in enumerate((-0.027, -0.009, 0.009, 0.027)):
         root = 0.0 * fwd + offset * side + 0.022 * up
         tip = 0.02 * fwd + 0.8 * offset * side + 0.006 * up
-        body.add_geom(name=f"finger{k}", type=capsule, size=[0.0085, 0, 0], fromto=[*root, *tip], **skin)
+        body.add_geom(name=f"finger{k}", type=capsule, size=[0.0085 * z, 0, 0], fromto=[*root, *tip], **skin)
     thumb_root = -0.03 * fwd + 0.04 * side + 0.012 * up
-    body.add_geom(name="thumb", type=capsule, size=[0.009, 0, 0],
+    body.add_geom(name="thumb", type=capsule, size=[0.009 * z, 0, 0],
                   fromto=[*thumb_root, *(0.005 * fwd + 0.012 * side - 0.002 * up)], **skin)
     wrist = -0.085 * fwd + 0.03 * up
-    body.add_geom(name="forearm", type=capsule, size=[0.024, 0, 0],
+    body.add_geom(name="forearm", type=capsule, size=[0.024 * z, 0, 0],
                   fromto=[*wrist, *(wrist - 0.26 * fwd + 0.16 * up)], **skin)
     return spec
 

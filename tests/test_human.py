@@ -244,8 +244,36 @@ def test_each_disturbance_axis_changes_the_person_the_same_way_per_seed(env_id: 
             np.testing.assert_allclose(m - m[0], value * (b - b[0]), atol=1e-9)
 
 
+def test_bigger_hands_cover_more_of_the_image_and_change_nothing_else() -> None:
+    import mujoco
+
+    from cloth_envs.framing import gripper_geom_ids
+
+    def run(**kwargs):
+        env = gym.make("ClothHumanStretch-v0", **kwargs)
+        obs, _ = env.reset(seed=4)
+        for _ in range(5):
+            obs, *_ = env.step(np.full(6, 0.2, np.float32))
+        sim = env.unwrapped.sim
+        hands = [i for g, ids in gripper_geom_ids(sim).items() if g.startswith("human") for i in ids]
+        seg = sim.render_segmentation(128, 128)
+        pixels = int(((seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & np.isin(seg[..., 0], hands)).sum())
+        out = obs, pixels, sim.particle_positions(), env.unwrapped.human_positions()
+        env.close()
+        return out
+
+    obs, pixels, particles, person = run()
+    default = run(human_hand_size=1.0)
+    assert np.array_equal(default[0], obs) and default[1] == pixels
+    big_obs, big_pixels, big_particles, big_person = run(human_hand_size=2.0)
+    assert big_pixels > 2 * pixels and not np.array_equal(big_obs, obs)
+    np.testing.assert_array_equal(big_particles, particles)  # the hands are visual only
+    np.testing.assert_array_equal(big_person, person)
+
+
 def test_disturbance_axes_are_checked_by_name() -> None:
     for kwargs, message in (({"human_amplitude": 0.0}, "human_amplitude must be > 0"),
+                            ({"human_hand_size": -1.0}, "human_hand_size must be > 0"),
                             ({"human_tug": -1.0}, "human_tug must be > 0"),
                             ({"human_pause": 1.5}, r"human_pause must lie in \[0.0, 1.0\], got 1.5"),
                             ({"human_switch": -0.1}, r"human_switch must lie in \[0.0, 1.0\]")):

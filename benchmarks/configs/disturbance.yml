@@ -1,7 +1,8 @@
 # The person's disturbance as axes: python -m benchmarks.sweep benchmarks/configs/disturbance.yml
-# The three human-in-the-loop tasks, each in its own goal mode, under four axes of the scripted person
+# The three human-in-the-loop tasks, each in its own goal mode, under five axes of the scripted person
 # at four levels each (the default level included): how far they move (human_amplitude), how hard they
-# pull (human_tug), how often they pause (human_pause) and change their mind (human_switch).
+# pull (human_tug), how often they pause (human_pause) and change their mind (human_switch), and how
+# much of the cloth their hands cover (human_hand_size).
 # Plots: python -m benchmarks.disturbance_plots outputs/sweeps/disturbance
 name: disturbance
 tasks: [ClothHumanFold-v0, ClothHumanShirt-v0, ClothHumanStretch-v0]
@@ -20,6 +21,9 @@ conditions:
   - {name: switch-0.0, human_switch: 0.0}
   - {name: switch-0.6, human_switch: 0.6}
   - {name: switch-1.0, human_switch: 1.0}
+  - {name: hands-1.5, human_hand_size: 1.5}
+  - {name: hands-2.0, human_hand_size: 2.0}
+  - {name: hands-3.0, human_hand_size: 3.0}
 methods:
   - method: expert
   - method: how

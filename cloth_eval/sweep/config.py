@@ -15,8 +15,9 @@ from cloth_eval.seeds import SPLITS, parse_seeds, split_of
 
 CONFIG_FORMAT = "cloth_servo_suite.sweep_config/1"
 CONDITION_KEYS = ("material", "randomize_visuals", "randomize_physics", "human_speed", "human_amplitude", "human_tug",
-                  "human_pause", "human_switch")
-HUMAN_KEYS = ("human_speed", "human_amplitude", "human_tug", "human_pause", "human_switch")  # human tasks only
+                  "human_pause", "human_switch", "human_hand_size")
+HUMAN_KEYS = ("human_speed", "human_amplitude", "human_tug", "human_pause", "human_switch",
+              "human_hand_size")  # human tasks only
 SEED_SPLITS = ("test", "validation")
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
@@ -42,6 +43,7 @@ class Condition:
     human_tug: float | None = None
     human_pause: float | None = None
     human_switch: float | None = None
+    human_hand_size: float | None = None
 
     def env_kwargs(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in CONDITION_KEYS if getattr(self, k) is not None}
@@ -404,6 +406,7 @@ def _condition(i: int, data: Any) -> Condition:
         human_tug=check_positive(f"{where}.human_tug", d.get("human_tug"), none=True),
         human_pause=check_share(f"{where}.human_pause", d.get("human_pause")),
         human_switch=check_share(f"{where}.human_switch", d.get("human_switch")),
+        human_hand_size=check_positive(f"{where}.human_hand_size", d.get("human_hand_size"), none=True),
     )
     default_name = ",".join(f"{k}={v}" for k, v in c.env_kwargs().items()) or "default"
     return replace(c, name=check_name(f"{where}.name", d.get("name", default_name)))
