@@ -43,7 +43,6 @@ def expert_cell(task: str, condition: str, seeds: Sequence[int]) -> dict[str, An
             "mean_normalized_performance": res["mean_normalized_performance"], "failed": failed}
 
 
-
 def table(rows: Sequence[dict[str, Any]]) -> str:
     """Success (mean normalized performance) per condition and task, markdown."""
     tasks = list(dict.fromkeys(r["task"] for r in rows))

@@ -144,9 +144,7 @@ class ScriptedHuman:
             raise ValueError(f"start_positions must have shape {self.intentions[0].final_offset.shape}, "
                              f"got {start.shape}")
         self.start_positions = start.copy()
-        self.amplitude = float(rng.uniform(*self.amplitude_range))
-        if self.amplitude_scale != 1.0:
-            self.amplitude *= self.amplitude_scale
+        self.amplitude = float(rng.uniform(*self.amplitude_range)) * self.amplitude_scale
         first = int(rng.integers(len(self.intentions)))
         final = first
         switch = rng.random() < self.switch_probability

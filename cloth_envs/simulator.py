@@ -21,7 +21,7 @@ from cloth_envs import egl
 from cloth_envs.camera import Pinhole
 from cloth_envs.materials import Material, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
-from cloth_envs.validation import check_choice
+from cloth_envs.validation import check_choice, check_positive
 
 # mj_getState with full physics plus mocap poses and equality switches (the grasps).
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -127,8 +127,7 @@ class GripperSpec:
     def __post_init__(self) -> None:
         if self.kind not in GRIPPER_KINDS:
             raise ValueError(f"gripper kind {self.kind!r} of {self.name!r} unknown; choose one of {GRIPPER_KINDS}")
-        if not (np.isfinite(self.scale) and self.scale > 0):
-            raise ValueError(f"gripper {self.name!r}: scale must be a finite number > 0, got {self.scale!r}")
+        object.__setattr__(self, "scale", check_positive(f"gripper {self.name!r} scale", self.scale))
 
 
 GRIPPER_KINDS = ("robot", "hand")

@@ -245,9 +245,7 @@ def test_each_disturbance_axis_changes_the_person_the_same_way_per_seed(env_id: 
 
 
 def test_bigger_hands_cover_more_of_the_image_and_change_nothing_else() -> None:
-    import mujoco
-
-    from cloth_envs.framing import gripper_geom_ids
+    from cloth_envs.framing import gripper_geom_ids, gripper_pixels
 
     def run(**kwargs):
         env = gym.make("ClothHumanStretch-v0", **kwargs)
@@ -257,7 +255,7 @@ def test_bigger_hands_cover_more_of_the_image_and_change_nothing_else() -> None:
         sim = env.unwrapped.sim
         hands = [i for g, ids in gripper_geom_ids(sim).items() if g.startswith("human") for i in ids]
         seg = sim.render_segmentation(128, 128)
-        pixels = int(((seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & np.isin(seg[..., 0], hands)).sum())
+        pixels = int(gripper_pixels(seg, hands).sum())
         out = obs, pixels, sim.particle_positions(), env.unwrapped.human_positions()
         env.close()
         return out

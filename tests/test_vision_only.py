@@ -12,7 +12,7 @@ import cloth_envs
 from cloth_eval import recipes, servo_for
 from cloth_eval.envs import make_env
 
-HUMAN_IDS = [t for t, facts in cloth_envs.TASKS.items() if facts.human]
+HUMAN_IDS = cloth_envs.task_ids("human")
 # What a vision policy may read of the reset info: images, the camera's geometry and the task's goals.
 VISIBLE_INFO = ("goal_mode", "goal_images", "goal_costs", "background_image", "table_homography")
 # ... and of the env: the task's settings, the camera and image size, the robot's own grippers.
@@ -67,9 +67,7 @@ def _actions(env_id: str, policy: Any, env_kwargs: dict, seed: int, hide: bool) 
 
 @pytest.mark.parametrize("env_id", HUMAN_IDS)
 def test_hiding_the_person_changes_no_action_of_the_servo(env_id: str, tmp_path, monkeypatch) -> None:
-    goal_mode = "set" if "set" in cloth_envs.TASKS[env_id].goal_modes else None
-    tiny = recipes.Recipe(goal_mode=goal_mode, dictionary={"seeds": "0-1", "max_steps": 8, "n_pairs": 40,
-                                                           "n_words": 8, "fit_frames": 6},
+    tiny = recipes.Recipe(dictionary={"seeds": "0-1", "max_steps": 8, "n_pairs": 40, "n_words": 8, "fit_frames": 6},
                           params={"gain": 2.0, "keep_separation": True})
     monkeypatch.setitem(recipes.RECIPES, "tiny", {env_id: tiny})
     policy, env_kwargs = servo_for(env_id, recipe="tiny", cache=tmp_path)
