@@ -57,7 +57,7 @@ TASKS: dict[str, TaskSpec] = {
                  "shape_deviation < 0.012 m on at least 80% of the steps after the first second",
                  goal_mode="single", goal_modes=("single",), human=True, tags=("human", "air")),
         TaskSpec("ClothFlatten-v0", "cloth_envs.tasks.flatten:ClothFlattenEnv", 100, 4, ("coverage",),
-                 "coverage > 0.95", tags=("robot", "table")),
+                 "coverage > 0.95", tags=("robot", "table"), expert_revision=1),
         TaskSpec("ClothPlace-v0", "cloth_envs.tasks.place:ClothPlaceEnv", 100, 5, ("placement_distance",),
                  "placement_distance < 0.035 m", tags=("robot", "table")),
         TaskSpec("ClothFold-v0", "cloth_envs.tasks.fold:ClothFoldEnv", 60, 6,

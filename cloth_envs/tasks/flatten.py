@@ -20,6 +20,9 @@ FAR = ("corner_mp", "corner_pp")
 # cloth on the table's distance to it (figures in docs/environments.md).
 GOAL_TOLERANCE = 0.035
 LIFT_TOLERANCE = 0.06
+# Cloth lengths beyond the goal where the expert's lay-down starts: further out than the carried
+# goal's (LAY_DOWN_OVERSHOOT) pulls the laid cloth taut under every physics draw.
+EXPERT_OVERSHOOT = 1.6
 
 
 class ClothFlattenEnv(ClothEnv):
@@ -106,5 +109,5 @@ class ClothFlattenEnv(ClothEnv):
         return terms["coverage"] > self.success_threshold
 
     def expert_waypoints(self) -> list[np.ndarray]:
-        return lay_down_to_goal(self, HELD, FAR)
+        return lay_down_to_goal(self, HELD, FAR, overshoot=EXPERT_OVERSHOOT)
 
