@@ -136,11 +136,16 @@ def goal_resolution_table(records: Sequence[Mapping[str, Any]]) -> str:
 
 
 def _copy_present(src: Path, names: Sequence[str], dest: Path) -> None:
-    """Copy those of the files ``names`` in ``src`` that exist into ``dest`` (made if missing)."""
+    """Copy those of the files ``names`` in ``src`` that exist into ``dest`` (made if missing); a
+    sweep's ``rows.jsonl`` goes in as ``rows.jsonl.gz``."""
+    from cloth_eval.sweep import ROWS_FILE, archive_rows
+
     dest.mkdir(parents=True, exist_ok=True)
     for name in names:
         if (src / name).is_file():
             shutil.copy2(src / name, dest / name)
+    if "summary.json" in names and (src / ROWS_FILE).is_file():
+        archive_rows(src / ROWS_FILE, dest / f"{ROWS_FILE}.gz")
 
 
 def replace_block(text: str, name: str, body: str) -> str:

@@ -6,6 +6,8 @@
     python -m benchmarks.sweep CONFIG.yml --dry-run      # validate the config, print its size
     python -m benchmarks.sweep CONFIG.yml --summary-only # rewrite summary.md from rows.jsonl
     python -m benchmarks.sweep CONFIG.yml --success-strips how-sequence   # a successful episode's strip
+    python -m benchmarks.sweep benchmarks/configs/servo.yml \
+        --rows-from benchmarks/results/servo/rows.jsonl.gz   # rerun only the cells whose config changed
 
 Give a CONFIG or ``--quick``, not both (``--quick`` is shorthand for the quick profile's file).
 Results go to ``--out`` (default ``outputs/sweeps/<config name>``): ``rows.jsonl`` (one line per
@@ -17,6 +19,8 @@ Kill it at any point and start it again with the same arguments: finished episod
 skipped, the rest run. A changed config gives the changed cells new hashes; their old rows stay
 in ``rows.jsonl`` and are ignored. The config schema, row format and hashing rules are in
 ``docs/evaluation.md`` ("Sweep configuration reference"); the code is the package :mod:`cloth_eval.sweep`.
+``--rows-from`` puts the rows of another ``rows.jsonl`` or of a published ``rows.jsonl.gz`` that
+belong to this plan (the same config hashes) into ``--out`` first.
 
 ``--backend local`` (default) runs ``--workers`` spawned processes (0: in this process);
 ``--backend ray`` runs the same rows as Ray tasks on a local instance with ``--workers`` CPUs, or
@@ -58,6 +62,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--success-strips", nargs="+", metavar="LABEL", default=None,
                    help="rerun the first successful episode of these methods on every task and write "
                         "strips/<task>-<label>-success.png; run nothing else")
+    p.add_argument("--rows-from", type=Path, default=None, metavar="ROWS",
+                   help="a rows.jsonl or rows.jsonl.gz whose rows of this plan are kept instead of run again")
     a = p.parse_args(argv)
     if a.quick and a.config is not None:
         p.error(f"give a CONFIG ({a.config}) or --quick ({QUICK}), not both")
@@ -91,7 +97,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     try:
         res = sweep.run_sweep(config, out, backend=a.backend, workers=a.workers, ray_address=a.ray_address,
-                              progress=not a.no_progress)
+                              progress=not a.no_progress, rows_from=a.rows_from)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

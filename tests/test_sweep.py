@@ -304,6 +304,23 @@ def test_a_new_expert_revision_records_new_demonstrations(monkeypatch):
     assert after[0] != before[0] and after[1] != before[1]
 
 
+def test_a_new_expert_revision_is_a_new_expert_cell(tmp_path, monkeypatch):
+    import cloth_envs
+
+    def hashes():
+        plan = sweep.make_plan(sweep.parse_config(TINY), tmp_path / "out")
+        return {(c.task, c.method): c.config_hash for c in plan.cells}
+
+    spec = cloth_envs.TASKS["ClothPlace-v0"]
+    before = hashes()
+    revised = dataclasses.replace(spec, expert_revision=spec.expert_revision + 1)
+    monkeypatch.setitem(cloth_envs.TASKS, "ClothPlace-v0", revised)
+    after = hashes()
+    assert after[("ClothPlace-v0", "expert")] != before[("ClothPlace-v0", "expert")]
+    assert {k: v for k, v in after.items() if k != ("ClothPlace-v0", "expert")} == \
+        {k: v for k, v in before.items() if k != ("ClothPlace-v0", "expert")}
+
+
 def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
     cfg = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000],
            "methods": [{"method": "how", "params": {"gain": 2.0}}],
@@ -472,6 +489,28 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
         sorted(f"{t}-expert.png" for t in TASKS)  # only the listed methods' strips are copied
     with pytest.raises(ValueError, match="no block"):
         publish.replace_block("no markers", "closed-loop", "x")
+    # the rows go in gzip-compressed, and a sweep started from them runs only the changed cells
+    archive = tmp_path / "results" / out.name / "rows.jsonl.gz"
+    assert sweep.load_archived_rows(archive) == lines_of(out / sweep.ROWS_FILE)
+    changed = {**TINY, "methods": [{"method": "expert"}, {"method": "zero"}, {"method": "random"}]}
+    res = sweep.run_sweep(sweep.parse_config(changed), tmp_path / "again", workers=0, progress=False,
+                          log=lambda m: None, rows_from=archive)
+    assert res.complete and res.ran == 4 and {r["method"] for r in lines_of(tmp_path / "again" / sweep.ROWS_FILE)[8:]} \
+        == {"random"}
+    assert lines_of(tmp_path / "again" / sweep.ROWS_FILE)[:8] == lines_of(out / sweep.ROWS_FILE)
+
+
+def test_rows_from_a_damaged_archive_name_the_file_and_line(tiny, tmp_path):
+    out, _ = tiny
+    rows = lines_of(out / sweep.ROWS_FILE)
+    damaged = tmp_path / "rows.jsonl"
+    damaged.write_text("".join(json.dumps({**r, "return": 0.0} if i == 2 else r) + "\n" for i, r in enumerate(rows)))
+    with pytest.raises(ValueError, match=r"rows\.jsonl:3: row_sha256 does not match"):
+        sweep.run_sweep(sweep.parse_config(TINY), tmp_path / "out", workers=0, progress=False, log=lambda m: None,
+                        rows_from=damaged)
+    with pytest.raises(ValueError, match=r"rows_from '.*missing.jsonl.gz' is not a file"):
+        sweep.run_sweep(sweep.parse_config(TINY), tmp_path / "out", workers=0, progress=False, log=lambda m: None,
+                        rows_from=tmp_path / "missing.jsonl.gz")
 
 
 def test_success_strips_rerun_a_successful_row_and_check_it(tiny, tmp_path):

@@ -25,8 +25,8 @@ from cloth_eval.sweep.keys import (DICTIONARY_CACHE_FORMAT, ROW_FORMAT, VERSION_
                                    digest, package_versions)
 from cloth_eval.sweep.plan import Cell, DictionaryJob, Plan, make_plan
 from cloth_eval.sweep.report import blas_counts, strip_path, success_strips, summary_numbers, write_summary
-from cloth_eval.sweep.rows import (KEY_FIELDS, ROWS_FILE, VOLATILE_FIELDS, RowStore, current_rows, folder_lock,
-                                   read_rows, row_key, seal_row)
+from cloth_eval.sweep.rows import (KEY_FIELDS, ROWS_FILE, VOLATILE_FIELDS, RowStore, archive_rows, current_rows,
+                                   folder_lock, load_archived_rows, read_rows, row_key, seal_row)
 from cloth_eval.sweep.run import SweepResult, run_sweep
 
 __all__ = [
@@ -34,8 +34,9 @@ __all__ = [
     "SEED_SPLITS", "VERSION_PACKAGES", "VOLATILE_FIELDS",
     "Cell", "Condition", "DictionaryJob", "DictionarySettings", "LocalBackend", "MethodEntry", "Outcome", "Plan",
     "RayBackend", "ReportSettings", "RowStore", "SweepConfig", "SweepResult",
-    "blas_counts", "build_dictionary", "collect_demonstrations", "current_rows", "dataset_key", "demonstration_units",
-    "dictionary_key", "digest", "folder_lock", "load_config", "make_backend", "make_plan",
+    "archive_rows", "blas_counts", "build_dictionary", "collect_demonstrations", "current_rows", "dataset_key",
+    "demonstration_units", "dictionary_key", "digest", "folder_lock", "load_archived_rows", "load_config",
+    "make_backend", "make_plan",
     "package_versions", "parse_config", "per_task", "read_rows", "row_key", "run_row",
     "run_sweep", "seal_row", "strip_path", "success_strips", "summary_numbers", "write_summary",
 ]

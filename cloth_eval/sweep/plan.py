@@ -133,6 +133,9 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                     skipped.append(f"{entry.label} on {task}: {why} (train it with python -m scripts.train_rl)")
                     continue
                 hashed["model"] = {"sha256": sha}
+            revision = cloth_envs.TASKS[task].expert_revision
+            if entry.method == "expert" and revision:  # a changed expert is a new cell
+                hashed["expert_revision"] = revision
             method_env = spec.env_kwargs(params)
             goal_mode = per_task(entry.goal_mode, task) or cloth_envs.TASKS[task].goal_mode
             for cond in config.conditions:

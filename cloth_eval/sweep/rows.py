@@ -1,8 +1,10 @@
-"""``rows.jsonl``: row keys, sealed rows, the append-only store, the folder lock, reading rows back."""
+"""``rows.jsonl``: row keys, sealed rows, the append-only store, the folder lock, reading rows back
+(and from their gzip archive)."""
 
 from __future__ import annotations
 
 import contextlib
+import gzip
 import json
 import os
 from pathlib import Path
@@ -54,19 +56,7 @@ class RowStore:
                 fh.truncate(end)
                 fh.flush()
                 os.fsync(fh.fileno())
-        for lineno, line in enumerate(data[:end].splitlines(), 1):
-            if not line.strip():
-                continue
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError as exc:
-                raise ValueError(f"{self.path}:{lineno}: not a JSON row ({exc}); the file is damaged: "
-                                 "move it away or delete that line") from None
-            if not isinstance(row, dict) or row.get("format") != ROW_FORMAT:
-                raise ValueError(f"{self.path}:{lineno}: format {row.get('format') if isinstance(row, dict) else row!r}"
-                                 f", expected {ROW_FORMAT!r}")
-            if digest({k: v for k, v in row.items() if k != "row_sha256"}) != row.get("row_sha256"):
-                raise ValueError(f"{self.path}:{lineno}: row_sha256 does not match the row; the file is damaged")
+        for row in _checked_rows(data[:end], self.path):
             k = row_key(row)
             if k in self.keys:
                 self.duplicates += 1
@@ -88,6 +78,53 @@ class RowStore:
         self.keys.add(row_key(row))
         self.rows.append(row)
         return row
+
+
+    def take(self, rows: Iterable[Mapping[str, Any]], keys: set[tuple]) -> int:
+        """Append those of ``rows`` whose key is in ``keys`` and not yet in the store, as they are;
+        returns how many."""
+        taken = 0
+        for row in rows:
+            if row_key(row) in keys and row_key(row) not in self.keys:
+                self.append(row)
+                taken += 1
+        return taken
+
+
+def _checked_rows(data: bytes, where: Path) -> Iterator[dict[str, Any]]:
+    """The rows of ``rows.jsonl`` bytes, each checked for its format and ``row_sha256``."""
+    for lineno, line in enumerate(data.splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{where}:{lineno}: not a JSON row ({exc}); the file is damaged: "
+                             "move it away or delete that line") from None
+        if not isinstance(row, dict) or row.get("format") != ROW_FORMAT:
+            raise ValueError(f"{where}:{lineno}: format {row.get('format') if isinstance(row, dict) else row!r}"
+                             f", expected {ROW_FORMAT!r}")
+        if digest({k: v for k, v in row.items() if k != "row_sha256"}) != row.get("row_sha256"):
+            raise ValueError(f"{where}:{lineno}: row_sha256 does not match the row; the file is damaged")
+        yield row
+
+
+def load_archived_rows(path: str | os.PathLike) -> list[dict[str, Any]]:
+    """Every row of a ``rows.jsonl`` or of its gzip copy ``rows.jsonl.gz`` (what
+    ``benchmarks.publish`` commits), each checked for its format and ``row_sha256``."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"rows_from {str(path)!r} is not a file (a rows.jsonl or rows.jsonl.gz)")
+    data = path.read_bytes()
+    if path.suffix == ".gz":
+        data = gzip.decompress(data)
+    return list(_checked_rows(data, path))
+
+
+def archive_rows(src: str | os.PathLike, dest: str | os.PathLike) -> None:
+    """Write ``rows.jsonl`` ``src`` gzip-compressed to ``dest``, byte for byte the same for the same rows."""
+    with open(dest, "wb") as raw, gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as fh:
+        fh.write(Path(src).read_bytes())
 
 
 def _fsync_dir(path: Path) -> None:

@@ -18,7 +18,7 @@ from cloth_eval.sweep.jobs import (build_dictionary, demonstration_units, dictio
                                    run_row)
 from cloth_eval.sweep.plan import Plan, make_plan
 from cloth_eval.sweep.report import strip_path, write_summary
-from cloth_eval.sweep.rows import KEY_FIELDS, ROWS_FILE, RowStore, current_rows, folder_lock
+from cloth_eval.sweep.rows import KEY_FIELDS, ROWS_FILE, RowStore, current_rows, folder_lock, load_archived_rows
 
 
 @dataclass
@@ -42,13 +42,19 @@ def _error_text(exc: BaseException) -> tuple[str, str]:
 
 def run_sweep(config: SweepConfig, out: str | os.PathLike, *, backend: str = "local", workers: int = 2,
               ray_address: str | None = None, ray_init: Mapping[str, Any] | None = None,
-              progress: bool = True, summary: bool = True, log: Callable[[str], None] | None = None) -> SweepResult:
-    """Run every row of ``config`` that ``<out>/rows.jsonl`` does not hold yet, then write the summary."""
+              progress: bool = True, summary: bool = True, log: Callable[[str], None] | None = None,
+              rows_from: str | os.PathLike | None = None) -> SweepResult:
+    """Run every row of ``config`` that ``<out>/rows.jsonl`` does not hold yet, then write the summary.
+
+    ``rows_from``: a ``rows.jsonl`` or ``rows.jsonl.gz`` (a published profile's rows) whose rows of this
+    plan (the same task, method, condition, seed and config hash) go into ``<out>/rows.jsonl`` first,
+    so that only the cells whose config changed run."""
     from tqdm import tqdm
 
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))
     out = Path(out)
     be = make_backend(backend, workers, ray_address, ray_init)
+    archived = load_archived_rows(rows_from) if rows_from is not None else []
     with folder_lock(out):
         plan = make_plan(config, out)
         write_json(out / "plan.json", {"format": CONFIG_FORMAT, "config": config.as_dict(),
@@ -57,6 +63,8 @@ def run_sweep(config: SweepConfig, out: str | os.PathLike, *, backend: str = "lo
         if store.repaired_bytes:
             log(f"{store.path}: dropped a half-written last line ({store.repaired_bytes} bytes); "
                 "its episode runs again")
+        if rows_from is not None:
+            log(f"took {store.take(archived, plan.keys())} of the {len(archived)} row(s) of {rows_from}")
         todo = [(c, s) for c in plan.cells for s in plan.seeds if c.key(s) not in store]
         log(plan.describe() + f"\n  {plan.rows_expected - len(todo)} episode(s) already in {store.path}, "
             f"{len(todo)} to run ({be.name} backend, {workers} worker(s))")
