@@ -55,7 +55,7 @@ TASKS: dict[str, TaskSpec] = {
         TaskSpec("ClothHumanStretch-v0", "cloth_envs.tasks.human_stretch:ClothHumanStretchEnv", 80, 3,
                  ("shape_deviation", "within_tolerance_fraction"),
                  "shape_deviation < 0.012 m on at least 80% of the steps after the first second",
-                 goal_mode="single", goal_modes=("single",), human=True, tags=("human", "air")),
+                 goal_mode="single", goal_modes=("single", "set"), human=True, tags=("human", "air")),
         TaskSpec("ClothFlatten-v0", "cloth_envs.tasks.flatten:ClothFlattenEnv", 100, 4, ("coverage",),
                  "coverage > 0.95", tags=("robot", "table"), expert_revision=1),
         TaskSpec("ClothPlace-v0", "cloth_envs.tasks.place:ClothPlaceEnv", 100, 5, ("placement_distance",),

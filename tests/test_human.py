@@ -310,3 +310,38 @@ def test_disturbance_plots_place_each_condition_on_its_axis(tmp_path) -> None:
     assert [p["level"] for p in summary["how"]["pause"]] == [0.35, 1.0]  # the task's own chance of a pause
     assert summary["how"]["pause"][1]["high"] < 0.5 < summary["how"]["pause"][0]["low"]  # Wilson, 4 episodes
     assert (tmp_path / "out" / "ClothHumanShirt-v0.png").stat().st_size > 5000
+
+
+def test_stretch_goal_set_follows_the_person() -> None:
+    from cloth_envs.metrics import aligned_distance
+    from cloth_envs.tasks.human_stretch import person_offsets
+
+    single = gym.make("ClothHumanStretch-v0").unwrapped
+    single.reset(seed=3002)
+    env = gym.make("ClothHumanStretch-v0", goal_mode="set").unwrapped
+    _, info = env.reset(seed=3002)
+    goals = env.goals
+    assert len(goals) == len(person_offsets()) == len(info["goal_images"]) > 10
+    np.testing.assert_array_equal(goals[0].particles, single.goals[0].particles)
+    np.testing.assert_array_equal(goals[0].image, single.goals[0].image)
+    start = env.human_positions()
+    for goal, (name, offset) in zip(goals, person_offsets()):
+        assert goal.name == name
+        np.testing.assert_allclose(goal.other_grippers, start + offset)
+        assert aligned_distance(goal.particles, goals[0].particles) < 1e-9  # the stretched shape, moved
+        np.testing.assert_allclose(np.linalg.norm(np.diff(goal.robot_grippers, axis=0)),
+                                   np.linalg.norm(np.diff(goals[0].robot_grippers, axis=0)))  # moved rigidly
+    assert len({g.image.tobytes() for g in goals}) == len(goals)
+    # The set is fine enough: moving the robot to the goal whose hands are nearest the person's keeps the shape.
+    single.close()
+    env = gym.make("ClothHumanStretch-v0", goal_mode="set", obs_mode="state")
+    u = env.unwrapped
+    for seed in (3000, 3001):
+        env.reset(seed=seed)
+        for _ in range(80):
+            hands = u.human_positions()
+            goal = min(u.goals, key=lambda g: float(np.abs(g.other_grippers - hands).sum()))
+            action = (goal.robot_grippers - u.robot_gripper_positions()).ravel() / u.max_step
+            *_, info = env.step(np.clip(action, -1, 1).astype(np.float32))
+        assert info["is_success"], (seed, info["within_tolerance_fraction"])
+    env.close()

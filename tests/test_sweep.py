@@ -61,7 +61,7 @@ def tiny(tmp_path_factory):
     ({"methods": [{"method": "ppo"}]}, r"method 'ppo' needs \['model'\]"),
     ({"methods": [{"method": "zero"}, {"method": "zero"}]}, r"method labels must be unique"),
     ({"methods": [{"method": "expert", "goal_mode": "sequence"}], "tasks": ["ClothHumanStretch-v0"]},
-     r"ClothHumanStretch-v0 supports the goal modes \['single'\]"),
+     r"ClothHumanStretch-v0 supports the goal modes \['single', 'set'\]"),
     ({"dictionary": {"seeds": "2000-2001"}}, r"dictionary\.seeds: seed 2000 lies in 'test', not in the demos split"),
     ({"max_steps": 0}, r"max_steps: got 0; expected an integer >= 1"),
     ({"dictionary": {"materials": ["towel", "rubber"]}},

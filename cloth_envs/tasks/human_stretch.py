@@ -31,6 +31,22 @@ INTENTIONS = (
 )
 
 
+SET_FRACTIONS = (0.5, 1.0)  # goal-set poses along each of the person's moves
+
+
+def person_offsets() -> list[tuple[str, np.ndarray]]:
+    """The person's hand offsets of the goal set: none, then each intention's moves at
+    :data:`SET_FRACTIONS` of the way from one keyframe to the next."""
+    out = [("stretched", np.zeros((len(HUMAN_HELD), 3)))]
+    for intention in INTENTIONS:
+        previous = np.zeros((len(HUMAN_HELD), 3))
+        for k, frame in enumerate(intention.keyframes):
+            for fraction in SET_FRACTIONS:
+                out.append((f"{intention.name}{k}@{fraction:g}", previous + fraction * (frame - previous)))
+            previous = frame
+    return out
+
+
 def follow_edge(points: np.ndarray, start: np.ndarray, now: np.ndarray) -> np.ndarray:
     """``points`` moved rigidly with an edge that went from ``start`` (2, 3) to ``now``: the
     translation of its midpoint and the smallest rotation that turns its direction."""
@@ -64,9 +80,13 @@ class ClothHumanStretchEnv(HumanClothEnv):
     - Termination: none; the registered time limit is 80 steps; an unstable simulation truncates
       with ``info["sim_unstable"]``.
     - Goal: ``goal_mode="single"``, the stretched sheet at its reset pose (the person's hands where
-      they started).
+      they started); ``goal_mode="set"``, goals that follow the person: that pose and the stretched
+      sheet moved rigidly with the person's edge (:func:`follow_edge`) to each pose of the goal set
+      (:func:`person_offsets`: half-way along and at the end of each move of every intention), the
+      person's hands drawn where that goal has them; the controller picks the current one from the image.
 
-    Version history: v0, first release.
+    Version history: v0, first release; the ``"set"`` goal mode added after 0.2.0 (success, metrics and
+    the single goal unchanged).
 
     Its own keywords (the others: :class:`~cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`):
 
@@ -77,7 +97,7 @@ class ClothHumanStretchEnv(HumanClothEnv):
 
     default_material = "unstretchable"
     _episode_state_attrs = HumanClothEnv._episode_state_attrs + ("_reference", "_robot_start", "_within", "_counted")
-    goal_modes = ("single",)
+    goal_modes = ("single", "set")
     human_keypoints = HUMAN_HELD
     human_side = (0.0, 1.0)
     intentions = INTENTIONS
@@ -104,7 +124,14 @@ class ClothHumanStretchEnv(HumanClothEnv):
         self._within = self._counted = 0
 
     def _make_goals(self, mode: str) -> list[Goal]:
-        return [Goal("stretched", self._reference, self._robot_start, self._human_start, tolerance=self.tolerance)]
+        offsets = person_offsets() if mode == "set" else person_offsets()[:1]
+        goals = []
+        for name, offset in offsets:
+            hands = self._human_start + offset
+            particles = follow_edge(self._reference, self._human_start, hands)
+            robot = follow_edge(self._robot_start, self._human_start, hands)
+            goals.append(Goal(name, particles, robot, hands, tolerance=self.tolerance))
+        return goals
 
     def _performance_start(self) -> float:
         return -DEVIATION_SCALE
