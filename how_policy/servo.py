@@ -25,7 +25,7 @@ from .settings import ServoSettings
 from .shaping import cap_actions, keep_distance, velocity_to_action
 from .validation import check_bool, check_choice, check_float_array, check_image_batch, check_number
 
-__all__ = ["GOAL_MODES", "EpisodeState", "ServoPolicyBase"]
+__all__ = ["GOAL_MODES", "EpisodeState", "ServoPolicyBase", "top_rows_grey"]
 
 GOAL_MODES = ("single", "set", "sequence")
 
@@ -49,6 +49,15 @@ class EpisodeState:
     separation: float | None = None
 
 
+def top_rows_grey(images: np.ndarray, share: float | None) -> np.ndarray | None:
+    """``(B, K)`` float32: the grey levels (channel means) of the top ``share`` of the rows of each
+    image of a uint8 batch ``(B, H, W, 3)``, flattened (None when ``share`` is None)."""
+    if share is None:
+        return None
+    rows = max(1, int(round(images.shape[1] * share)))
+    return images[:, :rows].astype(np.float32).mean(axis=-1).reshape(images.shape[0], -1)
+
+
 class ServoPolicyBase:
     """Feature-space servo controller with SB3's ``predict`` interface.
 
@@ -58,7 +67,8 @@ class ServoPolicyBase:
 
     1. the target ``s*`` of each env: the observation's own goal image, else the goal list by the goal
        mode (``"single"``: its one goal; ``"set"``, the paper's f_h1: the goal with the smallest feature
-       error, chosen anew every step; ``"sequence"``, f_h2: :class:`how_policy.goal_schedule.GoalProgress`);
+       error, or with ``set_choice_rows`` the smallest grey-level difference of the image's top rows,
+       chosen anew every step; ``"sequence"``, f_h2: :class:`how_policy.goal_schedule.GoalProgress`);
     2. ``v = -gain * estimate(s - s*)``, replaced on the final approach of a sequence's last goal by
        :meth:`_approach_estimate`;
     3. holding still once converged (``hold_converged``) or once the error rises on the final approach
@@ -109,6 +119,7 @@ class ServoPolicyBase:
         self.goal_features: np.ndarray | None = None
         self.goal_images: np.ndarray | None = None  # (M, H, W, 3) uint8, given to set_goals
         self.goal_costs: np.ndarray | None = None
+        self._goal_choice: np.ndarray | None = None  # (M, K) goal-choice descriptors (set_choice_rows)
         self._envs: list[EpisodeState] = []
         if goal_images is not None:
             self.set_goals(goal_images, goal_costs)
@@ -240,6 +251,7 @@ class ServoPolicyBase:
             batch = np.concatenate([self.check_images(im, f"goal_images[{i}]")[0] for i, im in enumerate(imgs)])
         self.set_goal_features(self.extract_features(batch), costs)
         self.goal_images = batch.copy()
+        self._goal_choice = top_rows_grey(batch, self.settings.schedule.set_choice_rows)
 
     def set_goal_features(
         self,
@@ -262,6 +274,7 @@ class ServoPolicyBase:
             c = check_float_array(costs, "goal costs", shape=(g.shape[0],))
         self.goal_features = np.ascontiguousarray(g)
         self.goal_images = None  # set_goals keeps the images
+        self._goal_choice = None
         self.goal_costs = c
         self.reset()
 
@@ -313,8 +326,9 @@ class ServoPolicyBase:
         return list(self.episode_state(env_id).progress.reached)
 
     # ---------------------------------------------------------------- goal selection
-    def _goal_targets(self, features: np.ndarray) -> np.ndarray:
-        """Target features ``(B, D)`` from the goal list and mode, updating each env's progress."""
+    def _goal_targets(self, features: np.ndarray, images: np.ndarray | None = None) -> np.ndarray:
+        """Target features ``(B, D)`` from the goal list and mode, updating each env's progress;
+        ``images``: the observations, which choose the goal of a set with ``set_choice_rows``."""
         G = self.goal_features
         if G is None:
             raise ValueError(
@@ -327,8 +341,16 @@ class ServoPolicyBase:
             for st in states:
                 st.progress.active = 0
             return np.broadcast_to(G[0], features.shape)
-        diff = features[:, None, :].astype(np.float64) - G[None, :, :]
-        err = np.sqrt(np.einsum("bmd,bmd->bm", diff, diff))  # (B, M)
+        rows = self.settings.schedule.set_choice_rows
+        if self.goal_mode == "set" and rows is not None:
+            if images is None or self._goal_choice is None:
+                raise ValueError("set_choice_rows chooses the goal from images: give the goals with set_goals() "
+                                 "and the observations to predict(), not features")
+            now = top_rows_grey(images, rows)
+            err = np.linalg.norm(now[:, None, :] - self._goal_choice[None, :, :], axis=-1)
+        else:
+            diff = features[:, None, :].astype(np.float64) - G[None, :, :]
+            err = np.sqrt(np.einsum("bmd,bmd->bm", diff, diff))  # (B, M)
         idx = np.empty(B, dtype=np.intp)
         for b, st in enumerate(states):
             if self.goal_mode == "set":
@@ -422,7 +444,7 @@ class ServoPolicyBase:
         feats = self.extract_features(images)
         fresh = self._ensure_envs(images.shape[0], episode_start)
         goals = self._obs_goal_features(goal_imgs) if goal_imgs is not None else None
-        act = self._step(feats, goals, fresh, config)
+        act = self._step(feats, goals, fresh, config, images)
         return (act[0] if single else act), None
 
     def _configuration(self, configuration: Any, batch: int) -> np.ndarray | None:
@@ -444,14 +466,15 @@ class ServoPolicyBase:
 
     # ---------------------------------------------------------------- the step
     def _step(self, feats: np.ndarray, goals: np.ndarray | None, fresh: np.ndarray,
-              config: np.ndarray | None = None) -> np.ndarray:
-        """One control step of every env: targets, estimate, holding, action (see the class doc)."""
+              config: np.ndarray | None = None, images: np.ndarray | None = None) -> np.ndarray:
+        """One control step of every env: targets, estimate, holding, action (see the class doc);
+        ``images``: the observations the features come from (None: features only)."""
         B = feats.shape[0]
         states = self._envs[:B]
         env_ids = np.arange(B)
         from_list = goals is None
         if from_list:
-            goals = self._goal_targets(feats)
+            goals = self._goal_targets(feats, images)
         else:
             for st in states:
                 st.progress.active = 0

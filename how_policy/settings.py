@@ -4,7 +4,8 @@ Each setting is one field of a frozen dataclass, declared once with its default,
 and the values it allows (a :class:`Rule`). The groups:
 
 * :class:`ActionShaping`: gain, saturation, the held edge's length;
-* :class:`GoalSchedule`: when a goal of a sequence counts as reached (the stall rule) and holding still;
+* :class:`GoalSchedule`: when a goal of a sequence counts as reached (the stall rule), holding still and
+  how a goal of a set is chosen;
 * :class:`FinalApproach`: the slow final approach on the last goal of a sequence;
 * :class:`Coding`: the sparse coding of the dictionary servo;
 * :class:`PoseWords`: the dictionary servo's pose words on the final approach;
@@ -171,7 +172,7 @@ class ActionShaping(_Group):
 
 @dataclass(frozen=True)
 class GoalSchedule(_Group):
-    """When a goal of a sequence counts as reached, and when the servo holds still."""
+    """When a goal of a sequence counts as reached, when the servo holds still, how a goal of a set is chosen."""
 
     reach_tol: float = setting(0.1, "a sequence goal is reached once its feature error falls below this share of "
                                     "its error at the first step", _number(0.0))
@@ -188,6 +189,10 @@ class GoalSchedule(_Group):
                                 _number(0.0, 1.0, high_open=True))
     hold_converged: bool = setting(False, "hold still for the rest of the episode once converged, by the stall "
                                           "rule, on the last goal left", _FLAG)
+    set_choice_rows: float | None = setting(None, "in set mode, choose the goal by the grey-level difference of "
+                                                  "this top share of the image rows (where a person's hands are) "
+                                                  "instead of the whole image's feature error (None: the feature "
+                                                  "error)", _number(0.0, 1.0, low_open=True, optional=True))
 
 
 @dataclass(frozen=True)
@@ -320,6 +325,9 @@ class ServoSettings:
         """ValueError where a setting does not fit the servo's goal mode or degrees of freedom."""
         if self.action.keep_separation and n_dof != 6:
             raise ValueError(f"keep_separation keeps the distance of two 3-D grippers (n_dof=6), got n_dof={n_dof}")
+        if self.schedule.set_choice_rows is not None and goal_mode != "set":
+            raise ValueError(f"set_choice_rows chooses among the goals of a set: it needs goal_mode='set', got "
+                             f"goal_mode={goal_mode!r}")
         if self.approach.approach_error is not None and goal_mode != "sequence":
             raise ValueError(f"approach_error (the final approach on the last goal of a sequence) needs "
                              f"goal_mode='sequence', got goal_mode={goal_mode!r}")

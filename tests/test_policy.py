@@ -209,6 +209,25 @@ def test_set_mode_servos_to_the_nearest_goal():
         assert a @ (goals_r[target] - r) > 0
 
 
+def test_set_choice_rows_chooses_the_goal_whose_top_rows_match(feat, vfd):
+    goals = [render(np.full(NDOF, 0.1)), render(np.full(NDOF, -0.1))]
+    image = goals[0].copy()
+    image[:2] = goals[1][:2]  # the top quarter of goal 1, the rest of goal 0
+    chosen = {}
+    for rows in (None, 0.25):
+        pol = DictionaryServoPolicy(vfd, feat, goal_mode="set", goal_images=goals, set_choice_rows=rows)
+        pol.predict(image, episode_start=[True])
+        chosen[rows] = pol.active_goal(0)
+    assert chosen == {None: 0, 0.25: 1}
+    with pytest.raises(ValueError, match="set_choice_rows chooses the goal from images"):
+        pol.predict_features(feat(image), episode_start=[True])
+    with pytest.raises(ValueError, match="set_choice_rows chooses among the goals of a set: it needs goal_mode='set', "
+                                         "got goal_mode='sequence'"):
+        DictionaryServoPolicy(vfd, feat, goal_mode="sequence", set_choice_rows=0.25)
+    with pytest.raises(ValueError, match="set_choice_rows"):
+        DictionaryServoPolicy(vfd, feat, goal_mode="set", set_choice_rows=1.5)
+
+
 def test_sequence_mode_removes_reached_goals_and_resets_per_episode():
     rng, A, vfd = linear_problem(4)
     goals_r = np.array([[0.1] * NDOF, [-0.1] * NDOF, [0.0] * NDOF])
