@@ -4,9 +4,10 @@ A :class:`Recipe` holds what a sweep's method entry holds for one task: the goal
 the env arguments, how the dictionary is built (the demonstrations and the construction) and the
 servo's settings. :data:`RECIPES` names them per task:
 
-* ``"best"``: the lead configuration of the servo profile (``benchmarks/configs/servo.yml``, row
-  ``how-sequence-chosen-dict0``), the goal sequence with each task's camera, word pairing and
-  final-approach settings;
+* ``"best"``: on the robot-only tasks the lead configuration of the servo profile
+  (``benchmarks/configs/servo.yml``, row ``how-sequence-chosen-dict0``), the goal sequence with each
+  task's camera, word pairing and final-approach settings; on the stretch the goal set that follows
+  the person, its goal chosen by the image's top rows (the person's side);
 * ``"paper"``: the paper's construction, Algorithm 2's random pairs from 20 demonstrations (5,000
   pairs, 300 words) and one goal image, with the gains of the full profile.
 
@@ -61,6 +62,9 @@ RECIPES: dict[str, dict[str, Recipe]] = {
             goal_mode="sequence",
             dictionary={**_BEST_DICTIONARY, "seeds": "0-99", "pairs": "next", "randomize_visuals": True},
             params={**_SEQUENCE, "hold_converged": True}),
+        "ClothHumanStretch-v0": Recipe(
+            goal_mode="set", dictionary={"seeds": "0-19", "n_pairs": 5000, "n_words": 300, "seed": 0},
+            params={"gain": 8.0, "set_choice_rows": 0.2}),
     },
     "paper": {
         "ClothFlatten-v0": Recipe(goal_mode="single", params={"gain": 4.0}),

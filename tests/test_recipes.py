@@ -32,7 +32,8 @@ def test_every_recipe_names_registered_tasks_and_methods_and_known_settings():
 
 def test_the_best_recipe_is_the_lead_row_of_the_servo_profile(tmp_path):
     profile = yaml.safe_load((ROOT / "benchmarks" / "configs" / "servo.yml").read_text())
-    tasks = sorted(recipes.RECIPES["best"])
+    tasks = sorted(set(recipes.RECIPES["best"]) & set(profile["tasks"]))
+    assert tasks == sorted(cloth_envs.task_ids("robot"))
     lead = _cells({**profile, "tasks": tasks}, tmp_path)
     best = _cells({**profile, "tasks": tasks, "methods": [{"recipe": "best"}], "report": {}}, tmp_path)
     for task in tasks:

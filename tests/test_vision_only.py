@@ -67,8 +67,10 @@ def _actions(env_id: str, policy: Any, env_kwargs: dict, seed: int, hide: bool) 
 
 @pytest.mark.parametrize("env_id", HUMAN_IDS)
 def test_hiding_the_person_changes_no_action_of_the_servo(env_id: str, tmp_path, monkeypatch) -> None:
-    tiny = recipes.Recipe(dictionary={"seeds": "0-1", "max_steps": 8, "n_pairs": 40, "n_words": 8, "fit_frames": 6},
-                          params={"gain": 2.0, "keep_separation": True})
+    best = recipes.RECIPES["best"].get(env_id, recipes.Recipe())  # its goal mode and goal choice
+    tiny = recipes.Recipe(goal_mode=best.goal_mode,
+                          dictionary={"seeds": "0-1", "max_steps": 8, "n_pairs": 40, "n_words": 8, "fit_frames": 6},
+                          params={**best.params, "gain": 2.0, "keep_separation": True})
     monkeypatch.setitem(recipes.RECIPES, "tiny", {env_id: tiny})
     policy, env_kwargs = servo_for(env_id, recipe="tiny", cache=tmp_path)
     seen, moved = _actions(env_id, policy, env_kwargs, 2000, hide=False)
