@@ -4,7 +4,7 @@ and regenerate the result tables of the README and of the results page ``docs/re
 
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
         [--materials outputs/sweeps/materials] [--materials-best outputs/sweeps/materials-best] \
-        [--dictionary-seeds outputs/sweeps/dictionary_seeds] \
+        [--dictionary-seeds outputs/sweeps/dictionary_seeds] [--human-goals outputs/sweeps/human-goals] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
         [--readme README.md] [--page docs/results.md]
@@ -19,7 +19,8 @@ profile: single goal against the task's goal sequence, default and randomized vi
 ``materials`` (the materials profile: default against mixed-material dictionaries),
 ``materials-best`` and ``materials-best-drops`` (the best recipe across materials and randomized
 physics, and each condition's paired change from the default cloth),
-``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``offline`` (the
+``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``human-goals`` (the
+stretch's one goal against its goal set that follows the person), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times). A block whose
 source is missing is left as it is.
@@ -169,6 +170,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the materials-best profile's sweep folder (the best recipe across materials)")
     p.add_argument("--dictionary-seeds", type=Path, default=Path("outputs/sweeps/dictionary_seeds"),
                    help="the dictionary-seeds profile's sweep folder (one servo, dictionaries of 4 seeds)")
+    p.add_argument("--human-goals", type=Path, default=Path("outputs/sweeps/human-goals"),
+                   help="the human-goals profile's sweep folder (the stretch's one goal against its goal set)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
@@ -264,6 +267,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         seed_labels = {m: f"HOW+HOG servo, goal sequence, dictionary seed {m.rsplit('dict', 1)[-1]}" for m in methods}
         blocks["dictionary-seeds"] = results_table(summary, tasks, methods,
                                                    {**seed_labels, "how-sequence-dicts0-3": POOLED_SEEDS_LABEL})
+    if (a.human_goals / "summary.json").is_file():
+        _copy_present(a.human_goals, ("summary.md", "summary.json", "plan.json"), a.results / a.human_goals.name)
+        goal_labels = {**labels, "best": "HOW+HOG servo, the `best` recipe (goal set, chosen by the image's top rows)",
+                       "how-single": "HOW+HOG servo, one goal", "how-set": "HOW+HOG servo, goal set",
+                       "interaction-single": "L+ servo, one goal", "interaction-set": "L+ servo, goal set"}
+        blocks["human-goals"] = results_table(json.loads((a.human_goals / "summary.json").read_text()),
+                                              ["ClothHumanStretch-v0"], ("best", "how-single", "how-set",
+                                                                         "interaction-single", "interaction-set",
+                                                                         "zero", "expert"), goal_labels)
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             _copy_present(stem.parent, [stem.name + ext for ext in (".json", ".csv", ".png")], a.results)

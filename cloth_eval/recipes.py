@@ -63,7 +63,7 @@ RECIPES: dict[str, dict[str, Recipe]] = {
             dictionary={**_BEST_DICTIONARY, "seeds": "0-99", "pairs": "next", "randomize_visuals": True},
             params={**_SEQUENCE, "hold_converged": True}),
         "ClothHumanStretch-v0": Recipe(
-            goal_mode="set", dictionary={"seeds": "0-19", "n_pairs": 5000, "n_words": 300, "seed": 0},
+            goal_mode="set", dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "next"},
             params={"gain": 8.0, "set_choice_rows": 0.2}),
     },
     "paper": {
