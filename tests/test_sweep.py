@@ -477,7 +477,8 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
                        "--rl", str(tmp_path / "no-rl"), "--conditions", str(tmp_path / "none"),
                        "--servo", str(tmp_path / "none"), "--materials", str(tmp_path / "none"),
                        "--materials-best", str(tmp_path / "none"),
-                       "--dictionary-seeds", str(tmp_path / "none"), "--goal-resolution", str(tmp_path / "none")])
+                       "--dictionary-seeds", str(tmp_path / "none"), "--human-goals", str(tmp_path / "none"),
+                       "--goal-resolution", str(tmp_path / "none")])
     text = readme.read_text()
     assert rc == 0 and "old, typed" not in text and text.startswith("intro\n") and text.endswith("end\n")
     assert "old page table" not in page.read_text() and page.read_text().startswith("# Results\n")
