@@ -82,9 +82,9 @@ class ClothHumanStretchEnv(HumanClothEnv):
     - Goal: ``goal_mode="single"``, the stretched sheet at its reset pose (the person's hands where
       they started); ``goal_mode="set"``, goals that follow the person: that pose and the stretched
       sheet moved rigidly with the person's edge (:func:`follow_edge`) to each pose of the goal set
-      (:func:`person_offsets`: 0.5, 1, 1.5 and 2 times each move of every intention, since a person may
-      move farther than the intention's nominal offsets), the
-      person's hands drawn where that goal has them; the controller picks the current one from the image.
+      (:func:`person_offsets`: 0.5, 1, 1.5 and 2 times each move of every intention, since a person
+      may move farther than the intention's nominal offsets), the person's hands drawn where that
+      goal has them; the controller picks the current one from the image.
 
     Version history: v0, first release; the ``"set"`` goal mode added after 0.2.0 (success, metrics and
     the single goal unchanged).

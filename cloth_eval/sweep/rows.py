@@ -79,7 +79,6 @@ class RowStore:
         self.rows.append(row)
         return row
 
-
     def take(self, rows: Iterable[Mapping[str, Any]], keys: set[tuple]) -> int:
         """Append those of ``rows`` whose key is in ``keys`` and not yet in the store, as they are;
         returns how many."""
