@@ -26,6 +26,9 @@ class TaskSpec:
     :param tags: free labels for selecting tasks (``"robot"``, ``"human"``, ``"table"``, ``"air"``).
     :param expert_revision: the scripted expert's revision, raised whenever its motions change
         (it enters the key of cached demonstrations, so that none recorded before is reused).
+    :param goal_revision: the revision of the task's goals, raised whenever the goals of one of its
+        goal modes change (it enters the config hash of the task's sweep cells, so that no row
+        measured against other goals is kept).
     """
 
     env_id: str
@@ -39,6 +42,7 @@ class TaskSpec:
     human: bool = False
     tags: tuple[str, ...] = ()
     expert_revision: int = 0
+    goal_revision: int = 0
 
 
 TASKS: dict[str, TaskSpec] = {

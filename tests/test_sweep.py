@@ -304,7 +304,7 @@ def test_a_new_expert_revision_records_new_demonstrations(monkeypatch):
     assert after[0] != before[0] and after[1] != before[1]
 
 
-def test_a_new_expert_revision_is_a_new_expert_cell(tmp_path, monkeypatch):
+def test_a_new_expert_or_goal_revision_is_a_new_cell(tmp_path, monkeypatch):
     import cloth_envs
 
     def hashes():
@@ -319,6 +319,12 @@ def test_a_new_expert_revision_is_a_new_expert_cell(tmp_path, monkeypatch):
     assert after[("ClothPlace-v0", "expert")] != before[("ClothPlace-v0", "expert")]
     assert {k: v for k, v in after.items() if k != ("ClothPlace-v0", "expert")} == \
         {k: v for k, v in before.items() if k != ("ClothPlace-v0", "expert")}
+    # new goals: every cell of the task is new, the other task's stay
+    monkeypatch.setitem(cloth_envs.TASKS, "ClothPlace-v0", dataclasses.replace(revised, goal_revision=1))
+    regoaled = hashes()
+    assert all(regoaled[k] != after[k] for k in after if k[0] == "ClothPlace-v0")
+    assert {k: v for k, v in regoaled.items() if k[0] != "ClothPlace-v0"} == \
+        {k: v for k, v in after.items() if k[0] != "ClothPlace-v0"}
 
 
 def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):

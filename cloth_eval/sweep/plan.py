@@ -136,6 +136,8 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
             revision = cloth_envs.TASKS[task].expert_revision
             if entry.method == "expert" and revision:  # a changed expert is a new cell
                 hashed["expert_revision"] = revision
+            if cloth_envs.TASKS[task].goal_revision:  # changed goals make new cells
+                hashed["goal_revision"] = cloth_envs.TASKS[task].goal_revision
             method_env = spec.env_kwargs(params)
             goal_mode = per_task(entry.goal_mode, task) or cloth_envs.TASKS[task].goal_mode
             for cond in config.conditions:
