@@ -6,8 +6,9 @@ servo's settings. :data:`RECIPES` names them per task:
 
 * ``"best"``: on the robot-only tasks the lead configuration of the servo profile
   (``benchmarks/configs/servo.yml``, row ``how-sequence-chosen-dict0``), the goal sequence with each
-  task's camera, word pairing and final-approach settings; on the stretch the goal set that follows
-  the person, its goal chosen by the image's top rows (the person's side);
+  task's camera, word pairing and final-approach settings; on the shirt the full profile's servo
+  (``benchmarks/configs/full.yml``: the goal sequence, gain 1); on the stretch the goal set that
+  follows the person, its goal chosen by the image's top rows (the person's side);
 * ``"paper"``: the paper's construction, Algorithm 2's random pairs from 20 demonstrations (5,000
   pairs, 300 words) and one goal image, with the gains of the full profile.
 
@@ -46,6 +47,7 @@ class Recipe:
 
 _SEQUENCE = {"gain": 4.0, "stall_speed": 1.0}
 _BEST_DICTIONARY = {"n_pairs": 15000, "n_words": 500, "seed": 0}
+_FULL_DICTIONARY = {"seeds": "0-19", "n_pairs": 5000, "n_words": 300, "seed": 0}  # benchmarks/configs/full.yml's
 
 RECIPES: dict[str, dict[str, Recipe]] = {
     "best": {
@@ -62,6 +64,7 @@ RECIPES: dict[str, dict[str, Recipe]] = {
             goal_mode="sequence",
             dictionary={**_BEST_DICTIONARY, "seeds": "0-99", "pairs": "next", "randomize_visuals": True},
             params={**_SEQUENCE, "hold_converged": True}),
+        "ClothHumanShirt-v0": Recipe(goal_mode="sequence", dictionary=dict(_FULL_DICTIONARY), params={"gain": 1.0}),
         "ClothHumanStretch-v0": Recipe(
             goal_mode="set", dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "next"},
             params={"gain": 8.0, "set_choice_rows": 0.2}),

@@ -46,6 +46,15 @@ def test_the_best_recipe_is_the_lead_row_of_the_servo_profile(tmp_path):
         assert b.job["params"] == lead_params, task
 
 
+def test_the_shirt_recipe_is_the_full_profiles_servo(tmp_path):
+    profile = yaml.safe_load((ROOT / "benchmarks" / "configs" / "full.yml").read_text())
+    task = "ClothHumanShirt-v0"
+    full = _cells({**profile, "tasks": [task]}, tmp_path)[(task, "how")]
+    best = _cells({**profile, "tasks": [task], "methods": [{"recipe": "best"}]}, tmp_path)[(task, "best")]
+    assert best.dictionary.key == full.dictionary.key
+    assert best.job["params"] == full.job["params"] and best.job["goal_mode"] == full.job["goal_mode"] == "sequence"
+
+
 def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_path):
     cells = _cells({"tasks": ["ClothFold-v0", "ClothPlace-v0"], "seeds": "2000",
                     "methods": [{"recipe": "paper", "name": "paper-servo"}]}, tmp_path)
