@@ -323,6 +323,7 @@ def test_stretch_goal_set_follows_the_person() -> None:
     goals = env.goals
     assert len(goals) == len(person_offsets()) == len(info["goal_images"]) > 10
     np.testing.assert_array_equal(goals[0].particles, single.goals[0].particles)
+    np.testing.assert_array_equal(single.goals[0].particles, single._reference)  # the reset's shape, exactly
     np.testing.assert_array_equal(goals[0].image, single.goals[0].image)
     start = env.human_positions()
     for goal, (name, offset) in zip(goals, person_offsets()):

@@ -56,7 +56,7 @@ def follow_edge(points: np.ndarray, start: np.ndarray, now: np.ndarray) -> np.nd
     angle = float(np.arctan2(np.linalg.norm(axis), a @ b))
     c0, c1 = start.mean(axis=0), now.mean(axis=0)
     if angle < 1e-12:
-        return c1 + (points - c0)
+        return points + (c1 - c0)
     return c1 + rotate_about_line(points - c0, np.zeros(3), axis, angle)
 
 
