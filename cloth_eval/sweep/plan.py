@@ -133,13 +133,13 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                     skipped.append(f"{entry.label} on {task}: {why} (train it with python -m scripts.train_rl)")
                     continue
                 hashed["model"] = {"sha256": sha}
-            revision = cloth_envs.TASKS[task].expert_revision
-            if entry.method == "expert" and revision:  # a changed expert is a new cell
-                hashed["expert_revision"] = revision
-            if cloth_envs.TASKS[task].goal_revision:  # changed goals make new cells
-                hashed["goal_revision"] = cloth_envs.TASKS[task].goal_revision
+            facts = cloth_envs.TASKS[task]
+            if entry.method == "expert" and facts.expert_revision:  # a changed expert is a new cell
+                hashed["expert_revision"] = facts.expert_revision
+            if facts.goal_revision:  # changed goals make new cells
+                hashed["goal_revision"] = facts.goal_revision
             method_env = spec.env_kwargs(params)
-            goal_mode = per_task(entry.goal_mode, task) or cloth_envs.TASKS[task].goal_mode
+            goal_mode = per_task(entry.goal_mode, task) or facts.goal_mode
             for cond in config.conditions:
                 if not cond.applies_to(task):
                     skipped.append(f"condition {cond.name!r} on {task}: human_speed applies to human tasks only")

@@ -84,7 +84,8 @@ class RowStore:
         returns how many."""
         taken = 0
         for row in rows:
-            if row_key(row) in keys and row_key(row) not in self.keys:
+            k = row_key(row)
+            if k in keys and k not in self.keys:
                 self.append(row)
                 taken += 1
         return taken
