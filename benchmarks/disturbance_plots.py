@@ -1,8 +1,10 @@
 """Success against each axis of the person's disturbance, from a sweep's rows.
 
-    python -m benchmarks.disturbance_plots outputs/sweeps/disturbance [--out benchmarks/results/disturbance]
+    python -m benchmarks.disturbance_plots outputs/sweeps/disturbance [more ...] [--out benchmarks/results/disturbance]
 
-Reads ``<sweep>/rows.jsonl`` of ``benchmarks/configs/disturbance.yml``: conditions named
+Reads ``<sweep>/rows.jsonl`` of ``benchmarks/configs/disturbance.yml`` (or of a profile with its
+conditions), or the ``summary.json`` this command wrote before, of each input, and plots their
+methods together (a task and method in two inputs: the later one's points). Conditions named
 ``<axis>-<level>`` (``amplitude``, ``tug``, ``pause``, ``switch``, ``hands``) and ``default``, placed on
 each axis at the scripted person's default level (``human_amplitude``, ``human_tug`` and
 ``human_hand_size`` 1; the task's own chance of a pause and of a change of mind). Writes one PNG per
@@ -13,6 +15,7 @@ task (a panel per axis: success of each method against the level, 95% Wilson int
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from collections import defaultdict
@@ -113,17 +116,31 @@ def plot(task: str, per_method: dict[str, dict[str, list[dict[str, Any]]]], path
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    p.add_argument("sweep", help="the sweep's output folder (rows.jsonl)")
+    p.add_argument("inputs", nargs="+", help="sweep output folders (rows.jsonl) or summary.json files of this "
+                                             "command")
     p.add_argument("--out", default="benchmarks/results/disturbance")
     a = p.parse_args(argv)
-    rows = read_rows(Path(a.sweep) / "rows.jsonl")
-    if not rows:
-        raise ValueError(f"no rows in {Path(a.sweep) / 'rows.jsonl'}: run the sweep first")
-    summary = rates(rows)
+    summary: dict[str, dict[str, Any]] = defaultdict(dict)
+    episodes = 0
+    for source in map(Path, a.inputs):
+        if source.suffix == ".json":
+            data = json.loads(source.read_text())
+            if data.get("format") != FORMAT:
+                raise ValueError(f"{source}: format {data.get('format')!r}, expected {FORMAT!r} (a summary.json "
+                                 "of benchmarks.disturbance_plots)")
+            found, n = data["rates"], int(data["episodes"])
+        else:
+            rows = read_rows(source / "rows.jsonl")
+            if not rows:
+                raise ValueError(f"no rows in {source / 'rows.jsonl'}: run the sweep first")
+            found, n = rates(rows), len(rows)
+        for task, per_method in found.items():
+            summary[task].update(per_method)
+        episodes += n
     out = Path(a.out)
     for task, per_method in summary.items():
         print("wrote", plot(task, per_method, out / f"{task}.png"))
-    write_json(out / "summary.json", {"format": FORMAT, "episodes": len(rows), "rates": summary})
+    write_json(out / "summary.json", {"format": FORMAT, "episodes": episodes, "rates": summary})
     print("wrote", out / "summary.json")
     return 0
 

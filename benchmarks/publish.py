@@ -5,6 +5,7 @@ and regenerate the result tables of the README and of the results page ``docs/re
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
         [--materials outputs/sweeps/materials] [--materials-best outputs/sweeps/materials-best] \
         [--dictionary-seeds outputs/sweeps/dictionary_seeds] [--human-goals outputs/sweeps/human-goals] \
+        [--human-fold outputs/sweeps/human-fold] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
         [--readme README.md] [--page docs/results.md]
@@ -20,7 +21,8 @@ profile: single goal against the task's goal sequence, default and randomized vi
 ``materials-best`` and ``materials-best-drops`` (the best recipe across materials and randomized
 physics, and each condition's paired change from the default cloth),
 ``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``human-goals`` (the
-stretch's one goal against its goal set that follows the person), ``offline`` (the
+stretch's one goal against its goal set that follows the person), ``human-fold`` (the human fold's
+hand-meeting servo against the dictionary servos), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times). A block whose
 source is missing is left as it is.
@@ -172,6 +174,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the dictionary-seeds profile's sweep folder (one servo, dictionaries of 4 seeds)")
     p.add_argument("--human-goals", type=Path, default=Path("outputs/sweeps/human-goals"),
                    help="the human-goals profile's sweep folder (the stretch's one goal against its goal set)")
+    p.add_argument("--human-fold", type=Path, default=Path("outputs/sweeps/human-fold"),
+                   help="the human-fold profile's sweep folder (the hand-meeting servo against the dictionary servos)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
@@ -276,6 +280,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                                               ["ClothHumanStretch-v0"], ("best", "how-single", "how-set",
                                                                          "interaction-single", "interaction-set",
                                                                          "zero", "expert"), goal_labels)
+    if (a.human_fold / "summary.json").is_file():
+        _copy_present(a.human_fold, ("summary.md", "summary.json", "plan.json"), a.results / a.human_fold.name)
+        fold_labels = {**labels, "best": "hand-meeting servo, the `best` recipe (hands triangulated from two views)",
+                       "how": "HOW+HOG servo, goal set", "interaction": "L+ servo, goal set"}
+        blocks["human-fold"] = results_table(json.loads((a.human_fold / "summary.json").read_text()),
+                                             ["ClothHumanFold-v0"], ("best", "how", "interaction", "zero", "expert"),
+                                             fold_labels)
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             _copy_present(stem.parent, [stem.name + ext for ext in (".json", ".csv", ".png")], a.results)

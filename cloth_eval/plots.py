@@ -56,10 +56,23 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
     return out
 
 
+def _frame_image(frame: Any) -> np.ndarray:
+    if not isinstance(frame, dict):
+        return frame
+    if "image" in frame:
+        return frame["image"]
+    views = [k for k in frame if k.endswith("/image")]
+    if not views:
+        raise ValueError(f"episode_strip: a dict observation needs an 'image' or '<camera>/image' entry, got "
+                         f"{sorted(frame)}")
+    return frame[views[0]]
+
+
 def episode_strip(goals: Sequence[np.ndarray], frames: Sequence[Any], n: int = 8) -> np.ndarray:
     """The goal images, a black bar, then ``n`` evenly spaced frames of an episode, side by side
-    with white gaps (frames may be dict observations: their ``"image"`` is used)."""
-    frames = [f["image"] if isinstance(f, dict) else f for f in frames]
+    with white gaps (frames may be dict observations: their ``"image"`` is used, or with several
+    cameras the first camera's ``"<camera>/image"``)."""
+    frames = [_frame_image(f) for f in frames]
     if not frames:
         raise ValueError("episode_strip: no frames (run the episode with keep_frames=True)")
     picks = [frames[i] for i in np.linspace(0, len(frames) - 1, n).round().astype(int)]

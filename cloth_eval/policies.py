@@ -21,7 +21,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from how_policy.settings import BroydenSettings, HowSettings, InteractionSettings, ServoSettings
+from how_policy.settings import BroydenSettings, HowSettings, InteractionSettings, MeetingSettings, SettingGroups
 
 
 # --------------------------------------------------------------------------------------------
@@ -176,6 +176,53 @@ class GoalListServo:
         return getattr(self.servo, name)
 
 
+MEETING_CAMERAS = ("main", "top")  # the two views the hand-meeting servo triangulates from
+
+
+class HandMeetingAdapter:
+    """A :class:`how_policy.meeting.HandMeetingServo` bound to a cloth_envs env: at each reset it gets
+    the two cameras' projection matrices from the reset info's ``cameras`` (intrinsics and
+    ``world_to_camera``, jitter included), and with every observation the robot's own configuration
+    (``env.unwrapped.robot_gripper_positions()``: proprioception, not the cloth's or the person's state)."""
+
+    def __init__(self, servo: Any, env: Any) -> None:
+        self.servo = servo
+        self.env = env
+
+    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any]) -> None:
+        self.env = env
+        cameras = info.get("cameras", {})
+        missing = [c for c in MEETING_CAMERAS if c not in cameras]
+        if missing:
+            raise ValueError(f"method 'meet' needs the reset info's calibration of cameras {list(MEETING_CAMERAS)}, "
+                             f"missing {missing}: make the env with cameras={MEETING_CAMERAS}")
+        self.servo.set_cameras([np.asarray(cameras[c]["intrinsics"]) @ np.asarray(cameras[c]["world_to_camera"])[:3]
+                                for c in MEETING_CAMERAS])
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        if not isinstance(observation, Mapping):
+            raise ValueError(f"method 'meet' reads the observation of cameras={MEETING_CAMERAS} (a dict), got "
+                             f"{type(observation).__name__}")
+        r = np.asarray(self.env.unwrapped.robot_gripper_positions(), np.float64).ravel()
+        return self.servo.predict({**observation, "configuration": r}, state, episode_start, deterministic)
+
+
+def _meeting(env: Any, **params: Any) -> HandMeetingAdapter:
+    from how_policy.meeting import HandMeetingServo
+
+    from cloth_eval.envs import control_rate_of
+
+    cloth = env.unwrapped
+    n_hands = len(getattr(cloth, "human_keypoints", ()))
+    if n_hands != len(cloth.robot_grippers):
+        name = env.spec.id if env.spec is not None else type(cloth).__name__
+        raise ValueError(f"method 'meet' pairs each robot gripper with a hand of the person: {name} has "
+                         f"{len(cloth.robot_grippers)} gripper(s) and {n_hands} hand(s)")
+    servo = HandMeetingServo(views=[f"{c}/image" for c in MEETING_CAMERAS], max_step=float(cloth.max_step),
+                             control_rate=control_rate_of(env), n_hands=n_hands, **params)
+    return HandMeetingAdapter(servo, env)
+
+
 def check_env_fits(built_for: Mapping[str, Any] | None, env: Any) -> None:
     """ValueError unless ``env`` renders with the camera and image size a dictionary was built from
     (``built_for``: its meta's ``observation``; None: not recorded, nothing to check). Visuals and
@@ -247,7 +294,7 @@ class PolicySpec:
     params: tuple[str, ...] = ()
     required: tuple[str, ...] = ()
     env_settings: Callable[[Mapping[str, Any]], dict] | None = field(default=None, compare=False)
-    settings: type[ServoSettings] | None = None
+    settings: type[SettingGroups] | None = None
 
     def __post_init__(self) -> None:
         if self.settings is not None:
@@ -300,6 +347,8 @@ POLICIES: dict[str, PolicySpec] = {s.name: s for s in (
                "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=InteractionSettings),
     PolicySpec("broyden", _servo("broyden"), "classical servo: Broyden-updated Jacobian",
                "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=BroydenSettings),
+    PolicySpec("meet", _meeting, "classical servo: the grippers to the person's hands, triangulated from two views",
+               "rgb", True, env_settings=lambda params: {"cameras": MEETING_CAMERAS}, settings=MeetingSettings),
     PolicySpec("ppo", _rl_build("ppo"), "a trained SB3 PPO model", "rgb", True, ("model", "deterministic"),
                ("model",), _rl_env_settings),
     PolicySpec("sac", _rl_build("sac"), "a trained SB3 SAC model", "rgb", True, ("model", "deterministic"),

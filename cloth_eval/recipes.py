@@ -8,7 +8,9 @@ servo's settings. :data:`RECIPES` names them per task:
   (``benchmarks/configs/servo.yml``, row ``how-sequence-chosen-dict0``), the goal sequence with each
   task's camera, word pairing and final-approach settings; on the shirt the full profile's servo
   (``benchmarks/configs/full.yml``: the goal sequence, gain 1); on the stretch the goal set that
-  follows the person, its goal chosen by the image's top rows (the person's side);
+  follows the person, its goal chosen by the image's top rows (the person's side); on the human
+  fold the hand-meeting servo (``"meet"``, :class:`how_policy.meeting.HandMeetingServo`: the
+  robot's corners to the person's hands, located in two calibrated views);
 * ``"paper"``: the paper's construction, Algorithm 2's random pairs from 20 demonstrations (5,000
   pairs, 300 words) and one goal image, with the gains of the full profile.
 
@@ -22,12 +24,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
+from cloth_eval.policies import SERVO_METHODS
+
 
 @dataclass(frozen=True)
 class Recipe:
     """One task's servo configuration.
 
-    :param method: the registry method (``"how"``: the dictionary servo).
+    :param method: the registry method (``"how"``: the dictionary servo; ``"meet"``: the hand-meeting
+        servo, which has no dictionary).
     :param goal_mode: the env's and the servo's goal mode (``None``: the task's default).
     :param camera: the camera of the demonstrations and of the servo's env (``None``: the env's default).
     :param env: further arguments of the servo's env (the demonstrations are recorded with the task's
@@ -64,6 +69,7 @@ RECIPES: dict[str, dict[str, Recipe]] = {
             goal_mode="sequence",
             dictionary={**_BEST_DICTIONARY, "seeds": "0-99", "pairs": "next", "randomize_visuals": True},
             params={**_SEQUENCE, "hold_converged": True}),
+        "ClothHumanFold-v0": Recipe(method="meet"),
         "ClothHumanShirt-v0": Recipe(goal_mode="sequence", dictionary=dict(_FULL_DICTIONARY), params={"gain": 1.0}),
         "ClothHumanStretch-v0": Recipe(
             goal_mode="set", dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "next"},
@@ -98,12 +104,14 @@ def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
     if len(methods) != 1:
         raise ValueError(f"recipe {name!r} uses different methods on {list(tasks)}: {sorted(methods)}")
     keys = sorted({k for r in chosen.values() for k in r.params})
-    return {
+    entry = {
         "method": methods.pop(),
         "name": label or name,
         "goal_mode": {t: r.goal_mode for t, r in chosen.items()},
         "camera": {t: r.camera for t, r in chosen.items()},
         "env": {t: dict(r.env) for t, r in chosen.items()},
-        "dictionary": {t: {**r.dictionary, **(dictionary or {})} for t, r in chosen.items()},
         "params": {k: {t: r.params.get(k) for t, r in chosen.items()} for k in keys},
     }
+    if entry["method"] in SERVO_METHODS or dictionary is not None:  # the others build no dictionary
+        entry["dictionary"] = {t: {**r.dictionary, **(dictionary or {})} for t, r in chosen.items()}
+    return entry

@@ -9,7 +9,8 @@ and the values it allows (a :class:`Rule`). The groups:
 * :class:`FinalApproach`: the slow final approach on the last goal of a sequence;
 * :class:`Coding`: the sparse coding of the dictionary servo;
 * :class:`PoseWords`: the dictionary servo's pose words on the final approach;
-* :class:`JacobianFit`, :class:`BroydenUpdate`: the classical servos' Jacobian.
+* :class:`JacobianFit`, :class:`BroydenUpdate`: the classical servos' Jacobian;
+* :class:`Meeting`: the hand-meeting servo's target and gain (:class:`MeetingSettings`).
 
 A servo class takes one :class:`ServoSettings` subclass (:class:`HowSettings`,
 :class:`InteractionSettings`, :class:`BroydenSettings`); :meth:`ServoSettings.from_values` builds it
@@ -39,10 +40,13 @@ __all__ = [
     "HowSettings",
     "InteractionSettings",
     "JacobianFit",
+    "Meeting",
+    "MeetingSettings",
     "PoseWords",
     "Rule",
     "ServoSettings",
     "Setting",
+    "SettingGroups",
 ]
 
 
@@ -265,12 +269,22 @@ class BroydenUpdate(_Group):
 
 
 @dataclass(frozen=True)
-class ServoSettings:
-    """The settings every servo has: action shaping, the goal schedule and the final approach."""
+class Meeting(_Group):
+    """Where and how fast the hand-meeting servo brings the robot's grippers to the person's hands."""
 
-    action: ActionShaping = field(default_factory=ActionShaping)
-    schedule: GoalSchedule = field(default_factory=GoalSchedule)
-    approach: FinalApproach = field(default_factory=FinalApproach)
+    gain: float = setting(10.0, "λ in 1/s: v = λ (target - r), saturated to the largest step",
+                          _number(0.0, low_open=True))
+    reach: float = setting(0.02, "the target lies this far (metres) past the hands' fingertips, along the "
+                                 "line from each gripper to its hand at the episode's first sight of them", _number())
+    drop: float = setting(0.007, "the target lies this far (metres) below the fingertips", _number())
+    lead: float = setting(0.0, "seconds of the hands' estimated velocity added to the target (anticipates the "
+                               "person's pace; 0: off)", _number(0.0))
+    smoothing: float = setting(0.5, "the weight of each new velocity estimate in its running average",
+                               _number(0.0, 1.0, low_open=True))
+
+
+class SettingGroups:
+    """Flat setting names over the groups (the dataclass fields) of a settings class."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -296,11 +310,11 @@ class ServoSettings:
         return tuple(s.name for s in cls.settings())
 
     @classmethod
-    def from_values(cls, values: Mapping[str, Any] | None = None, **more: Any) -> "ServoSettings":
+    def from_values(cls, values: Mapping[str, Any] | None = None, **more: Any) -> "SettingGroups":
         """Settings from flat names (``gain=4, stall_speed=0.5``); the others keep their defaults."""
         return cls().replace(**{**(values or {}), **more})
 
-    def replace(self, **values: Any) -> "ServoSettings":
+    def replace(self, **values: Any) -> "SettingGroups":
         """A copy with the named settings changed; ValueError for a name this class has not."""
         known = {s.name: s.group for s in self.settings()}
         unknown = [k for k in values if k not in known]
@@ -320,6 +334,15 @@ class ServoSettings:
         """Every setting by its flat name."""
         return {f.name: getattr(getattr(self, g.name), f.name)
                 for g in dataclasses.fields(self) for f in dataclasses.fields(getattr(self, g.name))}
+
+
+@dataclass(frozen=True)
+class ServoSettings(SettingGroups):
+    """The settings every feature servo has: action shaping, the goal schedule and the final approach."""
+
+    action: ActionShaping = field(default_factory=ActionShaping)
+    schedule: GoalSchedule = field(default_factory=GoalSchedule)
+    approach: FinalApproach = field(default_factory=FinalApproach)
 
     def check_for(self, goal_mode: str, n_dof: int) -> None:
         """ValueError where a setting does not fit the servo's goal mode or degrees of freedom."""
@@ -375,7 +398,14 @@ class BroydenSettings(ServoSettings):
     update: BroydenUpdate = field(default_factory=BroydenUpdate)
 
 
-def settings_table(classes: Sequence[type[ServoSettings]] = (HowSettings, InteractionSettings, BroydenSettings)) \
+@dataclass(frozen=True)
+class MeetingSettings(SettingGroups):
+    """The hand-meeting servo's settings (:class:`how_policy.meeting.HandMeetingServo`)."""
+
+    meeting: Meeting = field(default_factory=Meeting)
+
+
+def settings_table(classes: Sequence[type[SettingGroups]] = (HowSettings, InteractionSettings, BroydenSettings)) \
         -> str:
     """A markdown table of every setting of ``classes``: name, group, default per class, allowed values,
     meaning."""

@@ -310,6 +310,20 @@ def test_disturbance_plots_place_each_condition_on_its_axis(tmp_path) -> None:
     assert [p["level"] for p in summary["how"]["pause"]] == [0.35, 1.0]  # the task's own chance of a pause
     assert summary["how"]["pause"][1]["high"] < 0.5 < summary["how"]["pause"][0]["low"]  # Wilson, 4 episodes
     assert (tmp_path / "out" / "ClothHumanShirt-v0.png").stat().st_size > 5000
+    # a later sweep's methods join an earlier summary's
+    more = tmp_path / "more"
+    more.mkdir()
+    (more / "rows.jsonl").write_text("".join(json.dumps({**r, "method": "ppo", "is_success": False}) + "\n"
+                                             for r in rows if r["method"] == "how"))
+    earlier = tmp_path / "earlier.json"
+    (tmp_path / "out" / "summary.json").rename(earlier)
+    assert disturbance_plots.main([str(earlier), str(more), "--out", str(tmp_path / "out")]) == 0
+    merged = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert sorted(merged["rates"]["ClothHumanShirt-v0"]) == ["expert", "how", "ppo"]
+    assert merged["rates"]["ClothHumanShirt-v0"]["how"] == summary["how"] and merged["episodes"] == len(rows) + 12
+    with pytest.raises(ValueError, match="format"):
+        (tmp_path / "bad.json").write_text("{}")
+        disturbance_plots.main([str(tmp_path / "bad.json"), "--out", str(tmp_path / "o2")])
 
 
 def test_stretch_goal_set_follows_the_person() -> None:

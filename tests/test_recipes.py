@@ -62,14 +62,28 @@ def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_p
     assert fold.job["params"]["gain"] == 2.0 and place.job["params"]["gain"] == 0.5
     assert fold.job["goal_mode"] == place.job["goal_mode"] == "single"
     assert fold.dictionary.settings.n_words == 300 and fold.dictionary.settings.pairs == "random"
-    with pytest.raises(ValueError, match=r"methods\[0\]\.recipe: recipe 'best' has no configuration for "
+    with pytest.raises(ValueError, match=r"methods\[0\]\.recipe: recipe 'paper' has no configuration for "
                                          r"ClothHumanFold-v0"):
-        sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000", "methods": [{"recipe": "best"}]})
+        sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000", "methods": [{"recipe": "paper"}]})
+    with pytest.raises(ValueError, match=r"recipe 'best' uses different methods on \['ClothHumanFold-v0', "
+                                         r"'ClothFold-v0'\]: \['how', 'meet'\]"):
+        sweep.parse_config({"tasks": ["ClothHumanFold-v0", "ClothFold-v0"], "seeds": "2000",
+                            "methods": [{"recipe": "best"}]})
     with pytest.raises(ValueError, match=r"recipe must be one of \['best', 'paper'\], got 'fastest'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": [{"recipe": "fastest"}]})
     with pytest.raises(ValueError, match=r"methods\[0\]: unknown key\(s\) \['params'\]"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "params": {"gain": 1.0}}]})
+
+
+def test_the_human_fold_recipe_is_the_hand_meeting_servo_without_a_dictionary(tmp_path):
+    cell = _cells({"tasks": ["ClothHumanFold-v0"], "seeds": "2000", "methods": [{"recipe": "best"}]},
+                  tmp_path)[("ClothHumanFold-v0", "best")]
+    assert cell.job["method"] == "meet" and cell.dictionary is None
+    assert cell.job["env_kwargs"]["cameras"] == ("main", "top") and cell.job["env_kwargs"]["obs_mode"] == "rgb"
+    with pytest.raises(ValueError, match=r"only the servo methods .* use a dictionary, not 'meet'"):
+        sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000",
+                            "methods": [{"recipe": "best", "dictionary": {"n_words": 50}}]})
 
 
 def test_a_recipe_entry_replaces_build_settings_of_its_dictionaries(tmp_path):

@@ -13,8 +13,8 @@ from cloth_eval import recipes, servo_for
 from cloth_eval.envs import make_env
 
 HUMAN_IDS = cloth_envs.task_ids("human")
-# What a vision policy may read of the reset info: images, the camera's geometry and the task's goals.
-VISIBLE_INFO = ("goal_mode", "goal_images", "goal_costs", "background_image", "table_homography")
+# What a vision policy may read of the reset info: images, the cameras' geometry and the task's goals.
+VISIBLE_INFO = ("goal_mode", "goal_images", "goal_costs", "background_image", "table_homography", "cameras")
 # ... and of the env: the task's settings, the camera and image size, the robot's own grippers.
 VISIBLE_ENV = ("goal_mode", "max_step", "metadata", "image_shape", "background_image", "robot_gripper_positions")
 
@@ -76,6 +76,15 @@ def test_hiding_the_person_changes_no_action_of_the_servo(env_id: str, tmp_path,
     seen, moved = _actions(env_id, policy, env_kwargs, 2000, hide=False)
     hidden, _ = _actions(env_id, policy, env_kwargs, 2000, hide=True)
     assert moved > 0.01 and np.abs(seen).max() > 0  # the person moved and the servo acted
+    np.testing.assert_array_equal(hidden, seen)
+
+
+def test_hiding_the_person_changes_no_action_of_the_hand_meeting_servo() -> None:
+    policy, env_kwargs = servo_for("ClothHumanFold-v0", recipe="best")  # no dictionary: nothing is built
+    assert type(policy.servo).__name__ == "HandMeetingServo"
+    seen, moved = _actions("ClothHumanFold-v0", policy, env_kwargs, 2001, hide=False)
+    hidden, _ = _actions("ClothHumanFold-v0", policy, env_kwargs, 2001, hide=True)
+    assert moved > 0.01 and np.abs(seen).max() > 0.5
     np.testing.assert_array_equal(hidden, seen)
 
 

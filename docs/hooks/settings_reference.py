@@ -9,12 +9,13 @@ GENERATED_PAGE = "reference/settings.md"
 
 def settings_reference_markdown() -> str:
     """The page: an introduction and :func:`how_policy.settings.settings_table`."""
-    from how_policy.settings import settings_table
+    from how_policy.settings import MeetingSettings, settings_table
 
     return ("# Servo settings reference\n\n"
             "Generated from the settings dataclasses of `how_policy/settings.py`; where each setting was "
             "chosen, and the measurement behind it, is on [the settings page](../settings.md).\n\n"
-            + settings_table())
+            "## The feature servos\n\n" + settings_table()
+            + "\n## The hand-meeting servo\n\n" + settings_table((MeetingSettings,)))
 
 
 def on_files(files, config):
