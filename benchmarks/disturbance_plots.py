@@ -9,7 +9,8 @@ methods together (a task and method in two inputs: the later one's points). Cond
 each axis at the scripted person's default level (``human_amplitude``, ``human_tug`` and
 ``human_hand_size`` 1; the task's own chance of a pause and of a change of mind). Writes one PNG per
 task (a panel per axis: success of each method against the level, 95% Wilson intervals) and
-``summary.json`` (the rates per task, method, axis and level).
+``summary.json`` (the rates per task, method, axis and level, and the number of rows read over
+the inputs).
 """
 
 from __future__ import annotations
@@ -29,6 +30,10 @@ from cloth_eval.sweep import read_rows
 AXES = {"amplitude": "human_amplitude", "tug": "human_tug", "pause": "human_pause", "switch": "human_switch",
         "hands": "human_hand_size"}
 FORMAT = "cloth_servo_suite.disturbance/1"
+# One colour and legend label per method in every plot (others: matplotlib's cycle, the method's name).
+STYLE = {"expert": ("C0", "-", "expert (privileged)"), "best": ("C4", "--", "the task's best recipe"),
+         "how": ("C1", "-", "HOW+HOG servo"), "interaction": ("C2", "-", "L+ servo"),
+         "ppo": ("C3", "-", "PPO (pixels)")}
 
 
 def default_levels(task: str) -> dict[str, float]:
@@ -91,7 +96,9 @@ def plot(task: str, per_method: dict[str, dict[str, list[dict[str, Any]]]], path
 
     fig, axes = plt.subplots(1, len(AXES), figsize=(4 * len(AXES), 3.2), sharey=True)
     for ax, (axis, key) in zip(axes, AXES.items()):
-        for method, by_axis in sorted(per_method.items()):
+        order = sorted(per_method, key=lambda m: (list(STYLE).index(m) if m in STYLE else len(STYLE), m))
+        for method in order:
+            by_axis = per_method[method]
             points = by_axis.get(axis, [])
             if not points:
                 continue
@@ -99,14 +106,17 @@ def plot(task: str, per_method: dict[str, dict[str, list[dict[str, Any]]]], path
             y = [100 * p["success"] for p in points]
             err = [[100 * (p["success"] - p["low"]) for p in points],
                    [100 * (p["high"] - p["success"]) for p in points]]
-            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=method)
+            colour, line, label = STYLE.get(method, (None, "-", method))
+            ax.errorbar(x, y, yerr=err, marker="s" if line == "--" else "o", linestyle=line, capsize=3, label=label,
+                        color=colour)
         ax.set_xlabel(key)
         ax.set_ylim(-5, 105)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("success (%)")
-    axes[-1].legend(fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9)
     fig.suptitle(f"{task}: success against the person's disturbance")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -24,7 +24,8 @@ physics, and each condition's paired change from the default cloth),
 stretch's one goal against its goal set that follows the person), ``human-fold`` (the human fold's
 hand-meeting servo against the dictionary servos), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
-and training times). A block whose
+and training times; each run's model goes in as ``best_model.zip`` without its optimizer state,
+:func:`cloth_eval.rl_models.export_model`). A block whose
 source is missing is left as it is.
 """
 
@@ -301,11 +302,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         blocks["goal-resolution"] = goal_resolution_table(records)
     runs = sorted(a.rl.glob("*/*/seed*/config.json"))
     if runs:
+        from cloth_eval.rl_models import export_model
+
         lines = ["| algo | task | env steps | train wall (s) | best validation norm. perf. |", "|---|---|---|---|---|"]
         for cfg_path in runs:
             run = cfg_path.parent
             cfg = json.loads(cfg_path.read_text())
-            _copy_present(run, ("config.json", "eval.csv"), a.results / "rl" / cfg["algo"] / cfg["env_id"])
+            dest = a.results / "rl" / cfg["algo"] / cfg["env_id"]
+            _copy_present(run, ("config.json", "eval.csv"), dest)
+            if any((run / name).is_file() for name in ("best_model.zip", "final_model.zip")):
+                export_model(run, dest)  # the weights, for the sweep's RL rows from a fresh clone
             best = "n/a"
             if (run / "eval.csv").is_file():
                 vals = [float(line.split(",")[2]) for line in (run / "eval.csv").read_text().splitlines()[1:]]

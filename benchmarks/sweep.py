@@ -8,6 +8,7 @@
     python -m benchmarks.sweep CONFIG.yml --success-strips how-sequence   # a successful episode's strip
     python -m benchmarks.sweep benchmarks/configs/servo.yml \
         --rows-from benchmarks/results/servo/rows.jsonl.gz   # rerun only the cells whose config changed
+    python -m benchmarks.sweep benchmarks/configs/disturbance.yml --methods ppo   # one method entry's rows
 
 Give a CONFIG or ``--quick``, not both (``--quick`` is shorthand for the quick profile's file).
 Results go to ``--out`` (default ``outputs/sweeps/<config name>``): ``rows.jsonl`` (one line per
@@ -20,7 +21,8 @@ skipped, the rest run. A changed config gives the changed cells new hashes; thei
 in ``rows.jsonl`` and are ignored. The config schema, row format and hashing rules are in
 ``docs/evaluation.md`` ("Sweep configuration reference"); the code is the package :mod:`cloth_eval.sweep`.
 ``--rows-from`` puts the rows of another ``rows.jsonl`` or of a published ``rows.jsonl.gz`` that
-belong to this plan (the same config hashes) into ``--out`` first.
+belong to this plan (the same config hashes) into ``--out`` first. ``--methods`` plans only the named
+method entries (their cells' config hashes are those of the whole config).
 
 ``--backend local`` (default) runs ``--workers`` spawned processes (0: in this process);
 ``--backend ray`` runs the same rows as Ray tasks on a local instance with ``--workers`` CPUs, or
@@ -31,6 +33,7 @@ on the cluster at ``--ray-address``. Exit status: 0 when every episode of the pl
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -64,6 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "strips/<task>-<label>-success.png; run nothing else")
     p.add_argument("--rows-from", type=Path, default=None, metavar="ROWS",
                    help="a rows.jsonl or rows.jsonl.gz whose rows of this plan are kept instead of run again")
+    p.add_argument("--methods", nargs="+", metavar="LABEL", default=None,
+                   help="plan only these method entries of the config (their rows are rows of the whole config)")
     a = p.parse_args(argv)
     if a.quick and a.config is not None:
         p.error(f"give a CONFIG ({a.config}) or --quick ({QUICK}), not both")
@@ -79,6 +84,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if a.methods:
+        labels = [m.label for m in config.methods]
+        unknown = [m for m in a.methods if m not in labels]
+        if unknown:
+            print(f"error: --methods {unknown}: the config's method entries are {labels}", file=sys.stderr)
+            return 2
+        config = dataclasses.replace(config, methods=tuple(m for m in config.methods if m.label in a.methods))
     out = a.out or Path("outputs") / "sweeps" / config.name
     if a.dry_run or a.summary_only or a.success_strips:
         try:

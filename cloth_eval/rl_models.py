@@ -17,7 +17,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from cloth_eval.envs import task_name
-from cloth_eval.reports import file_sha256
+from cloth_eval.reports import file_sha256, write_json
 
 RUN_FORMAT = "cloth_servo_suite.rl_run/1"
 ALGOS = ("ppo", "sac")
@@ -99,6 +99,34 @@ def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True):
         if isinstance(item, dict) and ":serialized:" in item:
             custom[key] = known.get(key)
     return cls.load(file, env=env, device="cpu", custom_objects=custom)
+
+
+def export_model(run: str | os.PathLike, dest: str | os.PathLike) -> Path:
+    """Copy run folder ``run``'s model into ``dest`` for inference: ``best_model.zip`` (else
+    ``final_model.zip``) saved again without the optimizers' state (about a third of the size;
+    a resumed training cannot start from it), beside the run's ``config.json`` with that file's
+    SHA-256 and ``eval.csv``. ``dest`` then loads like a run folder. Returns the model's path."""
+    import shutil
+
+    run, dest = _run_dir(run), Path(dest)
+    source = _model_file(run)
+    cfg = run_config(run)
+    model = load_model(source)
+    for name in model._get_torch_save_params()[0]:
+        if name.split(".")[-1].endswith("optimizer"):
+            owner = model
+            for part in name.split("."):
+                owner = getattr(owner, part)
+            owner.state.clear()  # Adam's moments: training state only
+    dest.mkdir(parents=True, exist_ok=True)
+    out = dest / "best_model.zip"
+    model.save(out)
+    cfg["sha256"] = {out.name: file_sha256(out)}
+    cfg["exported_from"] = source.name
+    write_json(dest / "config.json", cfg)
+    if (run / "eval.csv").is_file():
+        shutil.copy2(run / "eval.csv", dest / "eval.csv")
+    return out
 
 
 class ModelPolicy:

@@ -103,7 +103,7 @@ class HandMeetingServo:
         if not isinstance(base, MeetingSettings):
             raise ValueError(f"settings must be a MeetingSettings, got {type(base).__name__}")
         self.settings = base.replace(**values) if values else base
-        if len(views) != 2 or len(set(views)) != 2:
+        if isinstance(views, str) or len(views) != 2 or len(set(views)) != 2:
             raise ValueError(f"views must name two distinct observation keys, got {views!r}")
         self.views = tuple(views)
         self.max_step = check_number("max_step", max_step, low=0.0, low_open=True, none=False)
@@ -142,7 +142,8 @@ class HandMeetingServo:
                              f"got {sorted(observation) if isinstance(observation, Mapping) else type(observation)}")
         if episode_start is not None and np.any(episode_start):
             self.reset()
-        r = check_float_array(observation["configuration"], "configuration").reshape(self.n_hands, 3)
+        r = check_float_array(observation["configuration"], "configuration",
+                              shape=(3 * self.n_hands,)).reshape(self.n_hands, 3)
         hands = self.locate_hands(observation)
         m = self.settings.meeting
         if hands is None:

@@ -77,12 +77,15 @@ def test_the_servo_holds_still_without_hands_and_names_bad_input() -> None:
     np.testing.assert_array_equal(action, np.zeros(6, np.float32))
     with pytest.raises(ValueError, match="configuration"):
         servo.predict({"a": empty, "b": empty})
+    with pytest.raises(ValueError, match="configuration"):
+        servo.predict({"a": empty, "b": empty, "configuration": np.zeros(5)})
     with pytest.raises(ValueError, match="reach"):
         MeetingSettings.from_values(reach="far")
     with pytest.raises(ValueError, match="has no setting 'gian'"):
         HandMeetingServo(views=("a", "b"), max_step=0.02, control_rate=10.0, gian=3)
-    with pytest.raises(ValueError, match="two distinct"):
-        HandMeetingServo(views=("a", "a"), max_step=0.02, control_rate=10.0)
+    for views in (("a", "a"), "ab"):
+        with pytest.raises(ValueError, match="two distinct"):
+            HandMeetingServo(views=views, max_step=0.02, control_rate=10.0)
 
 
 def test_the_located_hands_lie_at_the_persons_fingertips_in_the_env() -> None:

@@ -3,15 +3,19 @@ without pickle, score through the registry and SB3's evaluate_policy)."""
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import pickle
 import tempfile
+import zipfile
+from pathlib import Path
 
 import cloudpickle
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 
 import cloth_envs
 from cloth_eval import rl, rl_models
@@ -20,6 +24,7 @@ from cloth_eval.policies import make_policy
 from cloth_eval.seeds import RL_EVAL_SEEDS, SPLITS, TEST_SEEDS
 
 ENV = "ClothFold-v0"
+REPO_RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "rl"
 SMOKE = {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "env_kwargs": {"obs_mode": "rgb", "image_size": 64}}
 
 
@@ -99,6 +104,22 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     res = evaluate(ENV, "sac", [TEST_SEEDS[0]], params={"model": str(tmp_path / "sac")}, max_steps=3, progress=False)
     assert res["per_seed"][0]["steps"] == 3
 
+    # exported for inference (no optimizer state): smaller, loads without unpickling, acts the same
+    monkeypatch.undo()
+    for run in (out, tmp_path / "sac"):
+        exported = rl_models.export_model(run, tmp_path / "export" / run.name)
+        with zipfile.ZipFile(exported) as zf:
+            optimizers = [n for n in zf.namelist() if n.endswith("optimizer.pth")]
+            assert optimizers and all(not torch.load(io.BytesIO(zf.read(n)), weights_only=True)["state"]
+                                      for n in optimizers)
+        monkeypatch.setattr(cloudpickle, "loads", refuse)
+        monkeypatch.setattr(pickle, "loads", refuse)
+        there = evaluate(ENV, run.name, [TEST_SEEDS[0]], params={"model": str(exported.parent)}, max_steps=3,
+                         progress=False)
+        here = evaluate(ENV, run.name, [TEST_SEEDS[0]], params={"model": str(run)}, max_steps=3, progress=False)
+        assert there["per_seed"][0]["return"] == here["per_seed"][0]["return"]
+        monkeypatch.undo()
+
     # a changed model file is refused
     monkeypatch.undo()
     data = bytearray((out / "best_model.zip").read_bytes())
@@ -107,3 +128,21 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     with pytest.raises(ValueError, match="SHA-256"):
         rl_models.load_model(out)
     assert json.loads((out / "config.json").read_text())["format"] == rl_models.RUN_FORMAT
+
+
+@pytest.mark.parametrize("run", sorted(Path(REPO_RESULTS).glob("*/*/best_model.zip")), ids=lambda p: p.parent.name)
+def test_committed_models_load_without_pickle_and_act(run: Path, monkeypatch) -> None:
+    def refuse(*args, **kwargs):
+        raise AssertionError("something was unpickled")
+
+    monkeypatch.setattr(cloudpickle, "loads", refuse)
+    monkeypatch.setattr(pickle, "loads", refuse)
+    cfg = rl_models.run_config(run.parent)
+    env = gym.make(cfg["env_id"], **cfg["env_kwargs"])
+    try:
+        policy = make_policy(cfg["algo"], env, model=str(run.parent))  # the SHA-256 of config.json is checked
+        obs, _ = env.reset(seed=TEST_SEEDS[0])
+        action, _ = policy.predict(obs)
+        assert action.shape == env.action_space.shape and np.abs(action).max() <= 1
+    finally:
+        env.close()

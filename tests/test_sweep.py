@@ -560,3 +560,19 @@ def test_publish_goal_resolution_table():
     assert "| main | ClothPlace-v0 | 0.350 | 0.200 | 0.400 | beyond |" in text and "seeds 500-519" in text
     with pytest.raises(ValueError, match="different shifts"):
         publish.goal_resolution_table([rec, {**rec, "settings": {**rec["settings"], "shifts": [0.01]}}])
+
+
+def test_cli_methods_runs_only_the_named_entries_with_the_whole_configs_hashes(tmp_path, capsys):
+    from benchmarks import sweep as cli
+
+    cfg = {**TINY, "name": "only", "tasks": TASKS[:1]}
+    path = tmp_path / "only.yml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "out"
+    assert cli.main([str(path), "--out", str(out), "--workers", "0", "--no-progress", "--methods", "zero"]) == 0
+    rows = lines_of(out / sweep.ROWS_FILE)
+    whole = {c.label: c.config_hash for c in sweep.make_plan(sweep.parse_config(cfg), out).cells}
+    assert {r["method"] for r in rows} == {"zero"} and len(rows) == 2
+    assert {r["config_hash"] for r in rows} == {whole["zero"]}
+    assert cli.main([str(path), "--out", str(out), "--methods", "ppo"]) == 2
+    assert "--methods ['ppo']: the config's method entries are ['expert', 'zero']" in capsys.readouterr().err

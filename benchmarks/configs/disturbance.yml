@@ -3,6 +3,7 @@
 # at four levels each (the default level included): how far they move (human_amplitude), how hard they
 # pull (human_tug), how often they pause (human_pause) and change their mind (human_switch), and how
 # much of the cloth their hands cover (human_hand_size).
+# PPO: the committed models (30k env steps, benchmarks/results/rl/ppo/<task>).
 # Plots: python -m benchmarks.disturbance_plots outputs/sweeps/disturbance
 name: disturbance
 tasks: [ClothHumanFold-v0, ClothHumanShirt-v0, ClothHumanStretch-v0]
@@ -32,7 +33,7 @@ methods:
   - method: interaction
     params: *gains
   - method: ppo
-    params: {model: "outputs/rl/ppo/{task}/seed0"}
+    params: {model: "benchmarks/results/rl/ppo/{task}"}
 dictionary:
   seeds: 0-19
   feature: how+hog
