@@ -67,13 +67,29 @@ def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_p
         sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000", "methods": [{"recipe": "paper"}]})
     with pytest.raises(ValueError, match=r"recipe 'best' uses different methods on \['ClothHumanFold-v0', "
                                          r"'ClothFold-v0'\]: \['how', 'meet'\]"):
-        sweep.parse_config({"tasks": ["ClothHumanFold-v0", "ClothFold-v0"], "seeds": "2000",
-                            "methods": [{"recipe": "best"}]})
+        recipes.method_entry("best", ["ClothHumanFold-v0", "ClothFold-v0"])
     with pytest.raises(ValueError, match=r"recipe must be one of \['best', 'paper'\], got 'fastest'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": [{"recipe": "fastest"}]})
     with pytest.raises(ValueError, match=r"methods\[0\]: unknown key\(s\) \['params'\]"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "params": {"gain": 1.0}}]})
+
+
+def test_a_recipe_entry_over_tasks_of_different_methods_runs_each_tasks_own(tmp_path):
+    data = {"tasks": ["ClothHumanFold-v0", "ClothFold-v0", "ClothHumanStretch-v0"], "seeds": "2000",
+            "methods": [{"recipe": "best"}, {"method": "expert"}]}
+    config = sweep.parse_config(data)
+    parts = [m for m in config.methods if m.label == "best"]
+    assert sorted((m.method, m.tasks) for m in parts) == [("how", ("ClothFold-v0", "ClothHumanStretch-v0")),
+                                                         ("meet", ("ClothHumanFold-v0",))]
+    cells = _cells(data, tmp_path)
+    assert {(t, c.method) for (t, label), c in cells.items() if label == "best"} == {
+        ("ClothHumanFold-v0", "meet"), ("ClothFold-v0", "how"), ("ClothHumanStretch-v0", "how")}
+    alone = _cells({**data, "tasks": ["ClothFold-v0"]}, tmp_path)  # the same cell as in a one-task sweep
+    assert alone[("ClothFold-v0", "best")].config_hash == cells[("ClothFold-v0", "best")].config_hash
+    assert "x 2 method(s) x" in sweep.make_plan(config, tmp_path).describe()
+    with pytest.raises(ValueError, match="method labels must be unique"):
+        sweep.parse_config({**data, "methods": [{"recipe": "best"}, {"method": "expert", "name": "best"}]})
 
 
 def test_the_human_fold_recipe_is_the_hand_meeting_servo_without_a_dictionary(tmp_path):

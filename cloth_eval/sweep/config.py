@@ -107,7 +107,9 @@ class MethodEntry:
     for every task or a ``{task: camera}`` mapping (None: the env's default). ``env``: further
     keyword arguments of the method's envs (not of its demonstrations), per task (the config's
     section is one mapping for every task or a ``{task: mapping}`` one, e.g. ClothPlace-v0's
-    ``intermediate_goals``)."""
+    ``intermediate_goals``). ``tasks``: the tasks it runs on (None: every task of the sweep; a
+    recipe entry whose recipe uses other methods on some tasks becomes one entry per method, each on
+    its tasks, under one label)."""
 
     label: str
     method: str
@@ -116,6 +118,10 @@ class MethodEntry:
     dictionary: DictionarySettings | Mapping[str, DictionarySettings] | None = None
     camera: str | Mapping[str, str | None] | None = None
     env: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    tasks: tuple[str, ...] | None = None
+
+    def runs_on(self, task: str) -> bool:
+        return self.tasks is None or task in self.tasks
 
     def env_for(self, task: str) -> dict[str, Any]:
         return dict(self.env.get(task, {}))
@@ -412,6 +418,29 @@ def _condition(i: int, data: Any) -> Condition:
     return replace(c, name=check_name(f"{where}.name", d.get("name", default_name)))
 
 
+def _method_entries(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySettings) \
+        -> tuple[MethodEntry, ...]:
+    """The entries of ``methods[i]``: one, or for a recipe that uses several methods on ``tasks``
+    one per method, on its tasks."""
+    if not (isinstance(data, Mapping) and "recipe" in data):
+        return (_method_entry(i, data, tasks, dictionary),)
+    from cloth_eval.recipes import method_entry, recipe
+
+    where = f"methods[{i}]"
+    check_keys(where, data, _RECIPE_KEYS)
+    groups: dict[str, list[str]] = {}
+    try:
+        for t in tasks:
+            groups.setdefault(recipe(data["recipe"], t).method, []).append(t)
+        entries = [(group, method_entry(data["recipe"], group, data.get("name"), data.get("dictionary")))
+                   for group in groups.values()]
+    except ValueError as exc:
+        raise ValueError(f"config {where}.recipe: {exc}") from None
+    if len(entries) == 1:
+        return (_method_entry(i, entries[0][1], tasks, dictionary),)
+    return tuple(replace(_method_entry(i, entry, group, dictionary), tasks=tuple(group)) for group, entry in entries)
+
+
 def _method_entry(i: int, data: Any, tasks: Sequence[str], dictionary: DictionarySettings) -> MethodEntry:
     import cloth_envs
 
@@ -421,13 +450,7 @@ def _method_entry(i: int, data: Any, tasks: Sequence[str], dictionary: Dictionar
     if isinstance(data, str):
         data = {"method": data}
     if isinstance(data, Mapping) and "recipe" in data:
-        from cloth_eval.recipes import method_entry
-
-        check_keys(where, data, _RECIPE_KEYS)
-        try:
-            data = method_entry(data["recipe"], tasks, data.get("name"), data.get("dictionary"))
-        except ValueError as exc:
-            raise ValueError(f"config {where}.recipe: {exc}") from None
+        raise ValueError(f"config {where}: a recipe entry is expanded by _method_entries")
     d = check_keys(where, data, _METHOD_KEYS)
     method = check_choice(f"{where}.method", d.get("method"), sorted(POLICIES))
     spec = POLICIES[method]
@@ -541,10 +564,12 @@ def parse_config(data: Any, name: str = "sweep", source: str | None = None) -> S
     raw_methods = d["methods"]
     if not isinstance(raw_methods, Sequence) or isinstance(raw_methods, str) or not raw_methods:
         raise _fail("methods", raw_methods, "expected a non-empty list of method entries")
-    methods = tuple(_method_entry(i, m, tasks, dictionary) for i, m in enumerate(raw_methods))
-    labels = [m.label for m in methods]
-    if len(set(labels)) != len(labels):
-        raise _fail("methods", labels, "method labels must be unique: give entries of the same method a `name`")
+    methods = tuple(e for i, m in enumerate(raw_methods) for e in _method_entries(i, m, tasks, dictionary))
+    labels = list(dict.fromkeys(m.label for m in methods))
+    runs = [(m.label, t) for m in methods for t in tasks if m.runs_on(t)]
+    if len(set(runs)) != len(runs):
+        raise _fail("methods", [m.label for m in methods],
+                    "method labels must be unique: give entries of the same method a `name`")
     report = ReportSettings(bootstrap_reps=check_int("report.bootstrap_reps", rep.get("bootstrap_reps", 2000), 10),
                             seed=check_int("report.seed", rep.get("seed", 0), 0),
                             pools=check_pools("report.pools", rep.get("pools") or {}, labels))

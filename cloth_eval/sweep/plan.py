@@ -68,7 +68,8 @@ class Plan:
     def describe(self) -> str:
         """A few lines: what runs, how many episodes, what is skipped."""
         cfg = self.config
-        lines = [f"sweep {cfg.name!r}: {len(cfg.tasks)} task(s) x {len(cfg.methods)} method(s) x "
+        n_methods = len({m.label for m in cfg.methods})
+        lines = [f"sweep {cfg.name!r}: {len(cfg.tasks)} task(s) x {n_methods} method(s) x "
                  f"{len(cfg.conditions)} condition(s) x {len(cfg.seeds)} seed(s) -> {len(self.cells)} cells, "
                  f"{self.rows_expected} episodes"]
         builds = {c.dictionary.key for c in self.cells if c.dictionary is not None}
@@ -104,6 +105,8 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
     skipped: list[str] = []
     for task in config.tasks:
         for entry in config.methods:
+            if not entry.runs_on(task):
+                continue
             spec = get_spec(entry.method)
             params = {k: per_task(v, task) for k, v in entry.params.items()}
             params = {k: v for k, v in params.items() if v is not None}
