@@ -11,8 +11,8 @@ DEMO := outputs/demo
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
-# Main job: the servo's best recipe on the three robot-only tasks and the human stretch beside the
-# scripted expert and random motion, held-out seeds 2000-2004 (benchmarks/configs/demo.yml), after recording the
+# Main job: each task's best recipe on the three robot-only tasks, the human stretch and the human fold
+# beside the scripted expert and random motion, held-out seeds 2000-2004 (benchmarks/configs/demo.yml), after recording the
 # recipe's demonstrations and building its dictionaries -> outputs/demo/ (summary.md with intervals,
 # plots, episode strips, rows.jsonl).
 demo: $(BIN)/python
