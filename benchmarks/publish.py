@@ -139,6 +139,19 @@ def goal_resolution_table(records: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def held_out_levels(summary_path: Path) -> dict[str, dict[str, float]]:
+    """``{task: {label: mean normalized performance}}`` of the HOW+HOG servo and the expert in a
+    sweep's summary (the default condition; the full profile's held-out seeds), for the learning curves."""
+    cells = json.loads(summary_path.read_text())["per_cell"]
+    out: dict[str, dict[str, float]] = {}
+    for key, cell in cells.items():
+        task, method, condition = key.split("|")
+        if condition == "default" and method in ("how", "expert"):
+            label = {"how": "HOW+HOG servo, held out", "expert": "expert, held out"}[method]
+            out.setdefault(task, {})[label] = float(cell["mean"])
+    return out
+
+
 def _copy_present(src: Path, names: Sequence[str], dest: Path) -> None:
     """Copy those of the files ``names`` in ``src`` that exist into ``dest`` (made if missing); a
     sweep's ``rows.jsonl`` goes in as ``rows.jsonl.gz``."""
@@ -309,9 +322,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             run = cfg_path.parent
             cfg = json.loads(cfg_path.read_text())
             dest = a.results / "rl" / cfg["algo"] / cfg["env_id"]
-            _copy_present(run, ("config.json", "eval.csv"), dest)
             if any((run / name).is_file() for name in ("best_model.zip", "final_model.zip")):
-                export_model(run, dest)  # the weights, for the sweep's RL rows from a fresh clone
+                export_model(run, dest)  # the weights with config.json and eval.csv, for RL rows from a fresh clone
+            else:
+                _copy_present(run, ("config.json", "eval.csv"), dest)
             best = "n/a"
             if (run / "eval.csv").is_file():
                 vals = [float(line.split(",")[2]) for line in (run / "eval.csv").read_text().splitlines()[1:]]
@@ -321,7 +335,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         blocks["rl"] = "\n".join(lines)
         from cloth_eval.plots import learning_curves
 
-        learning_curves(a.rl, tasks, ("ppo", "sac"), a.results / "rl" / "learning_curves.png")
+        full = a.sweep / "summary.json" if (a.sweep / "summary.json").is_file() else a.results / "full" / "summary.json"
+        learning_curves(a.rl, tasks, ("ppo", "sac"), a.results / "rl" / "learning_curves.png",
+                        levels=held_out_levels(full) if full.is_file() else None)
     pages = {path: path.read_text() for path in (a.readme, a.page) if path.is_file()}
     for name, body in blocks.items():
         hosts = [path for path, text in pages.items() if f"<!-- results:{name} -->" in text]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 import os
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -18,9 +18,11 @@ def read_curve(run: str | os.PathLike) -> dict[str, list[float]]:
 
 
 def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequence[str], out: str | os.PathLike,
-                    seed: int = 0) -> Path:
+                    seed: int = 0, levels: Mapping[str, Mapping[str, float]] | None = None) -> Path:
     """One panel per task: validation normalized performance (mean over the evaluation seeds)
-    against env steps for each algorithm's run ``<root>/<algo>/<task>/seed<seed>``."""
+    against env steps for each algorithm's run ``<root>/<algo>/<task>/seed<seed>``; ``levels``:
+    ``{task: {label: normalized performance}}`` drawn as dashed horizontal lines (other methods'
+    levels, e.g. the servo's and the expert's on held-out seeds)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -37,6 +39,8 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
             c = read_curve(run)
             if c:
                 ax.plot(c["timesteps"], c["mean_normalized_performance"], marker="o", ms=3, label=algo.upper())
+        for k, (label, value) in enumerate(sorted((levels or {}).get(task, {}).items())):
+            ax.axhline(value, color=f"C{len(algos) + k}", ls="--", lw=1.2, label=label)
         ax.set_title(task, fontsize=10)
         ax.set_xlabel("env steps")
         ax.grid(alpha=0.3)
@@ -47,8 +51,8 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     if handles:
-        fig.legend(handles, labels, loc="upper right")
-    fig.tight_layout()
+        fig.legend(handles, labels, loc="lower center", ncol=len(labels))
+    fig.tight_layout(rect=(0, 0.06 if handles else 0, 1, 1))
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)

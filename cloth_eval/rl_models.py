@@ -105,11 +105,19 @@ def export_model(run: str | os.PathLike, dest: str | os.PathLike) -> Path:
     """Copy run folder ``run``'s model into ``dest`` for inference: ``best_model.zip`` (else
     ``final_model.zip``) saved again without the optimizers' state (about a third of the size;
     a resumed training cannot start from it), beside the run's ``config.json`` with that file's
-    SHA-256 and ``eval.csv``. ``dest`` then loads like a run folder. Returns the model's path."""
+    SHA-256 (and the source file's, ``source_sha256``) and ``eval.csv``. ``dest`` then loads like a
+    run folder. A ``dest`` already exported from the same source file is left as it is (saving
+    again would give other bytes: the zip's timestamps). Returns the model's path."""
     import shutil
 
     run, dest = _run_dir(run), Path(dest)
     source = _model_file(run)
+    out = dest / "best_model.zip"
+    source_sha = file_sha256(source)
+    if out.is_file() and (dest / "config.json").is_file():
+        done = json.loads((dest / "config.json").read_text())
+        if done.get("source_sha256") == source_sha and done.get("sha256", {}).get(out.name) == file_sha256(out):
+            return out
     cfg = run_config(run)
     model = load_model(source)
     for name in model._get_torch_save_params()[0]:
@@ -119,10 +127,10 @@ def export_model(run: str | os.PathLike, dest: str | os.PathLike) -> Path:
                 owner = getattr(owner, part)
             owner.state.clear()  # Adam's moments: training state only
     dest.mkdir(parents=True, exist_ok=True)
-    out = dest / "best_model.zip"
     model.save(out)
     cfg["sha256"] = {out.name: file_sha256(out)}
     cfg["exported_from"] = source.name
+    cfg["source_sha256"] = source_sha
     write_json(dest / "config.json", cfg)
     if (run / "eval.csv").is_file():
         shutil.copy2(run / "eval.csv", dest / "eval.csv")

@@ -108,6 +108,8 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     monkeypatch.undo()
     for run in (out, tmp_path / "sac"):
         exported = rl_models.export_model(run, tmp_path / "export" / run.name)
+        first = exported.read_bytes()
+        assert rl_models.export_model(run, exported.parent).read_bytes() == first  # the same source: kept
         with zipfile.ZipFile(exported) as zf:
             optimizers = [n for n in zf.namelist() if n.endswith("optimizer.pth")]
             assert optimizers and all(not torch.load(io.BytesIO(zf.read(n)), weights_only=True)["state"]

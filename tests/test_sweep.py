@@ -576,3 +576,14 @@ def test_cli_methods_runs_only_the_named_entries_with_the_whole_configs_hashes(t
     assert {r["config_hash"] for r in rows} == {whole["zero"]}
     assert cli.main([str(path), "--out", str(out), "--methods", "ppo"]) == 2
     assert "--methods ['ppo']: the config's method entries are ['expert', 'zero']" in capsys.readouterr().err
+
+
+def test_publish_held_out_levels_are_the_servo_and_expert_defaults(tmp_path):
+    from benchmarks import publish
+
+    cells = {"ClothFold-v0|how|default": {"mean": 0.3}, "ClothFold-v0|how|visuals": {"mean": 0.1},
+             "ClothFold-v0|expert|default": {"mean": 0.9}, "ClothFold-v0|ppo|default": {"mean": 0.5}}
+    path = tmp_path / "summary.json"
+    path.write_text(json.dumps({"per_cell": cells}))
+    assert publish.held_out_levels(path) == {"ClothFold-v0": {"HOW+HOG servo, held out": 0.3,
+                                                              "expert, held out": 0.9}}
