@@ -24,9 +24,10 @@ from .validation import check_float_array, check_integer, check_number
 
 __all__ = ["HandMeetingServo", "hand_tips", "skin_mask", "triangulate"]
 
-# The skin's chromaticity: (red - blue) and (red - green) over the pixel's sum, and the darkest sum.
-SKIN_RED_BLUE = 0.11
-SKIN_RED_GREEN = 0.05
+# The skin's chromaticity: the ranges of (red - blue) and (red - green) over the pixel's sum, and the
+# darkest sum. The upper ends leave out saturated reds (a red cloth, the grippers).
+SKIN_RED_BLUE = (0.11, 0.3)
+SKIN_RED_GREEN = (0.05, 0.2)
 SKIN_MIN_SUM = 150
 
 
@@ -35,8 +36,9 @@ def skin_mask(image: np.ndarray) -> np.ndarray:
     f = check_image(image, "image").astype(np.float32)
     r, g, b = f[..., 0], f[..., 1], f[..., 2]
     total = r + g + b + 1e-6
-    return (r > g) & (g > b) & ((r - b) > SKIN_RED_BLUE * total) & ((r - g) > SKIN_RED_GREEN * total) \
-        & (total > SKIN_MIN_SUM)
+    red_blue, red_green = (r - b) / total, (r - g) / total
+    return (r > g) & (g > b) & (red_blue > SKIN_RED_BLUE[0]) & (red_blue < SKIN_RED_BLUE[1]) \
+        & (red_green > SKIN_RED_GREEN[0]) & (red_green < SKIN_RED_GREEN[1]) & (total > SKIN_MIN_SUM)
 
 
 def hand_tips(image: np.ndarray, n_hands: int = 2, band: int = 3, min_pixels: int = 4) -> np.ndarray | None:

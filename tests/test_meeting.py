@@ -9,18 +9,19 @@ import pytest
 from how_policy.meeting import HandMeetingServo, hand_tips, skin_mask, triangulate
 from how_policy.settings import MeetingSettings
 
-TABLE, SKIN, CLOTH = (229, 211, 186), (255, 205, 164), (44, 104, 222)
+TABLE, SKIN, CLOTH, RED_CLOTH = (229, 211, 186), (255, 205, 164), (44, 104, 222), (220, 70, 50)
 
 
 def _scene() -> np.ndarray:
     image = np.full((64, 64, 3), TABLE, np.uint8)
-    image[30:50, 10:54] = CLOTH
+    image[30:50, 10:32] = CLOTH
+    image[30:50, 32:54] = RED_CLOTH  # red above green above blue, but far more saturated than skin
     image[5:20, 12:18] = SKIN   # the left hand: its lowest rows 17-19
     image[8:25, 44:50] = SKIN   # the right hand: its lowest rows 22-24
     return image
 
 
-def test_skin_mask_keeps_the_hands_and_drops_the_table_and_the_cloth() -> None:
+def test_skin_mask_keeps_the_hands_and_drops_the_table_and_the_cloths() -> None:
     image = _scene()
     expected = np.zeros(image.shape[:2], bool)
     expected[5:20, 12:18] = expected[8:25, 44:50] = True
