@@ -95,8 +95,8 @@ def plot(task: str, per_method: dict[str, dict[str, list[dict[str, Any]]]], path
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(AXES), figsize=(4 * len(AXES), 3.2), sharey=True)
+    order = sorted(per_method, key=lambda m: (list(STYLE).index(m) if m in STYLE else len(STYLE), m))
     for ax, (axis, key) in zip(axes, AXES.items()):
-        order = sorted(per_method, key=lambda m: (list(STYLE).index(m) if m in STYLE else len(STYLE), m))
         for method in order:
             by_axis = per_method[method]
             points = by_axis.get(axis, [])

@@ -21,8 +21,8 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
                     seed: int = 0, levels: Mapping[str, Mapping[str, float]] | None = None) -> Path:
     """One panel per task: validation normalized performance (mean over the evaluation seeds)
     against env steps for each algorithm's run ``<root>/<algo>/<task>/seed<seed>``; ``levels``:
-    ``{task: {label: normalized performance}}`` drawn as dashed horizontal lines (other methods'
-    levels, e.g. the servo's and the expert's on held-out seeds)."""
+    ``{task: {label: normalized performance}}``, each drawn in its task's panel as a dashed
+    horizontal line with that label."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -98,6 +98,11 @@ class ExpertPolicy:
 # --------------------------------------------------------------------------------------------
 # servos
 # --------------------------------------------------------------------------------------------
+def robot_configuration(env: Any) -> np.ndarray:
+    """The robot's own gripper positions r, flat float64: the proprioception a real robot reports."""
+    return np.asarray(env.unwrapped.robot_gripper_positions(), np.float64).ravel()
+
+
 class GoalListServo:
     """A ``how_policy`` servo that follows the env's goal list.
 
@@ -166,8 +171,7 @@ class GoalListServo:
                                  "with its env (make_policy(method, env, ...))")
             if not isinstance(observation, Mapping):
                 observation = {"image": observation}
-            r = np.asarray(self.env.unwrapped.robot_gripper_positions(), np.float64).ravel()
-            observation = {**observation, "configuration": r}
+            observation = {**observation, "configuration": robot_configuration(self.env)}
         return self.servo.predict(observation, state, episode_start, deterministic)
 
     def __getattr__(self, name: str) -> Any:  # the servo's own attributes (gain, remaining_goals, ...)
@@ -203,8 +207,8 @@ class HandMeetingAdapter:
         if not isinstance(observation, Mapping):
             raise ValueError(f"method 'meet' reads the observation of cameras={MEETING_CAMERAS} (a dict), got "
                              f"{type(observation).__name__}")
-        r = np.asarray(self.env.unwrapped.robot_gripper_positions(), np.float64).ravel()
-        return self.servo.predict({**observation, "configuration": r}, state, episode_start, deterministic)
+        return self.servo.predict({**observation, "configuration": robot_configuration(self.env)}, state,
+                                  episode_start, deterministic)
 
 
 def _meeting(env: Any, **params: Any) -> HandMeetingAdapter:

@@ -103,8 +103,8 @@ def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True):
 
 def export_model(run: str | os.PathLike, dest: str | os.PathLike) -> Path:
     """Copy run folder ``run``'s model into ``dest`` for inference: ``best_model.zip`` (else
-    ``final_model.zip``) saved again without the optimizers' state (about a third of the size;
-    a resumed training cannot start from it), beside the run's ``config.json`` with that file's
+    ``final_model.zip``) saved again without the optimizers' state (a resumed training cannot
+    start from it), beside the run's ``config.json`` with that file's
     SHA-256 (and the source file's, ``source_sha256``) and ``eval.csv``. ``dest`` then loads like a
     run folder. A ``dest`` already exported from the same source file is left as it is (saving
     again would give other bytes: the zip's timestamps). Returns the model's path."""

@@ -449,8 +449,6 @@ def _method_entry(i: int, data: Any, tasks: Sequence[str], dictionary: Dictionar
     where = f"methods[{i}]"
     if isinstance(data, str):
         data = {"method": data}
-    if isinstance(data, Mapping) and "recipe" in data:
-        raise ValueError(f"config {where}: a recipe entry is expanded by _method_entries")
     d = check_keys(where, data, _METHOD_KEYS)
     method = check_choice(f"{where}.method", d.get("method"), sorted(POLICIES))
     spec = POLICIES[method]
