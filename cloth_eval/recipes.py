@@ -16,7 +16,8 @@ servo's settings. :data:`RECIPES` names them per task:
 
 :func:`cloth_eval.preset.servo_for` turns a recipe into a policy; a sweep method entry
 ``{recipe: best}`` (:func:`method_entry`) runs the same configuration, and ``{recipe: best,
-dictionary: {materials: [...]}}`` the same with those build settings replaced.
+dictionary: {materials: [...]}}`` the same with those build settings replaced (``params``: the same with
+those servo settings replaced).
 """
 
 from __future__ import annotations
@@ -93,24 +94,40 @@ def recipe(name: str, task: str) -> Recipe:
     return RECIPES[name][task]
 
 
+def _setting(own: Mapping[str, Any], override: Mapping[str, Any], key: str, task: str) -> Any:
+    """Setting ``key`` on ``task``: the override's (one value, or per task with an optional ``default``),
+    else the recipe's own (None: the method's default)."""
+    if key not in override:
+        return own.get(key)
+    value = override[key]
+    if not isinstance(value, Mapping):
+        return value
+    return value.get(task, value.get("default", own.get(key)))
+
+
 def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
-                 dictionary: Mapping[str, Any] | None = None) -> dict[str, Any]:
+                 dictionary: Mapping[str, Any] | None = None,
+                 params: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """A sweep method entry that runs recipe ``name`` on each of ``tasks`` (per-task values);
-    ``dictionary``: build settings that replace the recipe's own on every task (e.g. ``materials``)."""
+    ``dictionary``: build settings that replace the recipe's own on every task (e.g. ``materials``);
+    ``params``: settings of the method that replace the recipe's own (a value, or one per task as in a
+    sweep entry's params)."""
     if dictionary is not None and not isinstance(dictionary, Mapping):
         raise ValueError(f"dictionary must be a mapping of build settings, got {dictionary!r}")
+    if params is not None and not isinstance(params, Mapping):
+        raise ValueError(f"params must be a mapping of the method's settings, got {params!r}")
     chosen = {t: recipe(name, t) for t in tasks}
     methods = {r.method for r in chosen.values()}
     if len(methods) != 1:
         raise ValueError(f"recipe {name!r} uses different methods on {list(tasks)}: {sorted(methods)}")
-    keys = sorted({k for r in chosen.values() for k in r.params})
+    keys = sorted({k for r in chosen.values() for k in r.params} | set(params or {}))
     entry = {
         "method": methods.pop(),
         "name": label or name,
         "goal_mode": {t: r.goal_mode for t, r in chosen.items()},
         "camera": {t: r.camera for t, r in chosen.items()},
         "env": {t: dict(r.env) for t, r in chosen.items()},
-        "params": {k: {t: r.params.get(k) for t, r in chosen.items()} for k in keys},
+        "params": {k: {t: _setting(r.params, params or {}, k, t) for t, r in chosen.items()} for k in keys},
     }
     if entry["method"] in SERVO_METHODS or dictionary is not None:  # the others build no dictionary
         entry["dictionary"] = {t: {**r.dictionary, **(dictionary or {})} for t, r in chosen.items()}

@@ -70,9 +70,9 @@ def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_p
         recipes.method_entry("best", ["ClothHumanFold-v0", "ClothFold-v0"])
     with pytest.raises(ValueError, match=r"recipe must be one of \['best', 'paper'\], got 'fastest'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": [{"recipe": "fastest"}]})
-    with pytest.raises(ValueError, match=r"methods\[0\]: unknown key\(s\) \['params'\]"):
+    with pytest.raises(ValueError, match=r"methods\[0\]: unknown key\(s\) \['env'\]"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
-                            "methods": [{"recipe": "best", "params": {"gain": 1.0}}]})
+                            "methods": [{"recipe": "best", "env": {"camera": "top"}}]})
 
 
 def test_a_recipe_entry_over_tasks_of_different_methods_runs_each_tasks_own(tmp_path):
@@ -120,6 +120,30 @@ def test_a_recipe_entry_replaces_build_settings_of_its_dictionaries(tmp_path):
     with pytest.raises(ValueError, match=r"materia"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "dictionary": {"materia": ["towel"]}}]})
+
+
+def test_a_recipe_entry_replaces_servo_settings_and_keeps_the_others(tmp_path):
+    cells = _cells({"tasks": ["ClothFlatten-v0", "ClothPlace-v0"], "seeds": "2000",
+                    "methods": [{"recipe": "best"},
+                                {"recipe": "best", "name": "drop", "params": {"stall_drop": 0.3,
+                                                                             "gain": {"ClothPlace-v0": 2.0}}}]},
+                   tmp_path)
+    for task in ("ClothFlatten-v0", "ClothPlace-v0"):
+        best, drop = cells[(task, "best")], cells[(task, "drop")]
+        assert drop.job["params"]["stall_drop"] == 0.3
+        assert drop.dictionary.key == best.dictionary.key  # the same dictionary
+        assert drop.config_hash != best.config_hash
+    assert cells[("ClothPlace-v0", "drop")].job["params"]["gain"] == 2.0
+    assert cells[("ClothFlatten-v0", "drop")].job["params"]["gain"] == cells[("ClothFlatten-v0", "best")].job[
+        "params"]["gain"] == recipes.recipe("best", "ClothFlatten-v0").params["gain"]
+    place = cells[("ClothPlace-v0", "drop")].job["params"]
+    assert place["approach_error"] == recipes.recipe("best", "ClothPlace-v0").params["approach_error"]
+    with pytest.raises(ValueError, match=r"methods\[0\]\.recipe: params must be a mapping"):
+        sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
+                            "methods": [{"recipe": "best", "params": [0.3]}]})
+    with pytest.raises(ValueError, match=r"stall_dorp"):
+        sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
+                            "methods": [{"recipe": "best", "params": {"stall_dorp": 0.3}}]})
 
 
 def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):

@@ -22,7 +22,7 @@ SEED_SPLITS = ("test", "validation")
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera", "env")
-_RECIPE_KEYS = ("recipe", "name", "dictionary")  # a method entry naming a recipe of cloth_eval.recipes
+_RECIPE_KEYS = ("recipe", "name", "dictionary", "params")  # a method entry naming a recipe of cloth_eval.recipes
 _DICT_KEYS = ("seeds", "feature", "n_pairs", "n_words", "seed", "fit_frames", "max_steps", "noise", "materials",
               "randomize_visuals", "pairs", "local_stride", "kmeans_dims")
 _DICT_ENV_FIELDS = ("randomize_visuals", "camera")  # DictionarySettings fields that are env kwargs of the demos
@@ -432,7 +432,8 @@ def _method_entries(i: int, data: Any, tasks: Sequence[str], dictionary: Diction
     try:
         for t in tasks:
             groups.setdefault(recipe(data["recipe"], t).method, []).append(t)
-        entries = [(group, method_entry(data["recipe"], group, data.get("name"), data.get("dictionary")))
+        entries = [(group, method_entry(data["recipe"], group, data.get("name"), data.get("dictionary"),
+                                             data.get("params")))
                    for group in groups.values()]
     except ValueError as exc:
         raise ValueError(f"config {where}.recipe: {exc}") from None
