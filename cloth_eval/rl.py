@@ -93,6 +93,32 @@ def evaluate_model(model: Any, env_id: str, seeds: Sequence[int], env_kwargs: Ma
                     progress=False)
 
 
+def update_threads_callback(threads: int, rollout_threads: int = 1):
+    """An SB3 callback: torch runs ``threads`` threads in each update (``train()``) and
+    ``rollout_threads`` while the envs step, so that the update has the cores to itself and the
+    rollout leaves them to the envs."""
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    if int(threads) < 1 or int(rollout_threads) < 1:
+        raise ValueError(f"torch threads must be >= 1, got {threads} (update) and {rollout_threads} (rollout)")
+
+    class UpdateThreads(BaseCallback):
+        def _on_training_start(self) -> None:
+            torch.set_num_threads(int(rollout_threads))
+
+        def _on_rollout_end(self) -> None:
+            torch.set_num_threads(int(threads))
+
+        def _on_rollout_start(self) -> None:
+            torch.set_num_threads(int(rollout_threads))
+
+        def _on_step(self) -> bool:
+            return True
+
+    return UpdateThreads()
+
+
 def _callbacks(out: Path, env_id: str, env_kwargs: Mapping[str, Any], frame_stack: int, eval_seeds: Sequence[int],
                eval_freq: int, checkpoint_freq: int, n_envs: int, algo: str):
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
@@ -155,13 +181,29 @@ def _latest_checkpoint(out: Path) -> tuple[Path, int] | None:
     return path, steps
 
 
-def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, Any], frame_stack: int = 1):
-    """The training VecEnv: SB3's ``make_vec_env`` over ``cloth_envs:<id>`` (resolvable in any
-    worker), ``SubprocVecEnv`` with the forkserver start method for ``n_envs > 1`` (no fork of a
-    process that has rendered), env ``i`` seeded with ``rl_train_seed(seed, i)``."""
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecFrameStack
+VEC_ENVS = ("subproc", "cloth")
+"""Training vector envs of :func:`make_train_env`."""
 
+
+def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, Any], frame_stack: int = 1,
+                   vec_env: str = "subproc"):
+    """The training VecEnv, env ``i`` seeded with ``rl_train_seed(seed, i)``.
+
+    ``vec_env="subproc"``: SB3's ``make_vec_env`` over ``cloth_envs:<id>`` (resolvable in any worker),
+    ``SubprocVecEnv`` with the forkserver start method for ``n_envs > 1`` (no fork of a process that
+    has rendered); ``"cloth"``: the envs in this process, their physics and renders in one thread each
+    (:class:`cloth_envs.sb3_vec.ClothSB3VecEnv`) under SB3's ``VecMonitor``."""
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecFrameStack, VecMonitor
+
+    if vec_env not in VEC_ENVS:
+        raise ValueError(f"vec_env must be one of {VEC_ENVS}, got {vec_env!r}")
+    if vec_env == "cloth":
+        from cloth_envs.sb3_vec import ClothSB3VecEnv
+
+        venv = VecMonitor(ClothSB3VecEnv(task_name(env_id), n_envs, num_threads=n_envs, **dict(env_kwargs)))
+        venv.seed(rl_train_seed(seed))
+        return VecFrameStack(venv, frame_stack) if frame_stack > 1 else venv
     kw: dict[str, Any] = {"vec_env_cls": DummyVecEnv}
     if n_envs > 1:
         kw = {"vec_env_cls": SubprocVecEnv, "vec_env_kwargs": {"start_method": "forkserver"}}
@@ -175,12 +217,17 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
           n_envs: int | None = None, hyperparams: str | os.PathLike | None = None, resume: bool = False,
           eval_seeds: Sequence[int] = RL_EVAL_SEEDS, eval_freq: int | None = None,
           checkpoint_freq: int | None = None, torch_threads: int = 1, progress: bool = True,
-          overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+          overrides: Mapping[str, Any] | None = None, vec_env: str = "cloth",
+          update_threads: int | None = None) -> dict[str, Any]:
     """Train ``algo`` on ``env_id`` into the run folder ``out``; returns the run's config.
 
     ``total_timesteps`` / ``n_envs`` override the YAML's ``n_timesteps`` / ``n_envs``;
     ``overrides``: further algorithm arguments (e.g. ``{"n_steps": 64}`` for a smoke test).
     ``resume``: continue from the newest checkpoint in ``out`` (the same settings are required).
+    ``vec_env``: the training envs' vector env (:data:`VEC_ENVS`, :func:`make_train_env`);
+    ``torch_threads``: torch's threads while the envs step; ``update_threads``: in each update
+    (:func:`update_threads_callback`; None: one per env). Neither changes the envs' transitions; a
+    resume may change them (they are kept in ``config.json``'s ``speed``).
     """
     import stable_baselines3
     import torch
@@ -215,7 +262,9 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
             raise ValueError(f"{out}: the settings differ from the run there; resume needs the same settings "
                              "(or use another folder)")
         wall_before = float(old.get("train_wall_s", 0.0))
-    venv = make_train_env(env_id, n_envs, seed, env_kwargs, frame_stack)
+    update_threads_n = int(update_threads or n_envs)
+    settings["speed"] = {"vec_env": vec_env, "torch_threads": int(torch_threads), "update_threads": update_threads_n}
+    venv = make_train_env(env_id, n_envs, seed, env_kwargs, frame_stack, vec_env)
     cls = algo_class(algo)
     t0 = time.perf_counter()
     try:
@@ -235,7 +284,7 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
         formats = [CSVOutputFormat(str(out / f"progress-{done}.csv")), TensorBoardOutputFormat(str(out / "tb"))]
         model.set_logger(Logger(str(out), formats))
         callbacks = _callbacks(out, env_id, env_kwargs, frame_stack, eval_seeds, eval_freq, checkpoint_freq,
-                               n_envs, algo)
+                               n_envs, algo) + [update_threads_callback(update_threads_n, torch_threads)]
         remaining = total - done
         if remaining > 0:
             model.learn(remaining, callback=callbacks, reset_num_timesteps=done == 0, progress_bar=progress)

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Sequence
 
 from cloth_eval.cli import run_cli
-from cloth_eval.rl import train
+from cloth_eval.rl import VEC_ENVS, train
 from cloth_eval.rl_models import ALGOS
 
 
@@ -39,7 +39,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--hyperparams", default=None, help="YAML file (default: the suite's for --algo)")
     p.add_argument("--out", default=None, help="run folder (default outputs/rl/<algo>/<env>/seed<k>)")
     p.add_argument("--resume", action="store_true", help="continue from the run folder's newest checkpoint")
-    p.add_argument("--torch-threads", type=int, default=1)
+    p.add_argument("--torch-threads", type=int, default=1, help="torch threads while the envs step")
+    p.add_argument("--update-threads", type=int, default=None, help="torch threads in each update (default: n_envs)")
+    p.add_argument("--vec-env", choices=VEC_ENVS, default="cloth",
+                   help="the training envs: threads of this process (cloth) or worker processes (subproc)")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
     if a.plot:
@@ -56,7 +59,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         out = Path(a.out) if a.out else Path(a.root) / a.algo / env_id / f"seed{a.seed}"
         cfg = train(a.algo, env_id, out, total_timesteps=a.timesteps, seed=a.seed, n_envs=a.n_envs,
                     hyperparams=a.hyperparams, resume=a.resume, torch_threads=a.torch_threads,
-                    progress=not a.quiet)
+                    progress=not a.quiet, vec_env=a.vec_env,
+                    update_threads=a.update_threads)
         print(f"{a.algo} {env_id}: {cfg['total_timesteps']} steps in {cfg['train_wall_s']:.0f} s -> {out}")
     return 0
 

@@ -148,3 +148,23 @@ def test_committed_models_load_without_pickle_and_act(run: Path, monkeypatch) ->
         assert action.shape == env.action_space.shape and np.abs(action).max() <= 1
     finally:
         env.close()
+
+
+def test_the_threaded_training_env_gives_the_worker_processes_transitions() -> None:
+    # the threaded envs train by default; SubprocVecEnv is the reference of SB3
+    kwargs = {"obs_mode": "rgb", "image_size": 48}
+    procs = rl.make_train_env(ENV, 2, 0, kwargs)
+    threads = rl.make_train_env(ENV, 2, 0, kwargs, vec_env="cloth")
+    try:
+        assert np.array_equal(procs.reset(), threads.reset())
+        actions = np.random.default_rng(0).uniform(-1, 1, (3, 2) + procs.action_space.shape).astype(np.float32)
+        for a in actions:
+            (o1, r1, d1, i1), (o2, r2, d2, i2) = procs.step(a), threads.step(a)
+            assert np.array_equal(o1, o2) and np.array_equal(d1, d2)
+            assert np.array_equal(np.float32(r1), r2)  # SubprocVecEnv stacks the float64 rewards
+            assert [i["normalized_performance"] for i in i1] == [i["normalized_performance"] for i in i2]
+    finally:
+        procs.close()
+        threads.close()
+    with pytest.raises(ValueError, match=r"vec_env must be one of \('subproc', 'cloth'\), got 'ray'"):
+        rl.make_train_env(ENV, 2, 0, kwargs, vec_env="ray")

@@ -1,9 +1,8 @@
 # PPO on the cloth tasks' pixels, in rl-baselines3-zoo's hyperparams format (one key per env id).
 #   python -m scripts.train_rl --algo ppo --env ClothFold-v0
 #   python -m rl_zoo3.train --algo ppo --env ClothFold-v0 --gym-packages cloth_envs -conf cloth_eval/hyperparams/ppo.yml
-# Budget of the full profile: 30k env steps per task, 2 envs (SubprocVecEnv, forkserver), 64x64
-# images (CnnPolicy = NatureCNN; 128x128 renders and convolves ~4x the pixels). Measured at 128x128
-# (`python -m benchmarks.perf rl`): 52 env steps/s with 1 env, 62 with 2 (64x64: 90 and 128).
+# Budget of the full profile: 30k env steps per task, 2 envs (scripts.train_rl's --vec-env), 64x64
+# images (CnnPolicy = NatureCNN; 128x128 renders and convolves ~4x the pixels).
 # No frame stack and no VecNormalize: the image shows the grippers and the cloth, and SB3 scales
 # pixels to [0, 1] itself.
 cloth-defaults: &defaults

@@ -1,12 +1,9 @@
 # SAC on the cloth tasks' pixels, in rl-baselines3-zoo's hyperparams format (one key per env id).
 #   python -m scripts.train_rl --algo sac --env ClothFold-v0
 #   python -m rl_zoo3.train --algo sac --env ClothFold-v0 --gym-packages cloth_envs -conf cloth_eval/hyperparams/sac.yml
-# Budget of the full profile: 4k env steps per task at 64x64 images. SAC is pixel-bound here: at
-# 128x128 one gradient step (batch 64 through the actor, the critics and the target critics, each
-# pass a NatureCNN) takes ~0.3 s on one core, 3.6 env steps/s with 1 env measured (`python -m
-# benchmarks.perf rl`; 13.3 at 64x64), so it trains at 64x64 with one shared CNN, one gradient
-# step per 2 transitions, and far fewer steps than PPO. The replay buffer holds them all (4k x 2 x
-# 12 KiB images = 0.1 GiB).
+# Budget of the full profile: 4k env steps per task at 64x64 images, one shared CNN, one gradient
+# step per 2 transitions (its gradient steps bound its rate: docs/evaluation.md). The replay buffer
+# holds them all.
 cloth-defaults: &defaults
   policy: CnnPolicy
   n_envs: 2
