@@ -186,13 +186,13 @@ VEC_ENVS = ("subproc", "cloth")
 
 
 def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: Mapping[str, Any], frame_stack: int = 1,
-                   vec_env: str = "subproc"):
+                   vec_env: str = "cloth"):
     """The training VecEnv, env ``i`` seeded with ``rl_train_seed(seed, i)``.
 
-    ``vec_env="subproc"``: SB3's ``make_vec_env`` over ``cloth_envs:<id>`` (resolvable in any worker),
-    ``SubprocVecEnv`` with the forkserver start method for ``n_envs > 1`` (no fork of a process that
-    has rendered); ``"cloth"``: the envs in this process, their physics and renders in one thread each
-    (:class:`cloth_envs.sb3_vec.ClothSB3VecEnv`) under SB3's ``VecMonitor``."""
+    ``vec_env="cloth"``: the envs in this process, their physics and renders in one thread each
+    (:class:`cloth_envs.sb3_vec.ClothSB3VecEnv`) under SB3's ``VecMonitor``; ``"subproc"``: SB3's
+    ``make_vec_env`` over ``cloth_envs:<id>`` (resolvable in any worker), ``SubprocVecEnv`` with the
+    forkserver start method for ``n_envs > 1`` (no fork of a process that has rendered)."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecFrameStack, VecMonitor
 

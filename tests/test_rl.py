@@ -153,8 +153,8 @@ def test_committed_models_load_without_pickle_and_act(run: Path, monkeypatch) ->
 def test_the_threaded_training_env_gives_the_worker_processes_transitions() -> None:
     # the threaded envs train by default; SubprocVecEnv is the reference of SB3
     kwargs = {"obs_mode": "rgb", "image_size": 48}
-    procs = rl.make_train_env(ENV, 2, 0, kwargs)
-    threads = rl.make_train_env(ENV, 2, 0, kwargs, vec_env="cloth")
+    procs = rl.make_train_env(ENV, 2, 0, kwargs, vec_env="subproc")
+    threads = rl.make_train_env(ENV, 2, 0, kwargs)
     try:
         assert np.array_equal(procs.reset(), threads.reset())
         actions = np.random.default_rng(0).uniform(-1, 1, (3, 2) + procs.action_space.shape).astype(np.float32)
