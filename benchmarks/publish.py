@@ -139,16 +139,18 @@ def goal_resolution_table(records: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def held_out_levels(summary_path: Path) -> dict[str, dict[str, float]]:
-    """``{task: {label: mean normalized performance}}`` of the HOW+HOG servo and the expert in a
-    sweep's summary (the default condition; the full profile's held-out seeds), for the learning curves."""
+def held_out_levels(summary_path: Path) -> dict[str, dict[str, dict[str, float]]]:
+    """``{task: {label: {"mean_normalized_performance": ..., "success_rate": ...}}}`` of the HOW+HOG
+    servo and the expert in a sweep's summary (the default condition; the full profile's held-out
+    seeds), for the learning curves."""
     cells = json.loads(summary_path.read_text())["per_cell"]
     out: dict[str, dict[str, float]] = {}
     for key, cell in cells.items():
         task, method, condition = key.split("|")
         if condition == "default" and method in ("how", "expert"):
             label = {"how": "HOW+HOG servo, held out", "expert": "expert, held out"}[method]
-            out.setdefault(task, {})[label] = float(cell["mean"])
+            out.setdefault(task, {})[label] = {"mean_normalized_performance": float(cell["mean"]),
+                                               "success_rate": float(cell["success"])}
     return out
 
 

@@ -17,42 +17,63 @@ def read_curve(run: str | os.PathLike) -> dict[str, list[float]]:
     return {k: [float(r[k]) for r in rows] for k in (rows[0] if rows else {})}
 
 
+CURVE_METRICS = {"mean_normalized_performance": "validation normalized perf.",
+                 "success_rate": "validation success rate"}
+"""The columns of ``eval.csv`` that :func:`learning_curves` can draw, with their axis labels."""
+
+
 def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequence[str], out: str | os.PathLike,
-                    seed: int = 0, levels: Mapping[str, Mapping[str, float]] | None = None) -> Path:
-    """One panel per task: validation normalized performance (mean over the evaluation seeds)
-    against env steps for each algorithm's run ``<root>/<algo>/<task>/seed<seed>``; ``levels``:
-    ``{task: {label: normalized performance}}``, each drawn in its task's panel as a dashed
-    horizontal line with that label."""
+                    seed: int = 0, levels: Mapping[str, Mapping[str, float | Mapping[str, float]]] | None = None,
+                    metrics: Sequence[str] = ("mean_normalized_performance", "success_rate")) -> Path:
+    """One panel per task and metric (a block of rows per metric): the validation metric (over the
+    evaluation seeds) against env steps for each algorithm's run ``<root>/<algo>/<task>/seed<seed>``;
+    ``levels``: ``{task: {label: {metric: value}}}`` (a bare number: the normalized performance), each
+    drawn in its task's panels as a dashed horizontal line with that label."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    unknown = [m for m in metrics if m not in CURVE_METRICS]
+    if unknown or not metrics:
+        raise ValueError(f"metrics must be some of {sorted(CURVE_METRICS)}, got {list(metrics)}")
     cols = min(3, len(tasks))
-    rows = (len(tasks) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False, sharey=True)
-    for ax, task in zip(axes.flat, tasks):
-        for algo in algos:
+    block = (len(tasks) + cols - 1) // cols
+    fig, axes = plt.subplots(block * len(metrics), cols, figsize=(4.2 * cols, 3.2 * block * len(metrics)),
+                             squeeze=False)
+    curves = {}
+    for algo in algos:
+        for task in tasks:
             run = Path(root) / algo / task / f"seed{seed}"
-            if not (run / "eval.csv").is_file():
-                continue
-            c = read_curve(run)
-            if c:
-                ax.plot(c["timesteps"], c["mean_normalized_performance"], marker="o", ms=3, label=algo.upper())
-        for k, (label, value) in enumerate(sorted((levels or {}).get(task, {}).items())):
-            ax.axhline(value, color=f"C{len(algos) + k}", ls="--", lw=1.2, label=label)
-        ax.set_title(task, fontsize=10)
-        ax.set_xlabel("env steps")
-        ax.grid(alpha=0.3)
-        ax.axhline(0.0, color="k", lw=0.6)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("validation normalized perf.")
-    for ax in list(axes.flat)[len(tasks):]:
-        ax.axis("off")
+            if (run / "eval.csv").is_file():
+                curves[algo, task] = read_curve(run)
+    for m, metric in enumerate(metrics):
+        panels = axes[m * block:(m + 1) * block].flat
+        for ax, task in zip(panels, tasks):
+            for algo in algos:
+                c = curves.get((algo, task))
+                if c and metric in c:  # eval.csv files before success_rate lack the column
+                    ax.plot(c["timesteps"], c[metric], marker="o", ms=3, label=algo.upper())
+            for k, (label, value) in enumerate(sorted((levels or {}).get(task, {}).items())):
+                value = value.get(metric) if isinstance(value, Mapping) else \
+                    (value if metric == "mean_normalized_performance" else None)
+                if value is not None:
+                    ax.axhline(value, color=f"C{len(algos) + k}", ls="--", lw=1.2, label=label)
+            ax.set_title(task, fontsize=10)
+            ax.set_xlabel("env steps")
+            ax.grid(alpha=0.3)
+            if metric == "success_rate":
+                ax.set_ylim(-0.05, 1.05)
+            else:
+                ax.axhline(0.0, color="k", lw=0.6)
+        for ax in axes[m * block:(m + 1) * block, 0]:
+            ax.set_ylabel(CURVE_METRICS[metric])
+        for ax in list(axes[m * block:(m + 1) * block].flat)[len(tasks):]:
+            ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     if handles:
         fig.legend(handles, labels, loc="lower center", ncol=len(labels))
-    fig.tight_layout(rect=(0, 0.06 if handles else 0, 1, 1))
+    fig.tight_layout(rect=(0, 0.06 / len(metrics) if handles else 0, 1, 1))
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)

@@ -16,11 +16,12 @@ import sys
 import time
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 import yaml
 
-from cloth_eval import sweep
+from cloth_eval import plots, sweep
 from cloth_eval.reports import blas_kernels
 
 REPO = Path(__file__).resolve().parents[1]
@@ -467,6 +468,15 @@ def test_rl_methods_need_a_run_folder_and_get_learning_curves(tmp_path):
     md = sweep.write_summary(plan, [], tmp_path / "out").read_text()
     assert "| ppo | default | 0 | no rows yet |" in md and "![learning_curves](learning_curves.png)" in md
     assert (tmp_path / "out" / "learning_curves.png").stat().st_size > 1000
+    (run / "eval.csv").write_text("timesteps,mean_normalized_performance,success_rate\n1000,0.1,0.0\n2000,0.3,0.4\n")
+    levels = {"ClothFold-v0": {"expert": {"mean_normalized_performance": 0.9, "success_rate": 1.0}, "old": 0.5}}
+    one = plots.learning_curves(tmp_path / "rl", ["ClothFold-v0"], ["ppo"], tmp_path / "one.png",
+                                levels=levels, metrics=["success_rate"])
+    both = plots.learning_curves(tmp_path / "rl", ["ClothFold-v0"], ["ppo"], tmp_path / "both.png", levels=levels)
+    assert cv2.imread(str(both)).shape[0] > 1.8 * cv2.imread(str(one)).shape[0]  # a row of panels per metric
+    with pytest.raises(ValueError, match=r"metrics must be some of \['mean_normalized_performance', "
+                                         r"'success_rate'\], got \['return'\]"):
+        plots.learning_curves(tmp_path / "rl", ["ClothFold-v0"], ["ppo"], tmp_path / "x.png", metrics=["return"])
 
 
 def test_publish_generates_the_readme_tables(tiny, tmp_path):
@@ -581,9 +591,12 @@ def test_cli_methods_runs_only_the_named_entries_with_the_whole_configs_hashes(t
 def test_publish_held_out_levels_are_the_servo_and_expert_defaults(tmp_path):
     from benchmarks import publish
 
-    cells = {"ClothFold-v0|how|default": {"mean": 0.3}, "ClothFold-v0|how|visuals": {"mean": 0.1},
-             "ClothFold-v0|expert|default": {"mean": 0.9}, "ClothFold-v0|ppo|default": {"mean": 0.5}}
+    cells = {"ClothFold-v0|how|default": {"mean": 0.3, "success": 0.25},
+             "ClothFold-v0|how|visuals": {"mean": 0.1, "success": 0.0},
+             "ClothFold-v0|expert|default": {"mean": 0.9, "success": 1.0},
+             "ClothFold-v0|ppo|default": {"mean": 0.5, "success": 0.5}}
     path = tmp_path / "summary.json"
     path.write_text(json.dumps({"per_cell": cells}))
-    assert publish.held_out_levels(path) == {"ClothFold-v0": {"HOW+HOG servo, held out": 0.3,
-                                                              "expert, held out": 0.9}}
+    assert publish.held_out_levels(path) == {"ClothFold-v0": {
+        "HOW+HOG servo, held out": {"mean_normalized_performance": 0.3, "success_rate": 0.25},
+        "expert, held out": {"mean_normalized_performance": 0.9, "success_rate": 1.0}}}
