@@ -10,8 +10,8 @@ up (one PPO rollout and update; SAC past ``learning_starts`` so that gradient st
 ``--steps`` (PPO) or ``--sac-steps`` env steps of ``learn()`` are timed, and the time spent in
 the algorithm's ``train()`` (the update) is reported as its share. The envs are those of
 :func:`cloth_eval.rl.make_train_env` (``--vec-env``; ``subproc``: one env ``DummyVecEnv``, two
-``SubprocVecEnv``; ``cloth``, the default: ``ClothSB3VecEnv`` with one thread per env). Torch uses one thread,
-and (``--update-threads n``, the default) in each update as many as there are envs
+``SubprocVecEnv``; ``cloth``, the default: ``ClothSB3VecEnv`` with one thread per env). Torch uses
+one thread, and (``--update-threads n``, the default) in each update as many as there are envs
 (:func:`cloth_eval.rl.update_threads_callback`), as :func:`cloth_eval.rl.train` does by default.
 Targets: 2-env scaling >= 1.8x; PPO >= 40 env steps/s with 2 envs at 128x128.
 """
@@ -32,7 +32,7 @@ SCALING_TARGET = 1.8
 PPO_TARGET = 40.0
 
 
-def measure(algo: str, env_id: str, n_envs: int, image_size: int, steps: int, vec_env: str = "subproc",
+def measure(algo: str, env_id: str, n_envs: int, image_size: int, steps: int, vec_env: str = "cloth",
             update_threads: int = 1) -> dict[str, float]:
     import torch
 
@@ -69,10 +69,10 @@ def measure(algo: str, env_id: str, n_envs: int, image_size: int, steps: int, ve
 
 
 def _run(algo: str, env_id: str, n_envs: int, image_size: int, steps: int, vec_env: str,
-         torch_threads: int) -> dict[str, float]:
+         update_threads: int) -> dict[str, float]:
     """``measure`` in a fresh interpreter (a pool worker is daemonic and may not start env workers)."""
     cmd = [sys.executable, "-m", "benchmarks.perf_rl", "--measure", algo, env_id, str(n_envs), str(image_size),
-           str(steps), vec_env, str(torch_threads)]
+           str(steps), vec_env, str(update_threads)]
     out = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{out.stderr[-3000:]}")
