@@ -33,6 +33,7 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     unknown = [m for m in metrics if m not in CURVE_METRICS]
     if unknown or not metrics:
@@ -70,13 +71,15 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
             ax.set_ylabel(CURVE_METRICS[metric])
         for ax in list(axes[m * block:(m + 1) * block].flat)[len(tasks):]:
             ax.axis("off")
+    for ax in axes.flat:
+        ax.xaxis.set_major_locator(MaxNLocator(4))
     handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.tight_layout()
     if handles:
-        fig.legend(handles, labels, loc="lower center", ncol=len(labels))
-    fig.tight_layout(rect=(0, 0.06 / len(metrics) if handles else 0, 1, 1))
+        fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=min(len(labels), 2 * cols))
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return out
 
