@@ -53,7 +53,7 @@ def learning_curves(root: str | os.PathLike, tasks: Sequence[str], algos: Sequen
         for ax, task in zip(panels, tasks):
             for algo in algos:
                 c = curves.get((algo, task))
-                if c and metric in c:  # eval.csv files before success_rate lack the column
+                if c and metric in c:  # a curve without the column is left out of its panel
                     ax.plot(c["timesteps"], c[metric], marker="o", ms=3, label=algo.upper())
             for k, (label, value) in enumerate(sorted((levels or {}).get(task, {}).items())):
                 value = value.get(metric) if isinstance(value, Mapping) else \
