@@ -1,4 +1,4 @@
-# PPO from pixels toward the budget of issue 30 (300k env steps, seed 0; the full profile's runs had 30k)
+# PPO from pixels at the budget of issue 30 (300k env steps, seed 0; the full profile's runs had 30k)
 # on held-out seeds, beside the task's `best` recipe and the scripted expert. The PPO weights are
 # committed (benchmarks/results/rl-budget/ppo/<task>), so the rows run from a fresh clone:
 #   python -m benchmarks.sweep benchmarks/configs/rl_budget.yml
