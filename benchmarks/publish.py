@@ -144,7 +144,7 @@ def held_out_levels(summary_path: Path) -> dict[str, dict[str, dict[str, float]]
     servo and the expert in a sweep's summary (the default condition; the full profile's held-out
     seeds), for the learning curves."""
     cells = json.loads(summary_path.read_text())["per_cell"]
-    out: dict[str, dict[str, float]] = {}
+    out: dict[str, dict[str, dict[str, float]]] = {}
     for key, cell in cells.items():
         task, method, condition = key.split("|")
         if condition == "default" and method in ("how", "expert"):

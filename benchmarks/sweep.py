@@ -85,7 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if a.methods:
-        labels = [m.label for m in config.methods]
+        labels = config.method_labels
         unknown = [m for m in a.methods if m not in labels]
         if unknown:
             print(f"error: --methods {unknown}: the config's method entries are {labels}", file=sys.stderr)

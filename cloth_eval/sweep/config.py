@@ -148,6 +148,12 @@ class SweepConfig:
     report: ReportSettings = field(default_factory=ReportSettings)
     source: str | None = None
 
+    @property
+    def method_labels(self) -> list[str]:
+        """The method entries' labels in config order, once each (a recipe entry split per method
+        keeps its one label)."""
+        return list(dict.fromkeys(m.label for m in self.methods))
+
     def as_dict(self) -> dict[str, Any]:
         """The resolved config as plain data (for ``plan.json``)."""
         from dataclasses import asdict

@@ -68,8 +68,7 @@ class Plan:
     def describe(self) -> str:
         """A few lines: what runs, how many episodes, what is skipped."""
         cfg = self.config
-        n_methods = len({m.label for m in cfg.methods})
-        lines = [f"sweep {cfg.name!r}: {len(cfg.tasks)} task(s) x {n_methods} method(s) x "
+        lines = [f"sweep {cfg.name!r}: {len(cfg.tasks)} task(s) x {len(cfg.method_labels)} method(s) x "
                  f"{len(cfg.conditions)} condition(s) x {len(cfg.seeds)} seed(s) -> {len(self.cells)} cells, "
                  f"{self.rows_expected} episodes"]
         builds = {c.dictionary.key for c in self.cells if c.dictionary is not None}

@@ -132,9 +132,8 @@ def write_summary(plan: Plan, rows: Sequence[Mapping[str, Any]], out: str | os.P
     nums = summary_numbers(plan, cur)
     cfg = plan.config
     conds = list(dict.fromkeys(c.condition for c in plan.cells))
-    n_methods = len({m.label for m in cfg.methods})
     lines = [f"# Sweep `{cfg.name}`", "",
-             f"{len(cur)} of {plan.rows_expected} episodes ({len(cfg.tasks)} tasks, {n_methods} methods, "
+             f"{len(cur)} of {plan.rows_expected} episodes ({len(cfg.tasks)} tasks, {len(cfg.method_labels)} methods, "
              f"{len(cfg.conditions)} conditions, seeds {_seed_text(cfg.seeds)}); "
              f"{ignored} row(s) of other configs or seeds in `{ROWS_FILE}` ignored.",
              f"Config: `{cfg.source or '(in memory)'}`; git revision `{git_revision()}`; "
