@@ -32,7 +32,8 @@ import numpy as np
 import cloth_envs
 from cloth_envs.framing import MARGIN_KEYS, gripper_geom_ids, jitter_offsets, view_over_offsets
 from cloth_envs.registry import TASKS, task_ids
-from cloth_envs.simulator import CAMERAS, VisualRandomization
+from cloth_envs.scene import CAMERAS
+from cloth_envs.simulator import VisualRandomization
 from cloth_eval.cli import run_cli
 from cloth_eval.envs import make_env
 from cloth_eval.episodes import run_episode

@@ -41,7 +41,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from cloth_envs.registry import TASKS
-from cloth_envs.simulator import CAMERAS
+from cloth_envs.scene import CAMERAS
 from cloth_eval.cli import run_cli
 from cloth_eval.envs import make_env, task_name
 from cloth_eval.episodes import run_episode

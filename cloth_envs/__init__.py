@@ -18,7 +18,8 @@ from cloth_envs.materials import MATERIALS, Material, Randomization  # noqa: E40
 from cloth_envs.goals import GOAL_MODES, Goal  # noqa: E402
 from cloth_envs.human import HumanState, Intention, ScriptedHuman  # noqa: E402
 from cloth_envs.registry import TASKS, TaskSpec, register_all, task_ids  # noqa: E402
-from cloth_envs.simulator import ClothSimulator, SimConfig  # noqa: E402
+from cloth_envs.scene import SimConfig  # noqa: E402
+from cloth_envs.simulator import ClothSimulator  # noqa: E402
 
 register_all()
 

@@ -162,7 +162,7 @@ class ClothPhysics(Physics):
         ``segmentation`` int32 (height, width, 2), through the simulator's kept renderers.
 
         ``camera_id``: -1 (dm_control's default) for the task camera, a camera name of
-        :data:`cloth_envs.simulator.CAMERAS` or its MuJoCo id. The rest of dm_control's options
+        :data:`cloth_envs.scene.CAMERAS` or its MuJoCo id. The rest of dm_control's options
         (overlays, scene options and callbacks) raise ValueError.
         """
         sim = self.env.unwrapped.sim

@@ -22,14 +22,8 @@ from cloth_envs.goals import GOAL_MODES, Goal
 from cloth_envs.materials import Material, Randomization, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
 from cloth_envs.observations import MAX_POINTS, OBS_MODES, make_layout
-from cloth_envs.simulator import (
-    CAMERAS,
-    MAX_IMAGE_SIZE,
-    ROBOT_GRIPPERS,
-    ClothSimulator,
-    SimConfig,
-    VisualRandomization,
-)
+from cloth_envs.scene import CAMERAS, ROBOT_GRIPPERS, SimConfig
+from cloth_envs.simulator import MAX_IMAGE_SIZE, ClothSimulator, VisualRandomization
 from cloth_envs.validation import (check_bool, check_choice, check_image_size_arg, check_instance, check_int,
                                    check_keywords, check_nonnegative, check_positive)
 
@@ -109,7 +103,7 @@ class ClothEnv(gym.Env, EzPickle):
     :param frame_skip: physics steps per control step.
     :param timestep: physics timestep, seconds (control rate = 1 / (timestep * frame_skip)).
     :param goal_mode: ``None`` (the task's default) or one of the task's ``goal_modes``.
-    :param sim_options: physics settings of :class:`~cloth_envs.simulator.SimConfig` to change
+    :param sim_options: physics settings of :class:`~cloth_envs.scene.SimConfig` to change
         (``vertex_radius``, ``self_collision``, ``self_collision_mode``, ``contact_margin``,
         ``solver_tolerance``, ``solver_iterations``).
     :param camera: ``"main"`` (default) or ``"wide"``: a camera that shows the whole cloth and both

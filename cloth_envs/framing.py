@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 from cloth_envs.camera import Pinhole
-from cloth_envs.simulator import gripper_body
+from cloth_envs.scene import gripper_body
 
 
 def pixel_margin(pixels: np.ndarray, height: int, width: int) -> float:

@@ -1,7 +1,7 @@
 """The scripted human partner of the human-in-the-loop tasks.
 
 A person holds part of the cloth with one or two hands (mocap grippers of kind ``"hand"``, see
-:func:`cloth_envs.simulator.human_hand`) and moves it at their own pace. :class:`ScriptedHuman`
+:func:`cloth_envs.scene.human_hand`) and moves it at their own pace. :class:`ScriptedHuman`
 draws, per episode and from its own seeded generator, which of the task's intentions it follows
 (and whether it changes its mind half-way), its pace, pauses, an amplitude scale and a small
 tremor, and turns them into a smooth trajectory of hand targets, one per control step.

@@ -10,7 +10,7 @@ from gymnasium.utils import EzPickle
 
 from cloth_envs.env import ClothEnv
 from cloth_envs.human import HumanPolicy, HumanState, Intention, ScriptedHuman
-from cloth_envs.simulator import SimConfig, human_hand
+from cloth_envs.scene import SimConfig, human_hand
 from cloth_envs.validation import check_interval, check_positive
 
 
@@ -20,7 +20,7 @@ class HumanClothEnv(ClothEnv):
     The task names the keypoints the person holds (``human_keypoints``, one hand each) and the side
     the person stands on (``human_side``: the direction, on the table, the forearms point to), and
     gives the person's possible intentions (:meth:`_intentions`). The hands are mocap grippers with
-    a visible palm, fingers and forearm (:func:`cloth_envs.simulator.human_hand`); ``rgb``
+    a visible palm, fingers and forearm (:func:`cloth_envs.scene.human_hand`); ``rgb``
     observations show them, and only ``obs_mode="state"`` contains their positions (the first
     entries of the state vector are every gripper: the robot's, then the hands). Goal images are
     not settled by default here (``default_goal_settle = 0``; ``goal_settle`` sets it).

@@ -34,7 +34,8 @@ import numpy as np
 from gymnasium import spaces
 
 from cloth_envs.camera import Pinhole
-from cloth_envs.simulator import CAMERAS, ClothSimulator
+from cloth_envs.scene import CAMERAS
+from cloth_envs.simulator import ClothSimulator
 from cloth_envs.validation import check_choice
 
 COMPONENTS: dict[str, tuple[str, ...]] = {
@@ -51,7 +52,7 @@ GOAL_PREFIX = "goal_"
 
 
 def check_cameras(cameras: Any) -> tuple[str, ...] | None:
-    """``None``, or a non-empty sequence of distinct names of :data:`~cloth_envs.simulator.CAMERAS`."""
+    """``None``, or a non-empty sequence of distinct names of :data:`~cloth_envs.scene.CAMERAS`."""
     if cameras is None:
         return None
     if isinstance(cameras, str):

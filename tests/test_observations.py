@@ -15,7 +15,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 import cloth_envs
 from cloth_envs import dm
 from cloth_envs.observations import OBS_MODES
-from cloth_envs.simulator import CAMERAS
+from cloth_envs.scene import CAMERAS
 from cloth_envs.vector import ClothVectorEnv
 
 ENV_IDS = list(cloth_envs.TASKS)

@@ -10,7 +10,8 @@ import gymnasium as gym
 import cloth_envs  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
 from cloth_envs.materials import MATERIALS, Material, Randomization, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
-from cloth_envs.simulator import ClothSimulator, SimConfig
+from cloth_envs.scene import SimConfig
+from cloth_envs.simulator import ClothSimulator
 
 
 def test_square_grid_layout() -> None:

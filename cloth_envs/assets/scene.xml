@@ -1,4 +1,4 @@
-<!-- The one scene asset. cloth_envs.simulator adds the cloth, grippers and grasp equalities with MjSpec. -->
+<!-- The one scene asset. cloth_envs.scene adds the cloth, grippers and grasp equalities with MjSpec. -->
 <mujoco model="cloth_scene">
   <!-- Flex elasticity runs only under the discrete integrator; CG beat Newton on contact-heavy folds.
        Timestep and tolerance are set from SimConfig (defaults from benchmarks/physics_study.py). -->
