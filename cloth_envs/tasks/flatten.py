@@ -47,6 +47,14 @@ class ClothFlattenEnv(ClothEnv):
       the lay-down, beyond the goal; there is no ``lifted`` goal, since the crumpled cloth is
       lifted with its corners together).
 
+    Version history (changes made under ``v0``; the rule for new ids: "Versioning" in
+    ``docs/environments.md``):
+
+    - v0 (0.1.0): first release.
+    - v0, expert revision 1 (0.3.0): the scripted expert starts its lay-down 1.6 cloth lengths beyond the
+      goal (was 1.3, where the ``carried`` goal stays); the task's own episodes are unchanged, the
+      expert's and its demonstrations differ.
+
     Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
 
     :param success_threshold: coverage counted as success.

@@ -42,7 +42,14 @@ class ClothFoldEnv(ClothEnv):
       ``lifted`` (turned 45 degrees about the crease), ``upright`` (90 degrees) and ``over`` (laid
       over but slid 4 cm past the fold, its held edge 3 cm up).
 
-    Version history: v0, first release.
+    Version history (changes made under ``v0``; the rule for new ids: "Versioning" in
+    ``docs/environments.md``):
+
+    - v0 (0.1.0): first release.
+    - v0, expert revision 1 (0.3.0): the scripted expert lays the folded edge from 1.5 cm over the fold
+      (was 3 cm) on a cloth with a Young's modulus of 4e4 Pa or more, so that it folds the
+      unstretchable cloth; the task's own episodes and the expert's on the default cloth are
+      unchanged.
 
     Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
 

@@ -54,7 +54,12 @@ class ClothHumanShirtEnv(HumanClothEnv):
 
     ``cloth_size`` and ``cloth_count`` set the grid spacing, ``cloth_size / (cloth_count - 1)``.
 
-    Version history: v0, first release.
+    Version history (changes made under ``v0``; the rule for new ids: "Versioning" in
+    ``docs/environments.md``):
+
+    - v0 (0.1.0): first release; no expert or goal revision since.
+    - 0.3.0: the person's axes ``human_amplitude``, ``human_tug``, ``human_pause``, ``human_switch`` and
+      ``human_hand_size`` (:class:`~cloth_envs.human_env.HumanClothEnv`); their defaults keep v0's episodes.
 
     Its own keywords (the others: :class:`~cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`):
 

@@ -86,8 +86,14 @@ class ClothHumanStretchEnv(HumanClothEnv):
       may move farther than the intention's nominal offsets), the person's hands drawn where that
       goal has them; the controller picks the current one from the image.
 
-    Version history: v0, first release; the ``"set"`` goal mode added after 0.2.0 (success, metrics and
-    the single goal unchanged).
+    Version history (changes made under ``v0``; the rule for new ids: "Versioning" in
+    ``docs/environments.md``):
+
+    - v0 (0.1.0): first release; no expert or goal revision since.
+    - 0.3.0: ``goal_mode="set"``, the goals that follow the person; the single goal, success and
+      metrics are unchanged.
+    - 0.3.0: the person's axes ``human_amplitude``, ``human_tug``, ``human_pause``, ``human_switch`` and
+      ``human_hand_size`` (:class:`~cloth_envs.human_env.HumanClothEnv`); their defaults keep v0's episodes.
 
     Its own keywords (the others: :class:`~cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`):
 

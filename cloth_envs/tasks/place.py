@@ -37,6 +37,13 @@ class ClothPlaceEnv(ClothEnv):
       adds ``lifted`` (hanging above where it is held) and ``carried`` (hanging above the start of
       the lay-down beyond the target).
 
+    Version history (changes made under ``v0``; the rule for new ids: "Versioning" in
+    ``docs/environments.md``):
+
+    - v0 (0.1.0): first release; no expert or goal revision since.
+    - 0.3.0: the keywords ``intermediate_goals`` and ``carried_overshoot``; their defaults keep v0's
+      episodes.
+
     Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
 
     :param success_threshold: placement distance counted as success, metres.
