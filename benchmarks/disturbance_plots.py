@@ -64,7 +64,7 @@ def rates(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str, list[
     """task -> method -> axis -> points ``{level, success, episodes, low, high}`` sorted by level."""
     counts: dict[tuple[str, str, str], list[int]] = defaultdict(lambda: [0, 0])
     for r in rows:
-        c = counts[r["task"], r["method"], r["condition"]]
+        c = counts[r["task"], r["label"], r["condition"]]
         c[0] += int(bool(r["is_success"]))
         c[1] += 1
     out: dict[str, Any] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))

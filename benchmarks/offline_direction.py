@@ -61,6 +61,7 @@ from cloth_eval.dictionaries import (
 from cloth_eval.envs import task_name
 from cloth_eval.episodes import single_thread
 from cloth_eval.reports import write_csv, write_json
+from cloth_eval.settings import DictionarySettings
 from how_policy.settings import Coding, HowSettings
 
 PROTOCOLS = ("pairs", "next", "final")
@@ -191,8 +192,8 @@ def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] =
         constant_done: set[str] = set()
         for name in features:
             t0 = time.perf_counter()
-            vfd, feat, train_f = build_from_trajectories(trajs, meta, name, n_pairs=n_pairs, n_words=n_words,
-                                                         seed=seed, fit_frames=fit_frames, progress=progress)
+            build = DictionarySettings(feature=name, n_pairs=n_pairs, n_words=n_words, seed=seed, fit_frames=fit_frames)
+            vfd, feat, train_f = build_from_trajectories(trajs, meta, build, progress=progress)
             test_f = trajectory_features(feat, test, progress=progress, desc=f"held-out {name}")
             for protocol in protocols:
                 kw: dict[str, Any] = {"seed": seed}
@@ -287,9 +288,8 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
     rows = []
     train_f = test_f = None
     for n in sizes:
-        vfd, feat, train_f = build_from_trajectories(trajs, meta, feature, n_pairs=n_pairs, n_words=int(n),
-                                                     seed=seed, fit_frames=fit_frames, progress=progress,
-                                                     features=train_f)
+        build = DictionarySettings(feature=feature, n_pairs=n_pairs, n_words=int(n), seed=seed, fit_frames=fit_frames)
+        vfd, feat, train_f = build_from_trajectories(trajs, meta, build, progress=progress, features=train_f)
         if test_f is None:
             test_f = trajectory_features(feat, test, progress=progress, desc="held-out")
             q = make_queries(test_f, test, "next")

@@ -12,6 +12,7 @@ feature, pairs, clustering). Target: under 20 s a build.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 import warnings
@@ -57,9 +58,7 @@ def main(argv: list[str] | None = None) -> None:
         with single_thread(), warnings.catch_warnings():
             warnings.simplefilter("ignore", FutureWarning)
             start = time.perf_counter()
-            vfd, _, _ = build_from_trajectories(trajs, meta, s.feature, n_pairs=s.n_pairs, n_words=s.n_words,
-                                                seed=s.seed, fit_frames=s.fit_frames, pairs=s.pairs,
-                                                local_stride=s.local_stride, kmeans_dims=dims, progress=False)
+            vfd, _, _ = build_from_trajectories(trajs, meta, dataclasses.replace(s, kmeans_dims=dims), progress=False)
             total = time.perf_counter() - start
         label = "K-means, full features" if dims is None else f"K-means, {dims} principal components"
         print(f"{label:38s} {total:8.1f} {vfd.meta['seconds_features']:11.1f} {vfd.meta['seconds_kmeans']:10.1f} "

@@ -36,7 +36,7 @@ def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = D
     cell = sweep.make_plan(config, Path(cache)).cells[0]
     job = cell.job
     if cell.dictionary is not None:
-        sweep.build_dictionary(cell.dictionary.payload())
+        sweep.build_dictionary_file(cell.dictionary.payload())
     env_kwargs = {**job["env_kwargs"], "goal_mode": job["goal_mode"]}
     env = make_env(task, **env_kwargs)
     try:

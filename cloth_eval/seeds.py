@@ -19,7 +19,7 @@ generator, so its episodes never reuse a seed of the other ranges' ``reset(seed=
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Iterable, Sequence
 
 SPLITS: dict[str, range] = {
     "demos": range(0, 500),
@@ -72,3 +72,31 @@ def rl_train_seed(run_seed: int, rank: int = 0) -> int:
     if run_seed < 0:
         raise ValueError(f"run_seed must be >= 0, got {run_seed}")
     return SPLITS["rl_train"].start + 100 * int(run_seed) + int(rank)
+
+
+def check_split_seeds(name: str, value: Any, split: str) -> tuple[int, ...]:
+    """Distinct seeds of ``split``: ``"a-b,c"``, an integer or a list of integers; else ValueError (TypeError
+    for a value of the wrong kind) naming ``name``, the value and what is allowed."""
+    from cloth_envs.validation import check_int
+
+    if isinstance(value, bool) or value is None or not isinstance(value, (int, str, Iterable)):
+        raise TypeError(f"{name} must be seeds like '2000-2019', '2000,2005' or a list of integers, got {value!r}")
+    if isinstance(value, int):
+        value = [value]
+    ints = value if isinstance(value, str) else [check_int(f"{name}[{i}]", v) for i, v in enumerate(value)]
+    try:
+        seeds = parse_seeds(ints)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{name}: {exc}") from None
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"{name} must not repeat seeds, got {value!r}")
+    r = SPLITS[split]
+    for s in seeds:
+        try:
+            got = split_of(s)
+        except ValueError:
+            got = "no split"
+        if got != split:
+            raise ValueError(f"{name}: seed {s} lies in {got!r}, not in the {split} split {r.start}-{r.stop - 1} "
+                             "(cloth_eval.seeds keeps training and evaluation seeds disjoint)")
+    return tuple(seeds)

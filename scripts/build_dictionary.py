@@ -4,6 +4,9 @@
         --feature how+hog --n-pairs 5000 --n-words 300 --seed 0 [--pairs random|final|next] \
         [--local-stride 3] [--kmeans-dims 128] --out dict.npz
 
+The build flags are the ``build`` settings of :class:`cloth_eval.settings.DictionarySettings` (``--help``
+lists each with its default and what it allows).
+
 Steps: load the trajectories (``--dataset`` is a dataset folder or an id under ``--datasets-root``,
 default ``$MINARI_DATASETS_PATH`` or ``outputs/datasets``; several datasets of one env may be
 combined), fit the feature's foreground colour mixture on ``--fit-frames`` training frames drawn
@@ -29,7 +32,7 @@ from typing import Sequence
 from cloth_eval.cli import run_cli
 from cloth_eval.dictionaries import build_from_trajectories, load_training_data
 from cloth_eval.episodes import single_thread
-from how_policy.dictionary import PAIRINGS
+from cloth_eval.settings import DictionarySettings, add_arguments, from_arguments
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -37,37 +40,23 @@ def main(argv: Sequence[str] | None = None) -> int:
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     p.add_argument("--dataset", action="append", required=True, help="dataset folder or id (repeatable)")
     p.add_argument("--datasets-root", default=None)
-    p.add_argument("--feature", default="how+hog", help="hog, color, how, how+hog, how+hog+color, ...")
-    p.add_argument("--n-pairs", type=int, default=5000)
-    p.add_argument("--n-words", type=int, default=300)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--fit-frames", type=int, default=64, help="frames used to fit the foreground mixture")
-    p.add_argument("--pairs", default="random", choices=PAIRINGS,
-                   help="frame pairs: random (Algorithm 2), final (each frame with its trajectory's last frame) or "
-                        "next (each frame with the next frame where the demonstration passes a goal of the task's "
-                        "goal sequence)")
-    p.add_argument("--local-stride", type=int, default=None,
-                   help="also store goal-local words of every N-th frame (for the servo's local_demos)")
-    p.add_argument("--kmeans-dims", type=int, default=None,
-                   help="K-means on this many principal components of the words (default: the full features)")
+    add_arguments(DictionarySettings, p, stage="build")
     p.add_argument("--out", required=True, help="output .npz")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    build = from_arguments(DictionarySettings, a, stage="build")
     from how_policy.dictionary import VisualFeedbackDictionary
     from how_policy.features import feature_from_config
 
     t0 = time.perf_counter()
     with single_thread():
         trajs, meta = load_training_data(a.dataset, a.datasets_root)
-        vfd, feat, _ = build_from_trajectories(trajs, meta, a.feature, n_pairs=a.n_pairs, n_words=a.n_words,
-                                               seed=a.seed, fit_frames=a.fit_frames, pairs=a.pairs,
-                                               local_stride=a.local_stride, kmeans_dims=a.kmeans_dims,
-                                               progress=not a.quiet)
+        vfd, feat, _ = build_from_trajectories(trajs, meta, build, progress=not a.quiet)
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     vfd.save(out)
     VisualFeedbackDictionary.load(out, feature_from_config(vfd.feature_config))  # round trip + feature check
-    print(f"wrote {out}: {vfd.n_words} words x {vfd.feature_dim} dims ({a.feature}), {meta['env_id']}, "
+    print(f"wrote {out}: {vfd.n_words} words x {vfd.feature_dim} dims ({build.feature}), {meta['env_id']}, "
           f"{len(trajs)} trajectories / {sum(len(t) for t in trajs)} frames, seeds "
           f"{meta['train_seeds'][0]}..{meta['train_seeds'][-1]}, {time.perf_counter() - t0:.1f} s")
     return 0

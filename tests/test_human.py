@@ -298,7 +298,7 @@ def test_disturbance_plots_place_each_condition_on_its_axis(tmp_path) -> None:
 
     from benchmarks import disturbance_plots
 
-    rows = [{"task": "ClothHumanShirt-v0", "method": m, "condition": c, "seed": s, "is_success": ok}
+    rows = [{"task": "ClothHumanShirt-v0", "label": m, "condition": c, "seed": s, "is_success": ok}
             for m, c, ok in (("expert", "default", True), ("expert", "tug-2.0", True), ("how", "default", True),
                              ("how", "tug-2.0", False), ("how", "pause-1.0", False)) for s in range(4)]
     sweep_dir = tmp_path / "sweep"
@@ -313,8 +313,8 @@ def test_disturbance_plots_place_each_condition_on_its_axis(tmp_path) -> None:
     # a later sweep's methods join an earlier summary's
     more = tmp_path / "more"
     more.mkdir()
-    (more / "rows.jsonl").write_text("".join(json.dumps({**r, "method": "ppo", "is_success": False}) + "\n"
-                                             for r in rows if r["method"] == "how"))
+    (more / "rows.jsonl").write_text("".join(json.dumps({**r, "label": "ppo", "is_success": False}) + "\n"
+                                             for r in rows if r["label"] == "how"))
     earlier = tmp_path / "earlier.json"
     (tmp_path / "out" / "summary.json").rename(earlier)
     assert disturbance_plots.main([str(earlier), str(more), "--out", str(tmp_path / "out")]) == 0

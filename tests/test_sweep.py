@@ -49,43 +49,49 @@ def tiny(tmp_path_factory):
 
 # ------------------------------------------------------------------------------------ config
 @pytest.mark.parametrize("change, message", [
-    ({"tasks": ["ClothFold-v0", "ClothFoo-v0"]}, r"tasks\[1\]: got 'ClothFoo-v0'; choose from \["),
-    ({"methods": [{"method": "magic"}]}, r"methods\[0\]\.method: got 'magic'; choose one of \["),
-    ({"conditions": [{"name": "wet", "wetness": 1}]}, r"conditions\[0\]: unknown key\(s\) \['wetness'\]; allowed"),
-    ({"conditions": [{"material": "rubber"}]}, r"conditions\[0\]\.material: got 'rubber'; choose one of"),
-    ({"conditions": [{"randomize_visuals": "yes"}]}, r"randomize_visuals: got 'yes'; expected true, false or null"),
+    ({"tasks": ["ClothFold-v0", "ClothFoo-v0"]}, r"config tasks\[1\] must be one of \[.*\], got 'ClothFoo-v0'"),
+    ({"methods": [{"method": "magic"}]}, r"config methods\[0\]\.method must be one of \['broyden', .*got 'magic'"),
+    ({"conditions": [{"name": "wet", "wetness": 1}]}, r"conditions\[0\]: unknown key 'wetness' \(allowed: \["),
+    ({"conditions": [{"material": "rubber"}]}, r"conditions\[0\]\.material must be one of \[.*\], got 'rubber'"),
+    ({"conditions": [{"randomize_visuals": "yes"}]}, r"conditions\[0\]\.randomize_visuals must be True or False, "
+                                                     r"got 'yes'"),
     ({"seeds": "10-11"}, r"seeds: seed 10 lies in 'demos', not in the test split 2000-2999"),
     ({"seeds": [2000, 500], "seed_split": "test"}, r"seed 500 lies in 'validation'"),
-    ({"methods": [{"method": "how", "params": {"gian": 2}}]}, r"method 'how' takes no parameter\(s\) \['gian'\]"),
+    ({"methods": [{"method": "how", "params": {"gian": 2}}]},
+     r"methods\[0\]\.params \(method 'how'\): unknown key 'gian'; did you mean 'gain'\?"),
     ({"methods": [{"method": "how", "params": {"gain": {"ClothFold-v0": 2.0}}}]},
-     r"no value for task\(s\) \['ClothPlace-v0'\]; add them or a 'default'"),
+     r"methods\[0\]\.params\.gain: per-task values lack \['ClothPlace-v0'\]; give each task or a 'default'"),
     ({"methods": [{"method": "ppo"}]}, r"method 'ppo' needs \['model'\]"),
-    ({"methods": [{"method": "zero"}, {"method": "zero"}]}, r"method labels must be unique"),
+    ({"methods": [{"method": "zero"}, {"method": "zero"}]}, r"methods: labels must be unique"),
     ({"methods": [{"method": "expert", "goal_mode": "sequence"}], "tasks": ["ClothHumanStretch-v0"]},
-     r"ClothHumanStretch-v0 supports the goal modes \['single', 'set'\]"),
+     r"goal_mode \(ClothHumanStretch-v0\) must be one of \['single', 'set'\], got 'sequence'"),
     ({"dictionary": {"seeds": "2000-2001"}}, r"dictionary\.seeds: seed 2000 lies in 'test', not in the demos split"),
-    ({"max_steps": 0}, r"max_steps: got 0; expected an integer >= 1"),
+    ({"max_steps": 0}, r"config max_steps must be an integer in \[1, inf\], got 0"),
     ({"dictionary": {"materials": ["towel", "rubber"]}},
-     r"dictionary\.materials: got \['towel', 'rubber'\]; expected a list of distinct presets of \["),
-    ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals: got 'yes'; expected true or false"),
-    ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs: got 'last'; choose one of \['random', 'final', 'next'\]"),
+     r"dictionary\.materials\[1\] must be one of \['stretchable', 'towel', 'unstretchable'\], got 'rubber'"),
+    ({"dictionary": {"randomize_visuals": "yes"}}, r"dictionary\.randomize_visuals must be True or False, got 'yes'"),
+    ({"dictionary": {"pairs": "last"}}, r"dictionary\.pairs must be one of \['random', 'final', 'next'\], got 'last'"),
+    ({"dictionary": {"n_word": 64}}, r"dictionary: unknown key 'n_word'; did you mean 'n_words'\?"),
+    ({"methods": [{"method": "how", "dictionary": {"n_word": 64}}]},
+     r"methods\[0\]\.dictionary: unknown key 'n_word'; did you mean 'n_words'\?"),
     ({"methods": [{"method": "how", "camera": "side"}]},
-     r"methods\[0\]\.camera: got 'side'; choose one of \['main', 'wide', 'top'\]"),
-    ({"dictionary": {"local_stride": 0}}, r"dictionary\.local_stride: got 0; expected an integer >= 1"),
-    ({"dictionary": {"kmeans_dims": 0}}, r"dictionary\.kmeans_dims: got 0; expected an integer >= 1"),
+     r"methods\[0\]\.camera must be one of \['main', 'wide', 'top'\], got 'side'"),
+    ({"dictionary": {"local_stride": 0}}, r"dictionary\.local_stride must be an integer in \[1, inf\], got 0"),
+    ({"dictionary": {"kmeans_dims": 0}}, r"dictionary\.kmeans_dims must be an integer in \[1, inf\], got 0"),
+    ({"dictionary": {"camera": "wide"}}, r"dictionary: unknown key 'camera'"),
     ({"methods": [{"method": "expert", "env": {"intermediate_goal": ["carried"]}}]},
      r"methods\[0\]\.env\.intermediate_goal: .*ClothFold-v0 takes no env argument 'intermediate_goal'"),
     ({"methods": [{"method": "expert", "env": {"camera": "wide"}}]},
      r"methods\[0\]\.env\.camera: .*'camera' is set by the sweep"),
     ({"methods": [{"method": "expert", "env": {"ClothPlace-v0": ["carried"], "default": {}}}]},
-     r"methods\[0\]\.env\.ClothPlace-v0: .*expected a mapping of env keyword arguments"),
-    ({"bogus": 1}, r"unknown key\(s\) \['bogus'\]"),
+     r"methods\[0\]\.env\.ClothPlace-v0 must be a mapping of env keyword arguments, got \['carried'\]"),
+    ({"bogus": 1}, r"\(top level\): unknown key 'bogus' \(allowed: \["),
     ({"report": {"pools": {"both": ["expert", "magic"]}}},
-     r"report\.pools\.both: got \['magic'\]; not method labels of this config; choose from \['expert', 'zero'\]"),
+     r"report\.pools\.both member must be one of \['expert', 'zero'\], got 'magic'"),
     ({"report": {"pools": {"zero": ["expert", "zero"]}}},
-     r"report\.pools\.zero: got 'zero'; a pool's name must differ"),
+     r"report\.pools\.zero: a pool's name must differ"),
     ({"report": {"pools": {"one": ["expert"]}}},
-     r"report\.pools\.one: got \['expert'\]; expected a list of two or more"),
+     r"report\.pools\.one must be a list of two or more different method labels, got \['expert'\]"),
 ])
 def test_config_errors_name_the_key_and_value(change, message):
     with pytest.raises(ValueError, match=message):
@@ -108,7 +114,7 @@ def test_tiny_sweep_rows_and_summary(tiny):
     assert res.complete and res.ran == 8 and not res.failures
     rows = lines_of(out / sweep.ROWS_FILE)
     assert len(rows) == 8 and len({sweep.row_key(r) for r in rows}) == 8
-    assert {(r["task"], r["method"], r["seed"]) for r in rows} == \
+    assert {(r["task"], r["label"], r["seed"]) for r in rows} == \
         {(t, m, s) for t in TASKS for m in ("expert", "zero") for s in (2000, 2001)}
     for r in rows:
         assert r["steps"] == 3 and r["condition"] == "default" and r["format"] == sweep.ROW_FORMAT
@@ -117,7 +123,7 @@ def test_tiny_sweep_rows_and_summary(tiny):
         assert isinstance(r["is_success"], bool) and "normalized_performance" in r
         assert r["blas"] == blas_kernels() and r["blas"] != "unknown"
     # one hash per (task, method); the two tasks' cells differ
-    assert len({(r["task"], r["method"], r["config_hash"]) for r in rows}) == 4
+    assert len({(r["task"], r["label"], r["config_hash"]) for r in rows}) == 4
     assert len({r["config_hash"] for r in rows}) == 4
     md = (out / "summary.md").read_text()
     for t in TASKS:
@@ -167,7 +173,7 @@ def test_a_pool_reports_its_methods_rows_together(tiny, tmp_path):
     rows = lines_of(out / sweep.ROWS_FILE)
     nums = sweep.summary_numbers(plan, sweep.current_rows(plan, rows))
     for t in TASKS:
-        pooled, parts = nums["per_cell"][f"{t}|both|default"], [[r for r in rows if r["task"] == t and r["method"] == m]
+        pooled, parts = nums["per_cell"][f"{t}|both|default"], [[r for r in rows if r["task"] == t and r["label"] == m]
                                                                  for m in ("expert", "zero")]
         assert pooled["n"] == 4 and pooled["pool_of"] == ["expert", "zero"]
         assert pooled["success"] == pytest.approx(np.mean([r["is_success"] for p in parts for r in p]))
@@ -216,7 +222,7 @@ def test_killed_cli_sweep_resumes_without_lost_or_repeated_rows(tmp_path):
     after = lines_of(rows_file)  # every line parses: the half row is gone
     keys = [sweep.row_key(r) for r in after]
     assert len(after) == 8 and len(set(keys)) == 8
-    assert {(r["task"], r["method"], r["seed"]) for r in after} == \
+    assert {(r["task"], r["label"], r["seed"]) for r in after} == \
         {(t, m, s) for t in TASKS for m in ("expert", "zero") for s in (2000, 2001)}
     assert after[:len(before)] == before  # the rows finished before the kill were kept, not run again
     assert all(r["steps"] == 20 for r in after)
@@ -242,7 +248,7 @@ def test_changed_config_does_not_mix_with_old_rows(tiny, tmp_path):
     changed = {**TINY, "tasks": ["ClothFold-v0"], "seeds": [2000], "max_steps": 4, "methods": [{"method": "zero"}]}
     new = sweep.run_sweep(sweep.parse_config(changed), out, workers=0, progress=False, log=lambda m: None)
     assert new.ran == 1 and len(new.rows) == 1 and new.rows[0]["steps"] == 4
-    old_hash = next(r["config_hash"] for r in res.rows if r["task"] == "ClothFold-v0" and r["method"] == "zero")
+    old_hash = next(r["config_hash"] for r in res.rows if r["task"] == "ClothFold-v0" and r["label"] == "zero")
     assert new.rows[0]["config_hash"] != old_hash
     assert len(lines_of(out / sweep.ROWS_FILE)) == 9  # the old rows stay in the log
     md = (out / "summary.md").read_text()
@@ -259,7 +265,7 @@ def test_changed_config_does_not_mix_with_old_rows(tiny, tmp_path):
 
 def test_row_store_rejects_a_damaged_line(tmp_path):
     store = sweep.RowStore(tmp_path / "rows.jsonl").open()
-    row = {"task": "ClothFold-v0", "method": "zero", "condition": "default", "seed": 2000, "config_hash": "ab"}
+    row = {"task": "ClothFold-v0", "label": "zero", "condition": "default", "seed": 2000, "config_hash": "ab"}
     store.append(row)
     store.append({**row, "seed": 2001})
     text = (tmp_path / "rows.jsonl").read_text().replace('"seed": 2000', '"seed": 2002')
@@ -333,7 +339,7 @@ def test_dictionary_is_built_once_and_reused(tmp_path, monkeypatch):
            "methods": [{"method": "how", "params": {"gain": 2.0}}],
            "dictionary": {"seeds": [0, 1], "max_steps": 6, "n_pairs": 40, "n_words": 8, "fit_frames": 6}}
     res = sweep.run_sweep(sweep.parse_config(cfg), tmp_path, workers=0, progress=False, log=lambda m: None)
-    assert res.complete and res.rows[0]["registry_method"] == "how"
+    assert res.complete and res.rows[0]["method"] == "how"
     built = list((tmp_path / "cache" / "dictionaries").glob("*.npz"))
     key = sweep.dictionary_key("ClothFold-v0", sweep.parse_config(cfg).dictionary)
     assert [p.name for p in built] == [f"ClothFold-v0-how+hog-{key[:16]}.npz"]
@@ -512,7 +518,7 @@ def test_publish_generates_the_readme_tables(tiny, tmp_path):
     changed = {**TINY, "methods": [{"method": "expert"}, {"method": "zero"}, {"method": "random"}]}
     res = sweep.run_sweep(sweep.parse_config(changed), tmp_path / "again", workers=0, progress=False,
                           log=lambda m: None, rows_from=archive)
-    assert res.complete and res.ran == 4 and {r["method"] for r in lines_of(tmp_path / "again" / sweep.ROWS_FILE)[8:]} \
+    assert res.complete and res.ran == 4 and {r["label"] for r in lines_of(tmp_path / "again" / sweep.ROWS_FILE)[8:]} \
         == {"random"}
     assert lines_of(tmp_path / "again" / sweep.ROWS_FILE)[:8] == lines_of(out / sweep.ROWS_FILE)
 
@@ -537,7 +543,7 @@ def test_success_strips_rerun_a_successful_row_and_check_it(tiny, tmp_path):
     assert not any(r["is_success"] for r in rows)  # 3 steps: nothing succeeds, so no strip
     assert sweep.success_strips(plan, rows, tmp_path, ["expert"]) == []
     # a row that claims a success its episode does not reproduce is refused
-    claimed = [dict(r, is_success=True) if (r["task"], r["method"], r["seed"]) == ("ClothFold-v0", "expert", 2001)
+    claimed = [dict(r, is_success=True) if (r["task"], r["label"], r["seed"]) == ("ClothFold-v0", "expert", 2001)
                else r for r in rows]
     with pytest.raises(RuntimeError, match="ClothFold-v0 / expert / default seed 2001: the rerun gave"):
         sweep.success_strips(plan, claimed, tmp_path, ["expert"])
@@ -582,7 +588,7 @@ def test_cli_methods_runs_only_the_named_entries_with_the_whole_configs_hashes(t
     assert cli.main([str(path), "--out", str(out), "--workers", "0", "--no-progress", "--methods", "zero"]) == 0
     rows = lines_of(out / sweep.ROWS_FILE)
     whole = {c.label: c.config_hash for c in sweep.make_plan(sweep.parse_config(cfg), out).cells}
-    assert {r["method"] for r in rows} == {"zero"} and len(rows) == 2
+    assert {r["label"] for r in rows} == {"zero"} and len(rows) == 2
     assert {r["config_hash"] for r in rows} == {whole["zero"]}
     assert cli.main([str(path), "--out", str(out), "--methods", "ppo"]) == 2
     assert "--methods ['ppo']: the config's method entries are ['expert', 'zero']" in capsys.readouterr().err

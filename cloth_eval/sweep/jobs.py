@@ -11,8 +11,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from cloth_eval.reports import blas_kernels, write_json
-from cloth_eval.sweep.config import DictionarySettings
+from cloth_eval.settings import DictionarySettings
 from cloth_eval.sweep.keys import DICTIONARY_CACHE_FORMAT, package_versions
+from cloth_eval.sweep.rows import Row
 
 
 def dictionary_is_built(path: Path, key: str) -> bool:
@@ -28,8 +29,7 @@ def dictionary_is_built(path: Path, key: str) -> bool:
 
 
 def _settings(payload: Mapping[str, Any]) -> DictionarySettings:
-    return DictionarySettings(**{**payload["settings"], "seeds": tuple(payload["settings"]["seeds"]),
-                                 "materials": tuple(payload["settings"].get("materials", ()))})
+    return DictionarySettings(**payload["settings"])
 
 
 def demonstration_units(payload: Mapping[str, Any]) -> list[dict[str, Any]]:
@@ -65,7 +65,7 @@ def record_demonstrations(unit: Mapping[str, Any]) -> str:
     return str(unit["dataset_id"])
 
 
-def build_dictionary(payload: Mapping[str, Any]) -> str:
+def build_dictionary_file(payload: Mapping[str, Any]) -> str:
     """Build (or reuse) one :class:`DictionaryJob` (as its ``payload()``); returns the file's path."""
     from cloth_eval.dictionaries import build_from_trajectories, combine_training_data
     from cloth_eval.episodes import single_thread
@@ -80,10 +80,7 @@ def build_dictionary(payload: Mapping[str, Any]) -> str:
     trajs, meta = combine_training_data(loaded, mixed_env_kwargs=mixed)
     with single_thread(), warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
-        vfd, _, _ = build_from_trajectories(trajs, meta, s.feature, n_pairs=s.n_pairs, n_words=s.n_words,
-                                            seed=s.seed, fit_frames=s.fit_frames, pairs=s.pairs,
-                                            local_stride=s.local_stride, kmeans_dims=s.kmeans_dims,
-                                            progress=False)
+        vfd, _, _ = build_from_trajectories(trajs, meta, s, progress=False)
     vfd.meta["sweep_dictionary_key"] = key
     path.parent.mkdir(parents=True, exist_ok=True)
     vfd.save(path)  # a temporary file, then a rename
@@ -122,8 +119,9 @@ def _worker_policy(cell: Mapping[str, Any]):
     return env, policy
 
 
-def run_row(payload: Mapping[str, Any]) -> dict[str, Any]:
-    """Run the episode ``payload = {"cell": cell.job, "seed": seed}``; returns its row (unsealed)."""
+def run_row(payload: Mapping[str, Any]) -> Row:
+    """Run the episode ``payload = {"cell": cell.job, "seed": seed}``; returns its row (unsealed, without
+    the bookkeeping of the sweep's process)."""
     from cloth_eval.episodes import run_episode, single_thread
 
     cell, seed = payload["cell"], int(payload["seed"])
@@ -142,16 +140,15 @@ def run_row(payload: Mapping[str, Any]) -> dict[str, Any]:
     steady = times[1:] if times.size > 1 else times
     r = ep.row
     common = ("seed", "steps", "return", "wall_s", "sim_unstable", "normalized_performance", "is_success")
-    return {
-        "task": cell["task"], "method": cell["label"], "condition": cell["condition"], "seed": seed,
-        "config_hash": cell["config_hash"], "registry_method": cell["method"],
-        "return": float(r["return"]), "normalized_performance": float(r["normalized_performance"]),
-        "is_success": bool(r["is_success"]), "steps": int(r["steps"]), "sim_unstable": bool(r["sim_unstable"]),
-        "params": cell["hashed_params"], "env_kwargs": cell["env_kwargs"], "goal_mode": env.unwrapped.goal_mode,
-        "metrics": {k: v for k, v in r.items() if k not in common},
-        "wall_s": float(r["wall_s"]),
-        "latency_median_ms": round(float(np.median(steady)) * 1e3, 4) if steady.size else None,
-        "latency_first_ms": round(float(times[0]) * 1e3, 4) if times.size else None,
-        "versions": cell["versions"],
-        "blas": blas_kernels(),  # not in the config hash: a resume on another CPU mixes kernels (summary says so)
-    }
+    return Row(
+        task=cell["task"], label=cell["label"], condition=cell["condition"], seed=seed,
+        config_hash=cell["config_hash"], method=cell["method"],
+        is_success=bool(r["is_success"]), return_=float(r["return"]),
+        normalized_performance=float(r["normalized_performance"]), steps=int(r["steps"]),
+        sim_unstable=bool(r["sim_unstable"]), params=cell["hashed_params"], env_kwargs=cell["env_kwargs"],
+        goal_mode=env.unwrapped.goal_mode, metrics={k: v for k, v in r.items() if k not in common},
+        versions=cell["versions"],
+        blas=blas_kernels(),  # not in the config hash: a resume on another CPU mixes kernels (summary says so)
+        wall_s=float(r["wall_s"]),
+        latency_median_ms=round(float(np.median(steady)) * 1e3, 4) if steady.size else None,
+        latency_first_ms=round(float(times[0]) * 1e3, 4) if times.size else None)

@@ -11,8 +11,14 @@ from cloth_eval.reports import json_default
 from cloth_eval.reports import package_versions as _package_versions
 from cloth_eval.sweep.config import DictionarySettings
 
-ROW_FORMAT = "cloth_servo_suite.sweep_row/1"
-"""The format of a row (:mod:`cloth_eval.sweep.rows`), hashed into every config hash as well."""
+ROW_FORMAT = "cloth_servo_suite.sweep_row/2"
+"""The format of a row (:mod:`cloth_eval.sweep.rows`): ``label`` names the row's method entry, ``method``
+its registry method."""
+ROW_FORMAT_1 = "cloth_servo_suite.sweep_row/1"
+"""The rows before format 2 (``method`` the label, ``registry_method`` the registry method); they still read."""
+CELL_FORMAT = ROW_FORMAT_1
+"""The format tag hashed into every config hash (what decides a cell's episodes), unchanged since rows of
+format 1, so that their hashes stay valid."""
 DICTIONARY_CACHE_FORMAT = "cloth_servo_suite.sweep_dictionary/1"
 VERSION_PACKAGES = ("cloth-servo-suite", "mujoco", "numpy", "numba", "gymnasium", "opencv-python-headless",
                     "scikit-learn", "scipy", "minari", "stable-baselines3", "torch")

@@ -9,8 +9,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from cloth_eval.reports import file_sha256
-from cloth_eval.sweep.config import DictionarySettings, SweepConfig, per_task
-from cloth_eval.sweep.keys import ROW_FORMAT, dataset_key, dictionary_key, digest, package_versions
+from cloth_eval.settings import DictionarySettings
+from cloth_eval.sweep.config import SweepConfig
+from cloth_eval.sweep.keys import CELL_FORMAT, dataset_key, dictionary_key, digest, package_versions
 
 
 @dataclass(frozen=True)
@@ -91,12 +92,23 @@ def _rl_model(params: Mapping[str, Any]) -> tuple[str | None, str]:
         return None, str(exc)
 
 
+def _dictionary_job(task: str, s: DictionarySettings, out: Path, versions: Mapping[str, Any]) -> DictionaryJob:
+    """Where the sweep caches ``task``'s dictionary of build ``s`` and its demonstrations."""
+    from cloth_eval.datasets import default_dataset_id
+
+    key = dictionary_key(task, s, versions)
+    short = default_dataset_id(task, "expert", s.seeds).split("/")[1].split("-")[0]
+    return DictionaryJob(task=task, settings=s, key=key,
+                         path=str(out / "cache" / "dictionaries" / f"{task}-{s.feature}-{key[:16]}.npz"),
+                         dataset_root=str(out / "cache" / "datasets"),
+                         dataset_id=f"sweep/{short}-expert-{dataset_key(task, s, versions)[:16]}-v0")
+
+
 def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str, Any] | None = None) -> Plan:
     """Resolve every cell's parameters, env kwargs and config hash (nothing is run or built)."""
     import cloth_envs
 
-    from cloth_eval.datasets import default_dataset_id
-    from cloth_eval.policies import RL_METHODS, SERVO_METHODS, get_spec
+    from cloth_eval.policies import DICTIONARY_METHODS, RL_METHODS, get_spec
 
     out = Path(out)
     versions = dict(versions or package_versions())
@@ -106,12 +118,11 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
         for entry in config.methods:
             if not entry.runs_on(task):
                 continue
-            spec = get_spec(entry.method)
-            params = {k: per_task(v, task) for k, v in entry.params.items()}
-            params = {k: v for k, v in params.items() if v is not None}
+            on = entry.on[task]
+            params = {k: v for k, v in on.params.items() if v is not None}
             hashed = dict(params)
             job_dict = None
-            if entry.method in SERVO_METHODS:
+            if entry.method in DICTIONARY_METHODS:
                 if "dictionary" in params:
                     p = Path(params["dictionary"])
                     if not p.is_file():
@@ -119,16 +130,9 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                                          f"{str(p)!r} is not a file")
                     hashed["dictionary"] = {"sha256": file_sha256(p)}
                 else:
-                    s = entry.dictionary_for(task) or config.dictionary
-                    key = dictionary_key(task, s, versions)
-                    short = default_dataset_id(task, "expert", s.seeds).split("/")[1].split("-")[0]
-                    job_dict = DictionaryJob(
-                        task=task, settings=s, key=key,
-                        path=str(out / "cache" / "dictionaries" / f"{task}-{s.feature}-{key[:16]}.npz"),
-                        dataset_root=str(out / "cache" / "datasets"),
-                        dataset_id=f"sweep/{short}-expert-{dataset_key(task, s, versions)[:16]}-v0")
+                    job_dict = _dictionary_job(task, on.dictionary, out, versions)
                     params["dictionary"] = job_dict.path
-                    hashed["dictionary"] = {"built": key}
+                    hashed["dictionary"] = {"built": job_dict.key}
             if entry.method in RL_METHODS:
                 sha, why = _rl_model(params)
                 if sha is None:
@@ -140,16 +144,16 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                 hashed["expert_revision"] = facts.expert_revision
             if facts.goal_revision:  # changed goals make new cells
                 hashed["goal_revision"] = facts.goal_revision
-            method_env = spec.env_kwargs(params)
-            goal_mode = per_task(entry.goal_mode, task) or facts.goal_mode
+            method_env = get_spec(entry.method).env_kwargs(params)
+            goal_mode = on.goal_mode
             for cond in config.conditions:
                 if not cond.applies_to(task):
                     skipped.append(f"condition {cond.name!r} on {task}: human_speed applies to human tasks only")
                     continue
-                camera = entry.camera_for(task)
-                env_kwargs = {**method_env, **entry.env_for(task), **({"camera": camera} if camera else {}),
+                camera = on.camera
+                env_kwargs = {**method_env, **on.env, **({"camera": camera} if camera else {}),
                               **cond.env_kwargs()}
-                h = digest({"format": ROW_FORMAT, "task": task, "method": entry.method, "params": hashed,
+                h = digest({"format": CELL_FORMAT, "task": task, "method": entry.method, "params": hashed,
                             "goal_mode": goal_mode, "env_kwargs": env_kwargs, "max_steps": config.max_steps,
                             "versions": versions})[:16]
                 job = {"task": task, "label": entry.label, "method": entry.method, "condition": cond.name,

@@ -60,7 +60,7 @@ def _intervals(scores: Mapping[str, np.ndarray], reps: int, seed: int) -> dict[s
 def _group(plan: Plan, rows: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str, str], list[Mapping[str, Any]]]:
     groups: dict[tuple[str, str, str], list] = {(c.task, c.label, c.condition): [] for c in plan.cells}
     for r in rows:
-        groups[(r["task"], r["method"], r["condition"])].append(r)
+        groups[(r["task"], r["label"], r["condition"])].append(r)
     return groups
 
 
@@ -216,7 +216,7 @@ def success_strips(plan: Any, rows: Sequence[Mapping[str, Any]], out: str | os.P
     written = []
     for task in dict.fromkeys(c.task for c in plan.cells):
         for label in labels:
-            hits = [r for r in rows if r["task"] == task and r["method"] == label and r["is_success"]
+            hits = [r for r in rows if r["task"] == task and r["label"] == label and r["is_success"]
                     and (task, label, r["condition"]) in cells
                     and r["config_hash"] == cells[(task, label, r["condition"])].config_hash]
             if not hits:

@@ -1,20 +1,79 @@
-"""``rows.jsonl``: row keys, sealed rows, the append-only store, the folder lock, reading rows back
-(and from their gzip archive)."""
+"""``rows.jsonl``: the typed :class:`Row` and :class:`Failure`, row keys, sealed rows, the append-only
+store, the folder lock, reading rows back (and from their gzip archive; rows of format 1 read as format 2)."""
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import gzip
 import json
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Mapping
 
 from cloth_eval.reports import json_default
-from cloth_eval.sweep.keys import ROW_FORMAT, digest
+from cloth_eval.sweep.keys import ROW_FORMAT, ROW_FORMAT_1, digest
 from cloth_eval.sweep.plan import Plan
 
-KEY_FIELDS = ("task", "method", "condition", "seed", "config_hash")
+
+@dataclass(frozen=True)
+class Row:
+    """One episode of a sweep: its key (task, ``label`` of the method entry, condition, seed, config hash),
+    the registry ``method`` it ran, the outcome, what it ran with, and bookkeeping (times, versions,
+    backend, git revision) that :data:`VOLATILE_FIELDS` names where it differs between runs."""
+
+    task: str
+    label: str
+    condition: str
+    seed: int
+    config_hash: str
+    method: str
+    is_success: bool
+    return_: float
+    normalized_performance: float
+    steps: int
+    sim_unstable: bool
+    params: Mapping[str, Any]
+    env_kwargs: Mapping[str, Any]
+    goal_mode: str
+    metrics: Mapping[str, Any]
+    versions: Mapping[str, Any]
+    blas: Any
+    wall_s: float
+    latency_median_ms: float | None
+    latency_first_ms: float | None
+    git_revision: str | None = None
+    backend: str | None = None
+    finished_at: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """The row as ``rows.jsonl`` holds it (before sealing: no format, no checksum)."""
+        out = dataclasses.asdict(self)
+        return {"return": out.pop("return_"), **out}
+
+
+@dataclass(frozen=True)
+class Failure:
+    """What failed in a sweep: ``what`` (``"demonstrations"``, ``"dictionary"`` or ``"episode"``), on
+    which task, and for an episode its key; ``error`` one line, ``traceback`` the whole."""
+
+    what: str
+    task: str
+    error: str
+    traceback: str | None = None
+    label: str | None = None
+    condition: str | None = None
+    seed: int | None = None
+    config_hash: str | None = None
+    dataset_id: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """The fields that are set (a line of ``failures.jsonl``)."""
+        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
+KEY_FIELDS = ("task", "label", "condition", "seed", "config_hash")
 VOLATILE_FIELDS = ("wall_s", "latency_median_ms", "latency_first_ms", "finished_at", "backend", "git_revision",
                    "row_sha256")
 """Row fields that legitimately differ between two runs of the same row (times and bookkeeping)."""
@@ -68,8 +127,8 @@ class RowStore:
     def __contains__(self, key: tuple) -> bool:
         return key in self.keys
 
-    def append(self, row: Mapping[str, Any]) -> dict[str, Any]:
-        row = seal_row(row)
+    def append(self, row: Row | Mapping[str, Any]) -> dict[str, Any]:
+        row = seal_row(row.as_dict() if isinstance(row, Row) else row)
         line = json.dumps(row, default=json_default) + "\n"
         with open(self.path, "a", encoding="utf-8") as fh:
             fh.write(line)
@@ -91,8 +150,18 @@ class RowStore:
         return taken
 
 
+def upgrade_row(row: Mapping[str, Any]) -> dict[str, Any]:
+    """A row of format 1 (``method`` the label, ``registry_method`` the registry method) as format 2,
+    sealed again; a row of format 2 as it is."""
+    if row.get("format") != ROW_FORMAT_1:
+        return dict(row)
+    out = {("label" if k == "method" else "method" if k == "registry_method" else k): v for k, v in row.items()}
+    return seal_row(out)
+
+
 def _checked_rows(data: bytes, where: Path) -> Iterator[dict[str, Any]]:
-    """The rows of ``rows.jsonl`` bytes, each checked for its format and ``row_sha256``."""
+    """The rows of ``rows.jsonl`` bytes, each checked for its format and ``row_sha256`` (format 1 rows
+    upgraded to format 2, :func:`upgrade_row`)."""
     for lineno, line in enumerate(data.splitlines(), 1):
         if not line.strip():
             continue
@@ -101,12 +170,12 @@ def _checked_rows(data: bytes, where: Path) -> Iterator[dict[str, Any]]:
         except json.JSONDecodeError as exc:
             raise ValueError(f"{where}:{lineno}: not a JSON row ({exc}); the file is damaged: "
                              "move it away or delete that line") from None
-        if not isinstance(row, dict) or row.get("format") != ROW_FORMAT:
+        if not isinstance(row, dict) or row.get("format") not in (ROW_FORMAT, ROW_FORMAT_1):
             raise ValueError(f"{where}:{lineno}: format {row.get('format') if isinstance(row, dict) else row!r}"
-                             f", expected {ROW_FORMAT!r}")
+                             f", expected {ROW_FORMAT!r} (or {ROW_FORMAT_1!r})")
         if digest({k: v for k, v in row.items() if k != "row_sha256"}) != row.get("row_sha256"):
             raise ValueError(f"{where}:{lineno}: row_sha256 does not match the row; the file is damaged")
-        yield row
+        yield upgrade_row(row)
 
 
 def load_archived_rows(path: str | os.PathLike) -> list[dict[str, Any]]:
@@ -167,5 +236,5 @@ def read_rows(path: str | os.PathLike) -> list[dict[str, Any]]:
     data = Path(path).read_bytes()
     for line in data[: data.rfind(b"\n") + 1].splitlines():
         if line.strip():
-            rows.append(json.loads(line))
+            rows.append(upgrade_row(json.loads(line)))
     return rows

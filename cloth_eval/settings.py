@@ -1,0 +1,308 @@
+"""The evaluation settings as data: how a servo's dictionary is built (:class:`DictionarySettings`) and
+the env conditions an episode runs under (:class:`Condition`).
+
+Each setting is one field of a frozen dataclass, declared once with its default, its one-line meaning
+and the values it allows (a :class:`Rule`, whose checks are :mod:`cloth_envs.validation`'s). The sweep
+config's sections (:func:`from_mapping`), ``scripts/build_dictionary.py``'s flags (:func:`add_arguments`),
+the docs' reference (:func:`reference_table`) and the error messages derive from these fields.
+
+One rule decides what a per-task value is (:func:`is_per_task`): a non-empty mapping whose keys are all
+task ids or ``default``; :func:`per_task` takes a task's value out of it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import difflib
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+from cloth_envs.validation import check_bool, check_choice, check_int, check_interval, check_positive, check_real
+
+__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_keys", "check_per_task",
+           "declarations", "from_mapping", "is_per_task", "per_task", "reference_table"]
+
+
+@dataclass(frozen=True)
+class Rule:
+    """The values a setting allows.
+
+    :param allowed: what it allows, in words (messages and the docs' reference).
+    :param check: ``check(name, value) -> value`` in its canonical type, or TypeError / ValueError naming
+        ``name``, the value and what is allowed.
+    :param parse: a command-line value's text to the value (:func:`add_arguments`).
+    """
+
+    allowed: str
+    check: Callable[[str, Any], Any]
+    parse: Callable[[str], Any] = str
+
+
+def _optional(rule: Rule) -> Rule:
+    """``rule``, or None."""
+    def check(name: str, value: Any) -> Any:
+        return None if value is None else rule.check(name, value)
+
+    def parse(text: str) -> Any:
+        return None if text.lower() in ("none", "null") else rule.parse(text)
+
+    return Rule(f"{rule.allowed} or null", check, parse)
+
+
+def _integer(low: int) -> Rule:
+    return Rule(f"an integer >= {low}", lambda name, v: check_int(name, v, minimum=low), int)
+
+
+def _number(low: float) -> Rule:
+    def check(name: str, value: Any) -> float:
+        out = check_real(name, value)
+        if out < low:
+            raise ValueError(f"{name} must be >= {low:g}, got {value!r}")
+        return out
+
+    return Rule(f"a number >= {low:g}", check, float)
+
+
+_POSITIVE = Rule("a number > 0", check_positive, float)
+_SHARE = Rule("a number in [0, 1]", lambda name, v: check_interval(name, v, 0.0, 1.0), float)
+_FLAG = Rule("true or false", check_bool)
+
+
+def _choice(choices: Callable[[], Sequence[str]]) -> Rule:
+    """One of ``choices()`` (read when checked: registries that fill at import)."""
+    def check(name: str, value: Any) -> str:
+        return check_choice(name, value, tuple(choices()))
+
+    return Rule("one of " + ", ".join(repr(c) for c in choices()), check)
+
+
+def _materials() -> tuple[str, ...]:
+    import cloth_envs
+
+    return tuple(sorted(cloth_envs.MATERIALS))
+
+
+def _pairings() -> tuple[str, ...]:
+    from how_policy.dictionary import PAIRINGS
+
+    return tuple(PAIRINGS)
+
+
+def _cameras() -> tuple[str, ...]:
+    from cloth_envs.scene import CAMERAS
+
+    return tuple(CAMERAS)
+
+
+def _check_presets(name: str, value: Any) -> tuple[str, ...]:
+    if isinstance(value, str) or not isinstance(value, Iterable):
+        raise TypeError(f"{name} must be a list of material presets, got {value!r}")
+    out = tuple(check_choice(f"{name}[{i}]", m, _materials()) for i, m in enumerate(value))
+    if len(set(out)) != len(out):
+        raise ValueError(f"{name} must list distinct presets, got {list(value)!r}")
+    return out
+
+
+def _check_demo_seeds(name: str, value: Any) -> tuple[int, ...]:
+    from cloth_eval.seeds import check_split_seeds
+
+    return check_split_seeds(name, value, "demos")
+
+
+def _check_feature(name: str, value: Any) -> str:
+    from how_policy.features import make_feature
+
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a how_policy feature name such as 'how+hog', got {value!r}")
+    try:
+        make_feature(value)
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ValueError(f"{name} must be a how_policy feature name such as 'how+hog', got {value!r} ({exc})") \
+            from None
+    return value
+
+
+def setting(default: Any, meaning: str, rule: Rule, **tags: Any) -> Any:
+    """A settings field: its default, its one-line meaning, its :class:`Rule` and tags (``stage``:
+    ``"demonstrations"`` or ``"build"``; ``human``: the person's settings; ``config``: False where the
+    sweep sets it from another key)."""
+    return field(default=default, metadata={"meaning": meaning, "rule": rule, **tags})
+
+
+class _Checked:
+    """Checks every field against its rule after construction (values in their canonical types)."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            if "rule" in f.metadata:
+                object.__setattr__(self, f.name, f.metadata["rule"].check(f.name, getattr(self, f.name)))
+
+
+@dataclass(frozen=True)
+class DictionarySettings(_Checked):
+    """How a servo's dictionary is built: the expert's demonstrations (the ``demonstrations`` stage),
+    then :func:`cloth_eval.dictionaries.build_from_trajectories` (the ``build`` stage)."""
+
+    seeds: tuple[int, ...] = setting(tuple(range(20)), "the seeds of the expert's demonstrations (demos split): "
+                                     "'0-19', '0,5' or a list", Rule("seeds of the demos split 0-499",
+                                                                     _check_demo_seeds), stage="demonstrations")
+    max_steps: int | None = setting(None, "the demonstrations' episode length (null: the task's)",
+                                    _optional(_integer(1)), stage="demonstrations")
+    noise: float = setting(0.02, "the standard deviation of the noise on the expert's actions", _number(0.0),
+                           stage="demonstrations")
+    materials: tuple[str, ...] = setting((), "record the seeds once per material preset and build from all of "
+                                         "them (empty: the task's own material)",
+                                         Rule("a list of distinct material presets", _check_presets),
+                                         stage="demonstrations")
+    randomize_visuals: bool = setting(False, "record the demonstrations with randomized visuals (cloth colour, "
+                                      "light, camera jitter drawn per seed)", _FLAG, stage="demonstrations")
+    camera: str | None = setting(None, "the demonstrations' camera (null: the env's default); set from the "
+                                 "method's camera", _optional(_choice(_cameras)), stage="demonstrations",
+                                 config=False)
+    feature: str = setting("how+hog", "the how_policy feature", Rule("a how_policy feature name", _check_feature),
+                           stage="build")
+    n_pairs: int = setting(5000, "frame pairs sampled from the demonstrations", _integer(1), stage="build")
+    n_words: int = setting(300, "words of the dictionary (K-means centres)", _integer(1), stage="build")
+    seed: int = setting(0, "the seed of the pairs' draw, the K-means and the foreground's frames", _integer(0),
+                        stage="build")
+    fit_frames: int = setting(64, "training frames that fit the foreground colour mixture", _integer(1),
+                              stage="build")
+    pairs: str = setting("random", "which frames make a word sample: 'random' (the paper's Algorithm 2), 'final' "
+                         "(each frame with its demonstration's last) or 'next' (with the next frame where the "
+                         "demonstration passes a goal of the task's sequence)", _choice(_pairings), stage="build")
+    local_stride: int | None = setting(None, "also store the goal-local words of every this-many-th frame (for a "
+                                       "servo's local_demos; null: none)", _optional(_integer(1)), stage="build")
+    kmeans_dims: int | None = setting(None, "K-means on this many principal components of the words (null: the "
+                                      "full features)", _optional(_integer(1)), stage="build")
+
+    def demo_env_kwargs(self) -> dict[str, Any]:
+        """The env kwargs of the demonstrations beyond the material (only those set)."""
+        return {k: getattr(self, k) for k in ("randomize_visuals", "camera") if getattr(self, k) not in (None, False)}
+
+    def build_kwargs(self) -> dict[str, Any]:
+        """The ``build`` stage's settings by name (:func:`cloth_eval.dictionaries.build_from_trajectories`)."""
+        return {s.name: getattr(self, s.name) for s in declarations(type(self)) if s.metadata.get("stage") == "build"}
+
+
+@dataclass(frozen=True)
+class Condition(_Checked):
+    """The env settings of one condition (null: the task's own). The person's settings (``human_*``) apply
+    to the human-in-the-loop tasks only."""
+
+    name: str = field(default="default", metadata={"meaning": "the condition's name in the tables (default: its "
+                                                              "settings, e.g. 'material=towel')"})
+    material: str | None = setting(None, "the cloth's material preset", _optional(_choice(_materials)))
+    randomize_visuals: bool | None = setting(None, "cloth colour, light and camera jitter drawn per seed",
+                                             _optional(_FLAG))
+    randomize_physics: bool | None = setting(None, "the cloth's physics drawn per seed", _optional(_FLAG))
+    human_speed: float | None = setting(None, "the person's speed factor", _optional(_POSITIVE), human=True)
+    human_amplitude: float | None = setting(None, "the person's motion amplitude factor", _optional(_POSITIVE),
+                                            human=True)
+    human_tug: float | None = setting(None, "the person's tug factor", _optional(_POSITIVE), human=True)
+    human_pause: float | None = setting(None, "the probability that the person pauses", _optional(_SHARE),
+                                        human=True)
+    human_switch: float | None = setting(None, "the probability that the person switches motion",
+                                         _optional(_SHARE), human=True)
+    human_hand_size: float | None = setting(None, "the person's hand size factor", _optional(_POSITIVE), human=True)
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """The env kwargs of the condition (only those set)."""
+        return {s.name: getattr(self, s.name) for s in declarations(Condition) if getattr(self, s.name) is not None}
+
+    def applies_to(self, task: str) -> bool:
+        """Whether the condition applies to ``task`` (the person's settings: human tasks only)."""
+        import cloth_envs
+
+        human = [s.name for s in declarations(Condition) if s.metadata.get("human")]
+        return all(getattr(self, k) is None for k in human) or cloth_envs.TASKS[task].human
+
+
+def declarations(cls: type) -> tuple[dataclasses.Field, ...]:
+    """The fields of ``cls`` that are settings (those with a rule), in declaration order."""
+    return tuple(f for f in dataclasses.fields(cls) if "rule" in f.metadata)
+
+
+def check_keys(where: str, data: Any, allowed: Sequence[str]) -> Mapping[str, Any]:
+    """``data`` if it is a mapping whose keys are all in ``allowed``; else ValueError naming ``where``,
+    the unknown key, the closest allowed one and every allowed key."""
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{where} must be a mapping with keys {list(allowed)}, got {data!r}")
+    for k in data:
+        if k not in allowed:
+            near = difflib.get_close_matches(str(k), list(allowed), n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise ValueError(f"{where}: unknown key {k!r}{hint} (allowed: {list(allowed)})")
+    return data
+
+
+def from_mapping(cls: type, where: str, data: Any, base: Any = None) -> Any:
+    """An instance of settings class ``cls``: ``base`` (else the defaults) with the settings of the
+    mapping ``data`` (config keys only), each checked by its rule; ValueError naming ``where.key``."""
+    rules = {f.name: f.metadata["rule"] for f in declarations(cls) if f.metadata.get("config", True)}
+    data = check_keys(where, {} if data is None else data, list(rules))
+    values = {}
+    for k, v in data.items():
+        try:
+            values[k] = rules[k].check(f"{where}.{k}", v)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(str(exc)) from None
+    return dataclasses.replace(base if base is not None else cls(), **values)
+
+
+def add_arguments(cls: type, parser: argparse.ArgumentParser, stage: str | None = None) -> None:
+    """A ``--flag`` per setting of ``cls`` (of ``stage`` where given) on ``parser``, with its default
+    and meaning; :func:`from_arguments` reads them back."""
+    for f in declarations(cls):
+        if stage is not None and f.metadata.get("stage") != stage:
+            continue
+        rule = f.metadata["rule"]
+        parser.add_argument("--" + f.name.replace("_", "-"), dest=f.name, type=rule.parse, default=f.default,
+                            help=f"{f.metadata['meaning']} ({rule.allowed}; default {f.default!r})")
+
+
+def from_arguments(cls: type, args: argparse.Namespace, stage: str | None = None) -> Any:
+    """An instance of ``cls`` from the parsed flags of :func:`add_arguments` (each checked)."""
+    values = {f.name: getattr(args, f.name) for f in declarations(cls)
+              if (stage is None or f.metadata.get("stage") == stage) and hasattr(args, f.name)}
+    return cls(**values)
+
+
+def reference_table(cls: type) -> str:
+    """A markdown table of the settings of ``cls``: name, default, allowed values, meaning."""
+    lines = ["| setting | default | allowed | meaning |", "|---|---|---|---|"]
+    for f in declarations(cls):
+        default = list(f.default) if isinstance(f.default, tuple) and len(f.default) < 5 else f.default
+        if isinstance(f.default, tuple) and len(f.default) >= 5:
+            default = f"{f.default[0]}-{f.default[-1]}"
+        meaning = f.metadata["meaning"].replace("|", "\\|")
+        lines.append(f"| `{f.name}` | `{default!r}` | {f.metadata['rule'].allowed} | {meaning} |")
+    return "\n".join(lines) + "\n"
+
+
+def is_per_task(value: Any) -> bool:
+    """Whether ``value`` holds one value per task: a non-empty mapping whose keys are all task ids or
+    ``default``."""
+    import cloth_envs
+
+    return isinstance(value, Mapping) and bool(value) and all(k in cloth_envs.TASKS or k == "default" for k in value)
+
+
+def per_task(value: Any, task: str) -> Any:
+    """``task``'s value: a per-task mapping's entry for the task (else its ``default``), a string with
+    ``{task}`` replaced, anything else as it is."""
+    if is_per_task(value):
+        return value[task] if task in value else value["default"]
+    if isinstance(value, str):
+        return value.replace("{task}", task)
+    return value
+
+
+def check_per_task(where: str, value: Any, tasks: Sequence[str]) -> None:
+    """ValueError if ``value`` is per task (:func:`is_per_task`) and lacks a value for one of ``tasks``
+    (and a ``default``)."""
+    if is_per_task(value) and "default" not in value:
+        missing = [t for t in tasks if t not in value]
+        if missing:
+            raise ValueError(f"{where}: per-task values lack {missing}; give each task or a 'default' "
+                             f"(got keys {list(value)})")
