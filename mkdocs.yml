@@ -32,7 +32,7 @@ theme:
 # (../README.md, ../benchmarks/results/*.png); the hook maps them into the site.
 # docs/hooks/env_reference.py: writes reference/tasks.md (every task's keywords and info keys)
 # from the code and fails the build when a keyword has no description in its class's docstring.
-# docs/hooks/settings_reference.py: writes reference/settings.md from how_policy.settings.
+# docs/hooks/settings_reference.py: writes reference/settings.md from how_policy.settings and cloth_eval.settings.
 hooks:
   - docs/hooks/repo_links.py
   - docs/hooks/env_reference.py
@@ -55,7 +55,7 @@ nav:
       - Benchmarks: benchmarks.md
   - API reference:
       - Task keywords: reference/tasks.md
-      - Servo settings: reference/settings.md
+      - Settings: reference/settings.md
       - Environments: reference/environments.md
       - Controller: reference/controller.md
       - Evaluation: reference/evaluation.md

@@ -61,7 +61,7 @@ from cloth_eval.dictionaries import (
 from cloth_eval.envs import task_name
 from cloth_eval.episodes import single_thread
 from cloth_eval.reports import write_csv, write_json
-from cloth_eval.settings import DictionarySettings
+from cloth_eval.settings import DictionarySettings, add_arguments, from_arguments
 from how_policy.settings import Coding, HowSettings
 
 PROTOCOLS = ("pairs", "next", "final")
@@ -161,12 +161,14 @@ def _goal_features(feature: Any, trajs: Sequence[Trajectory]) -> list[np.ndarray
 
 
 def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] = DEFAULT_FEATURES, *,
-        protocols: Sequence[str] = PROTOCOLS, root: str | None = None, n_pairs: int = 5000, n_words: int = 300,
-        seed: int = 0, fit_frames: int = 64, coding: Coding | None = None,
-        progress: bool = True) -> list[dict[str, Any]]:
+        protocols: Sequence[str] = PROTOCOLS, root: str | None = None, build: DictionarySettings | None = None,
+        coding: Coding | None = None, progress: bool = True) -> list[dict[str, Any]]:
     """Rows ``{env_id, protocol, predictor, feature, accuracy, n_queries, paper, ...}`` for every task
     with training and held-out datasets; baselines and dictionaries are scored on the same queries.
+    ``build``: the dictionaries' build settings, each feature of ``features`` in turn (None: the defaults);
     ``coding``: the dictionary servo's coding settings (None: the defaults)."""
+    build = build or DictionarySettings()
+    seed = build.seed
     for p in protocols:
         if p not in PROTOCOLS:
             raise ValueError(f"protocols: {p!r} is not one of {PROTOCOLS}")
@@ -192,8 +194,8 @@ def run(train: Sequence[str], held_out: Sequence[str], features: Sequence[str] =
         constant_done: set[str] = set()
         for name in features:
             t0 = time.perf_counter()
-            build = DictionarySettings(feature=name, n_pairs=n_pairs, n_words=n_words, seed=seed, fit_frames=fit_frames)
-            vfd, feat, train_f = build_from_trajectories(trajs, meta, build, progress=progress)
+            vfd, feat, train_f = build_from_trajectories(trajs, meta, dataclasses.replace(build, feature=name),
+                                                         progress=progress)
             test_f = trajectory_features(feat, test, progress=progress, desc=f"held-out {name}")
             for protocol in protocols:
                 kw: dict[str, Any] = {"seed": seed}
@@ -264,10 +266,10 @@ STUDY_SIZES = (25, 50, 100, 200, 400)
 STUDY_RHOS = (0.01, 0.05, 0.1, 0.3)
 
 
-def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature: str = "how+hog", *,
+def velocity_error_study(train: Sequence[str], held_out: Sequence[str], build: DictionarySettings | None = None, *,
                          sizes: Sequence[int] = STUDY_SIZES, rhos: Sequence[float] = STUDY_RHOS,
-                         root: str | None = None, n_pairs: int = 5000, seed: int = 0, fit_frames: int = 64,
-                         coding: Coding | None = None, progress: bool = True) -> list[dict[str, Any]]:
+                         root: str | None = None, coding: Coding | None = None,
+                         progress: bool = True) -> list[dict[str, Any]]:
     """The paper's parameter study: the velocity error ``|v - v*|`` on held-out one-step pairs
     (``v* = (r_{t+1} - r_t) C_fr``, ``v`` the dictionary's decoding of ``(s_{t+1} - s_t) C_fr``,
     the same rates the words hold) for dictionaries of each size in ``sizes`` (K-means over the
@@ -276,7 +278,8 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
     scale) per row."""
     from how_policy.sparse import SparseCoder
 
-    coding = coding or Coding()
+    coding, build = coding or Coding(), build or DictionarySettings()
+    feature = build.feature
     trajs, meta = load_training_data(list(train), root, with_goal_images=needs_background(feature))
     test: list[Trajectory] = []
     for s in held_out:  # each held-out dataset regenerated with its own env arguments
@@ -288,8 +291,8 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
     rows = []
     train_f = test_f = None
     for n in sizes:
-        build = DictionarySettings(feature=feature, n_pairs=n_pairs, n_words=int(n), seed=seed, fit_frames=fit_frames)
-        vfd, feat, train_f = build_from_trajectories(trajs, meta, build, progress=progress, features=train_f)
+        vfd, feat, train_f = build_from_trajectories(trajs, meta, dataclasses.replace(build, n_words=int(n)),
+                                                     progress=progress, features=train_f)
         if test_f is None:
             test_f = trajectory_features(feat, test, progress=progress, desc="held-out")
             q = make_queries(test_f, test, "next")
@@ -303,7 +306,7 @@ def velocity_error_study(train: Sequence[str], held_out: Sequence[str], feature:
                          "rho": float(rho), "velocity_error": float(err.mean()),
                          "velocity_error_median": float(np.median(err)),
                          "zero_velocity_error": float(np.linalg.norm(v_star, axis=1).mean()),
-                         "n_queries": int(len(err)), "n_pairs": int(n_pairs)})
+                         "n_queries": int(len(err)), "n_pairs": build.n_pairs})
         if progress:
             best = min(r["velocity_error"] for r in rows if r["n_words"] == vfd.n_words)
             print(f"  {vfd.n_words} words: best velocity error {best:.4f} m/s", file=sys.stderr)
@@ -345,10 +348,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--datasets-root", default=None)
     p.add_argument("--features", default=",".join(DEFAULT_FEATURES))
     p.add_argument("--protocols", default=",".join(PROTOCOLS))
-    p.add_argument("--n-pairs", type=int, default=5000)
-    p.add_argument("--n-words", type=int, default=300)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--fit-frames", type=int, default=64)
+    add_arguments(DictionarySettings, p, stage="build", exclude=("feature",))
     for setting in HowSettings.settings():
         if setting.group == "Coding":
             setting.add_argument(p)
@@ -359,6 +359,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--rhos", default=",".join(map(str, STUDY_RHOS)))
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    a.build = from_arguments(DictionarySettings, a, stage="build")
     a.coding = Coding(**{s.name: getattr(a, s.name) for s in HowSettings.settings()
                          if s.group == "Coding" and getattr(a, s.name) is not None})
     if a.study:
@@ -367,11 +368,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     protocols = [x.strip() for x in a.protocols.split(",") if x.strip()]
     t0 = time.perf_counter()
     with single_thread():
-        rows = run(a.train_dataset, a.dataset, feats, protocols=protocols, root=a.datasets_root,
-                   n_pairs=a.n_pairs, n_words=a.n_words, seed=a.seed, fit_frames=a.fit_frames, coding=a.coding,
-                   progress=not a.quiet)
+        rows = run(a.train_dataset, a.dataset, feats, protocols=protocols, root=a.datasets_root, build=a.build,
+                   coding=a.coding, progress=not a.quiet)
     stem = Path(a.out)
-    settings = {**{k: v for k, v in vars(a).items() if k not in ("quiet", "coding")},
+    settings = {**{k: v for k, v in vars(a).items() if k not in ("quiet", "coding", "build")},
                 "coding": dataclasses.asdict(a.coding)}
     write_json(stem.with_suffix(".json"), {"settings": settings, "rows": rows,
                                            "wall_s": round(time.perf_counter() - t0, 1)})
@@ -388,13 +388,13 @@ def _study(a: argparse.Namespace) -> int:
         raise SystemExit(f"--study takes one feature (--features how+hog), got {feats}")
     t0 = time.perf_counter()
     with single_thread():
-        rows = velocity_error_study(a.train_dataset, a.dataset, feats[0],
+        rows = velocity_error_study(a.train_dataset, a.dataset, dataclasses.replace(a.build, feature=feats[0]),
                                     sizes=[int(x) for x in a.sizes.split(",")],
                                     rhos=[float(x) for x in a.rhos.split(",")], root=a.datasets_root,
-                                    n_pairs=a.n_pairs, seed=a.seed, fit_frames=a.fit_frames, coding=a.coding,
-                                    progress=not a.quiet)
+                                    coding=a.coding, progress=not a.quiet)
     stem = Path(a.out)
-    write_json(stem.with_suffix(".json"), {"settings": {**{k: v for k, v in vars(a).items() if k != "coding"},
+    write_json(stem.with_suffix(".json"), {"settings": {**{k: v for k, v in vars(a).items()
+                                                           if k not in ("coding", "build")},
                                                         "coding": dataclasses.asdict(a.coding)},
                                            "rows": rows,
                                            "wall_s": round(time.perf_counter() - t0, 1)})

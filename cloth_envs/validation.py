@@ -17,7 +17,7 @@ from typing import Any, Sequence
 import numpy as np
 
 __all__ = ["check_real", "check_positive", "check_nonnegative", "check_interval", "check_range", "check_int",
-           "check_bool", "check_choice", "check_image_size_arg", "check_instance", "check_keywords"]
+           "check_bool", "check_choice", "check_image_size_arg", "check_instance", "check_keys", "check_keywords"]
 
 
 def check_real(name: str, value: Any) -> float:
@@ -130,6 +130,21 @@ def check_image_size_arg(name: str, value: Any, max_size: tuple[int, int], min_s
         raise ValueError(f"{name} (height, width)={(height, width)} must lie within {min_size}x{min_size} and "
                          f"{max_size[0]}x{max_size[1]}, got {value!r}")
     return height, width
+
+
+def check_keys(name: str, value: Any, allowed: Sequence[str]) -> Any:
+    """A mapping whose keys are all in ``allowed``; else ValueError (TypeError for a non-mapping) naming
+    ``name``, the unknown key, the closest allowed one and every allowed key."""
+    from collections.abc import Mapping
+
+    if not isinstance(value, Mapping):
+        raise TypeError(f"{name} must be a mapping with keys {list(allowed)}, got {value!r}")
+    for k in value:
+        if k not in allowed:
+            near = difflib.get_close_matches(str(k), [str(a) for a in allowed], n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise ValueError(f"{name}: unknown key {k!r}{hint} (allowed: {list(allowed)})")
+    return value
 
 
 def check_keywords(cls: type, unknown: dict[str, Any]) -> None:

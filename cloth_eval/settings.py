@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import difflib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from cloth_envs.validation import check_bool, check_choice, check_int, check_interval, check_positive, check_real
+from cloth_envs.validation import (check_bool, check_choice, check_int, check_interval, check_keys, check_positive,
+                                  check_real)
 
-__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_keys", "check_per_task",
+__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_per_task",
            "declarations", "from_mapping", "is_per_task", "per_task", "reference_table"]
 
 
@@ -149,7 +149,8 @@ class DictionarySettings(_Checked):
                                                                      _check_demo_seeds), stage="demonstrations")
     max_steps: int | None = setting(None, "the demonstrations' episode length (null: the task's)",
                                     _optional(_integer(1)), stage="demonstrations")
-    noise: float = setting(0.02, "the standard deviation of the noise on the expert's actions", _number(0.0),
+    noise: float = setting(0.02, "the std (metres per gripper coordinate) of the smooth offset on the expert's path "
+                           "(cloth_eval.datasets.CollectionPolicy; 0: the clean expert)", _number(0.0),
                            stage="demonstrations")
     materials: tuple[str, ...] = setting((), "record the seeds once per material preset and build from all of "
                                          "them (empty: the task's own material)",
@@ -223,19 +224,6 @@ def declarations(cls: type) -> tuple[dataclasses.Field, ...]:
     return tuple(f for f in dataclasses.fields(cls) if "rule" in f.metadata)
 
 
-def check_keys(where: str, data: Any, allowed: Sequence[str]) -> Mapping[str, Any]:
-    """``data`` if it is a mapping whose keys are all in ``allowed``; else ValueError naming ``where``,
-    the unknown key, the closest allowed one and every allowed key."""
-    if not isinstance(data, Mapping):
-        raise ValueError(f"{where} must be a mapping with keys {list(allowed)}, got {data!r}")
-    for k in data:
-        if k not in allowed:
-            near = difflib.get_close_matches(str(k), list(allowed), n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
-            raise ValueError(f"{where}: unknown key {k!r}{hint} (allowed: {list(allowed)})")
-    return data
-
-
 def from_mapping(cls: type, where: str, data: Any, base: Any = None) -> Any:
     """An instance of settings class ``cls``: ``base`` (else the defaults) with the settings of the
     mapping ``data`` (config keys only), each checked by its rule; ValueError naming ``where.key``."""
@@ -250,11 +238,12 @@ def from_mapping(cls: type, where: str, data: Any, base: Any = None) -> Any:
     return dataclasses.replace(base if base is not None else cls(), **values)
 
 
-def add_arguments(cls: type, parser: argparse.ArgumentParser, stage: str | None = None) -> None:
-    """A ``--flag`` per setting of ``cls`` (of ``stage`` where given) on ``parser``, with its default
-    and meaning; :func:`from_arguments` reads them back."""
+def add_arguments(cls: type, parser: argparse.ArgumentParser, stage: str | None = None,
+                  exclude: Sequence[str] = ()) -> None:
+    """A ``--flag`` per setting of ``cls`` (of ``stage`` where given, less ``exclude``) on ``parser``, with
+    its default and meaning; :func:`from_arguments` reads them back."""
     for f in declarations(cls):
-        if stage is not None and f.metadata.get("stage") != stage:
+        if (stage is not None and f.metadata.get("stage") != stage) or f.name in exclude:
             continue
         rule = f.metadata["rule"]
         parser.add_argument("--" + f.name.replace("_", "-"), dest=f.name, type=rule.parse, default=f.default,

@@ -117,7 +117,7 @@ def test_policies_act_on_the_env(data, method):
 def test_how_policy_actions(data):
     env = make_env(ENV, obs_mode="rgb_goal")
     pol = make_policy("how", env, dictionary=str(data["dict"]))
-    assert pol.max_step == env.unwrapped.max_step == 0.02 and pol.control_rate == 10.0
+    assert pol.servo.max_step == env.unwrapped.max_step == 0.02 and pol.servo.control_rate == 10.0
     obs, _ = env.reset(seed=3)
     moved = 0.0
     for i in range(3):
@@ -134,8 +134,10 @@ def test_how_policy_actions(data):
 def test_offline_direction_protocols_and_baselines(data):
     from benchmarks import offline_direction as offline
 
-    rows = offline.run([str(data["train"])], [str(data["test"])], ["hog", "how+hog"], n_pairs=120, n_words=16,
-                       fit_frames=8, progress=False)
+    from cloth_eval.settings import DictionarySettings
+
+    rows = offline.run([str(data["train"])], [str(data["test"])], ["hog", "how+hog"],
+                       build=DictionarySettings(n_pairs=120, n_words=16, fit_frames=8), progress=False)
     by = {(r["protocol"], r["predictor"], r["feature"]): r for r in rows}
     for protocol in offline.PROTOCOLS:
         # the dictionary rows and both baselines are scored on the same queries
@@ -150,7 +152,8 @@ def test_offline_direction_protocols_and_baselines(data):
     text = offline.format_tables(rows)
     assert text.index("Protocol `pairs`") < text.index("Protocol `final`") and "paper" in text
     with pytest.raises(ValueError, match="overlap"):
-        offline.run([str(data["train"])], [str(data["train"])], ["hog"], n_pairs=50, n_words=5, progress=False)
+        offline.run([str(data["train"])], [str(data["train"])], ["hog"], build=DictionarySettings(n_pairs=50, n_words=5),
+                    progress=False)
 
 
 def test_offline_baselines_on_synthetic_queries():
@@ -241,8 +244,11 @@ def test_evaluate_cli_env_kwargs_reach_the_env(tmp_path):
 def test_velocity_error_study(data, tmp_path):
     from benchmarks.offline_direction import plot_velocity_error, velocity_error_study
 
-    rows = velocity_error_study([str(data["train"])], [str(data["test"])], "hog", sizes=(4, 16), rhos=(0.05, 0.3),
-                                n_pairs=60, fit_frames=8, progress=False)
+    from cloth_eval.settings import DictionarySettings
+
+    build = DictionarySettings(feature="hog", n_pairs=60, fit_frames=8)
+    rows = velocity_error_study([str(data["train"])], [str(data["test"])], build, sizes=(4, 16), rhos=(0.05, 0.3),
+                                progress=False)
     assert [(r["n_words"], r["rho"]) for r in rows] == [(4, 0.05), (4, 0.3), (16, 0.05), (16, 0.3)]
     assert all(np.isfinite(r["velocity_error"]) and r["velocity_error"] >= 0 for r in rows)
     assert len({r["zero_velocity_error"] for r in rows}) == 1 and rows[0]["zero_velocity_error"] > 0

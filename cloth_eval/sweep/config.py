@@ -11,9 +11,9 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from cloth_envs.validation import check_choice, check_int
+from cloth_envs.validation import check_choice, check_int, check_keys
 from cloth_eval.seeds import check_split_seeds
-from cloth_eval.settings import (Condition, DictionarySettings, check_keys, check_per_task, declarations,
+from cloth_eval.settings import (Condition, DictionarySettings, check_per_task, declarations,
                                  from_mapping, is_per_task, per_task)
 
 CONFIG_FORMAT = "cloth_servo_suite.sweep_config/1"

@@ -1,6 +1,6 @@
-"""MkDocs hook: the servo settings reference, ``reference/settings.md``, generated from
-``how_policy.settings`` (every setting, its group, each servo's default, the values it allows and its
-meaning)."""
+"""MkDocs hook: the settings reference, ``reference/settings.md``, generated from ``how_policy.settings``
+(every servo setting, its group, each servo's default, the values it allows and its meaning) and
+``cloth_eval.settings`` (the sweep's dictionary builds and conditions)."""
 
 from __future__ import annotations
 
@@ -8,14 +8,23 @@ GENERATED_PAGE = "reference/settings.md"
 
 
 def settings_reference_markdown() -> str:
-    """The page: an introduction and :func:`how_policy.settings.settings_table`."""
+    """The page: an introduction, :func:`how_policy.settings.settings_table` and
+    :func:`cloth_eval.settings.reference_table` of the dictionary builds and the conditions."""
     from how_policy.settings import MeetingSettings, settings_table
 
-    return ("# Servo settings reference\n\n"
-            "Generated from the settings dataclasses of `how_policy/settings.py`; where each setting was "
-            "chosen, and the measurement behind it, is on [the settings page](../settings.md).\n\n"
+    from cloth_eval.settings import Condition, DictionarySettings, reference_table
+
+    return ("# Settings reference\n\n"
+            "Generated from the settings dataclasses of `how_policy/settings.py` (the servos) and "
+            "`cloth_eval/settings.py` (the sweep's dictionary builds and conditions); where each servo setting "
+            "was chosen, and the measurement behind it, is on [the settings page](../settings.md).\n\n"
             "## The feature servos\n\n" + settings_table()
-            + "\n## The hand-meeting servo\n\n" + settings_table((MeetingSettings,)))
+            + "\n## The hand-meeting servo\n\n" + settings_table((MeetingSettings,))
+            + "\n## Dictionary builds\n\nThe keys of a sweep config's `dictionary` section (and of a method's), "
+              "the `build` ones also the flags of `scripts.build_dictionary` (`--n-words`, ...).\n\n"
+            + reference_table(DictionarySettings)
+            + "\n## Conditions\n\nThe keys of an entry of a sweep config's `conditions` (besides its `name`); "
+              "`human_*` apply to the human-in-the-loop tasks only.\n\n" + reference_table(Condition))
 
 
 def on_files(files, config):
