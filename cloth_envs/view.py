@@ -21,17 +21,17 @@ import numpy as np
 import cloth_envs
 from cloth_envs.display import require_display
 
-POLICIES = ("expert", "random", "zero")
+VIEWER_POLICIES = ("expert", "random", "zero")  # the viewer's policies (--policy)
 
 
-def make_policy(kind: str, env: Any) -> Callable[[Any], np.ndarray]:
+def viewer_policy(kind: str, env: Any) -> Callable[[Any], np.ndarray]:
     """A viewer policy (TimeStep -> action) for a :func:`cloth_envs.dm.load` environment.
 
     ``expert``: the task's :class:`~cloth_envs.experts.ScriptedExpert`; ``random``: uniform actions
     from ``env.task.random``; ``zero``: grippers hold still.
     """
-    if kind not in POLICIES:
-        raise ValueError(f"policy={kind!r}: choose one of {POLICIES}")
+    if kind not in VIEWER_POLICIES:
+        raise ValueError(f"policy={kind!r}: choose one of {VIEWER_POLICIES}")
     spec = env.action_spec()
     if kind == "zero":
         return lambda timestep: np.zeros(spec.shape, spec.dtype)
@@ -50,7 +50,7 @@ def make_policy(kind: str, env: Any) -> Callable[[Any], np.ndarray]:
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m cloth_envs.view", description=__doc__.split("\n\n")[0])
     parser.add_argument("env_id", help=f"a registered task: {', '.join(cloth_envs.TASKS)}")
-    parser.add_argument("--policy", choices=POLICIES, default="expert")
+    parser.add_argument("--policy", choices=VIEWER_POLICIES, default="expert")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--width", type=int, default=1024)
     parser.add_argument("--height", type=int, default=768)
@@ -83,7 +83,7 @@ def main(argv: list[str] | None = None) -> None:
     from cloth_envs import dm
 
     env = dm.load(args.env_id, seed=args.seed)
-    policy = make_policy(args.policy, env)
+    policy = viewer_policy(args.policy, env)
     print(f"cloth_envs.view: {args.env_id} with the {args.policy} policy; press space to run", flush=True)
     viewer.launch(env, policy=policy, title=f"{args.env_id} ({args.policy})", width=args.width,
                   height=args.height)

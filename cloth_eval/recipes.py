@@ -25,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
-from cloth_eval.policies import SERVO_METHODS
+from cloth_eval.policies import DICTIONARY_METHODS
 
 
 @dataclass(frozen=True)
@@ -129,6 +129,6 @@ def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
         "env": {t: dict(r.env) for t, r in chosen.items()},
         "params": {k: {t: _setting(r.params, params or {}, k, t) for t, r in chosen.items()} for k in keys},
     }
-    if entry["method"] in SERVO_METHODS or dictionary is not None:  # the others build no dictionary
+    if entry["method"] in DICTIONARY_METHODS or dictionary is not None:  # the others build no dictionary
         entry["dictionary"] = {t: {**r.dictionary, **(dictionary or {})} for t, r in chosen.items()}
     return entry

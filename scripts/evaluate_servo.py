@@ -28,6 +28,7 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
+from cloth_envs import GOAL_MODES
 from cloth_eval.cli import run_cli
 from cloth_eval.datasets import DEFAULT_OUTPUTS
 from cloth_eval.envs import parse_env_kwargs, task_name
@@ -67,7 +68,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help='further env arguments as a JSON object, e.g. \'{"camera": "wide", "intermediate_goals": '
                         '["carried"]}\'')
     p.add_argument("--max-steps", type=int, default=None)
-    p.add_argument("--goal-mode", choices=("single", "set", "sequence"), default=None,
+    p.add_argument("--goal-mode", choices=GOAL_MODES, default=None,
                    help="the env's goal list (default: the task's own goal mode)")
     p.add_argument("--out", default=None, help="output stem (default outputs/eval/<task>-<method>)")
     p.add_argument("--quiet", action="store_true")

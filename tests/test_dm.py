@@ -17,7 +17,7 @@ from dm_env import test_utils
 
 import cloth_envs
 from cloth_envs import dm
-from cloth_envs.view import make_policy, parse_args
+from cloth_envs.view import parse_args, viewer_policy
 
 ENV_IDS = list(cloth_envs.TASKS)
 # Small images and short episodes keep each id to a few seconds; the time limit is the env's own.
@@ -179,14 +179,14 @@ def test_bad_arguments_raise() -> None:
     with pytest.raises(ValueError, match="action must have shape"):
         env.step(np.zeros(5, np.float32))
     with pytest.raises(ValueError, match="policy='greedy'"):
-        make_policy("greedy", env)
+        viewer_policy("greedy", env)
     env.close()
 
 
 def test_viewer_policies_follow_the_gymnasium_expert(env_id: str) -> None:
     env = dm.load(env_id, seed=5, **FAST)
     reference = gym.make(env_id, **FAST)
-    expert, policy = cloth_envs.ScriptedExpert(reference), make_policy("expert", env)
+    expert, policy = cloth_envs.ScriptedExpert(reference), viewer_policy("expert", env)
     timestep = env.reset()
     reference.reset(seed=5)
     expert.reset()
@@ -197,7 +197,7 @@ def test_viewer_policies_follow_the_gymnasium_expert(env_id: str) -> None:
         assert np.array_equal(timestep.observation["pixels"], reference.step(action)[0])
     spec = env.action_spec()
     for kind in ("random", "zero"):
-        spec.validate(make_policy(kind, env)(timestep))
+        spec.validate(viewer_policy(kind, env)(timestep))
     env.close()
     reference.close()
 

@@ -156,7 +156,7 @@ def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
     res = sweep.run_sweep(sweep.parse_config(config), tmp_path, workers=0, progress=False, log=lambda m: None)
     policy, env_kwargs = servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path)
     assert env_kwargs == {"obs_mode": "rgb_goal", "goal_mode": "sequence"}
-    assert policy.gain == 3.0 and policy.settings.schedule.hold_converged
+    assert policy.servo.gain == 3.0 and policy.servo.settings.schedule.hold_converged
     mine = evaluate("ClothFold-v0", policy=policy, env_kwargs=env_kwargs, seeds="2000-2001", max_steps=4,
                     progress=False)["per_seed"]
     theirs = sorted(res.rows, key=lambda r: r["seed"])

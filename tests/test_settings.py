@@ -71,9 +71,9 @@ def test_the_declaration_scan_finds_each_kind_of_second_declaration(tmp_path: Pa
 
 
 def test_the_registry_parameters_are_the_settings_and_the_servo_arguments() -> None:
-    from cloth_eval.policies import POLICIES, SERVO_METHODS
+    from cloth_eval.policies import DICTIONARY_METHODS, POLICIES
 
-    for method, cls in zip(SERVO_METHODS, CLASSES):
+    for method, cls in zip(DICTIONARY_METHODS, CLASSES):
         spec = POLICIES[method]
         assert spec.settings is cls
         assert set(cls.names()) <= set(spec.params)
