@@ -5,9 +5,9 @@
 * :class:`BroydenServo`: model-free adaptive servo (Navarro-Alarcon et al.),
   ``v = -λ Ĵ⁺ (s - s*)`` with ``Ĵ`` corrected every step by Broyden's rule
   ``Ĵ ← Ĵ + γ (Δs - Ĵ Δr) Δrᵀ / (Δrᵀ Δr)`` from the observed feature change ``Δs`` and the
-  executed displacement ``Δr`` (the previous action times ``max_step``, assumed executed);
-  ``Ĵ`` restarts from its initial value each episode; the velocity is saturated by the action
-  conversion.
+  executed displacement ``Δr`` (the previous action times ``max_step``, assumed executed; steps
+  shorter than :data:`MIN_CORRECTION_STEP` are not used); ``Ĵ`` restarts from its initial value each
+  episode; the velocity is saturated by the action conversion.
 
 Features are high-dimensional (thousands of values) and their changes are mostly spanned by a
 few directions, so both baselines can work in a projection ``z = P s`` onto the top
@@ -32,12 +32,17 @@ __all__ = [
     "BroydenEpisodeState",
     "BroydenServo",
     "InteractionMatrixServo",
+    "MIN_CORRECTION_STEP",
     "broyden_update",
     "fit_interaction_matrix",
     "word_projection",
 ]
 
 Words = VisualFeedbackDictionary | tuple[np.ndarray, np.ndarray]
+
+# The Broyden servo corrects Ĵ only from steps whose commanded displacement |Δr| is at least this long
+# (configuration units): a zero step (holding still) carries no information on Ĵ.
+MIN_CORRECTION_STEP = 1e-9
 
 
 def _words(words: Words, feature: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -66,15 +71,15 @@ def word_projection(delta_s: np.ndarray, n_components: int | None) -> np.ndarray
     return np.ascontiguousarray(vt[:k])
 
 
-def fit_interaction_matrix(delta_s: np.ndarray, delta_r: np.ndarray, ridge: float) -> np.ndarray:
-    """Least-squares ``L`` (D x n_dof) with ``Δs_i ≈ L Δr_i`` (``ridge`` > 0: a ridge penalty on ``L``)."""
+def fit_interaction_matrix(delta_s: np.ndarray, delta_r: np.ndarray) -> np.ndarray:
+    """Least-squares ``L`` (D x n_dof) with ``Δs_i ≈ L Δr_i`` (the normal equations, solved exactly)."""
     S = check_float_array(delta_s, "delta_s", ndim=2)
     R = check_float_array(delta_r, "delta_r", ndim=2)
     if S.shape[0] != R.shape[0]:
         raise ValueError(f"delta_s has {S.shape[0]} words but delta_r has {R.shape[0]}")
     if S.shape[0] < R.shape[1]:
         raise ValueError(f"need at least {R.shape[1]} words to fit an interaction matrix, got {S.shape[0]}")
-    RtR = R.T @ R + ridge * np.eye(R.shape[1])
+    RtR = R.T @ R
     if np.linalg.matrix_rank(RtR) < R.shape[1]:
         raise ValueError("delta_r does not excite every degree of freedom (rank-deficient)")
     return np.linalg.solve(RtR, R.T @ S).T
@@ -133,7 +138,7 @@ class _JacobianServo(ServoPolicyBase):
                 raise ValueError(f"jacobian columns {J.shape[1]} do not match n_dof {R.shape[1]}")
         else:
             Z = S if P is None else S @ P.T
-            J = fit_interaction_matrix(Z, R, fit.ridge)
+            J = fit_interaction_matrix(Z, R)
         self.jacobian0 = J  # (k, n_dof) in the (projected) working space
         self._dim = (S.shape[1] if S is not None else (P.shape[1] if P is not None else J.shape[0]))
         if isinstance(words, VisualFeedbackDictionary):
@@ -156,7 +161,7 @@ class InteractionMatrixServo(_JacobianServo):
     ``words``: a :class:`VisualFeedbackDictionary` or ``(delta_s, delta_r)``; ``jacobian``: use
     this ``L`` (D x n_dof, or k x n_dof in the projected space) instead of fitting one.
     ``settings``: a :class:`how_policy.settings.InteractionSettings` (or its settings by name: the
-    projection ``n_components``, ``ridge``, the pseudo-inverse's ``damping``, and goal handling); the
+    projection ``n_components``, the pseudo-inverse's ``damping``, and goal handling); the
     robot and goal arguments are :class:`ServoPolicyBase`'s.
     """
 
@@ -168,8 +173,9 @@ class InteractionMatrixServo(_JacobianServo):
         self.interaction_matrix = self.jacobian0
         self._pinv = _damped_pinv(self.jacobian0, self.settings.jacobian.damping)  # (n_dof, k)
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
-                        final: np.ndarray | None = None) -> np.ndarray:
+    def _config_error_estimate(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                               final: np.ndarray | None = None) -> np.ndarray:
+        """``L⁺ P (s - s*)``, the estimate of ``r - r*``."""
         return self.project(errors) @ self._pinv.T
 
 
@@ -194,8 +200,8 @@ class BroydenServo(_JacobianServo):
 
     ``Ĵ`` starts from the least-squares interaction matrix of ``words`` (or ``jacobian``) and is
     corrected each step with rate ``gamma`` from ``Δz = P(s_t - s_{t-1})`` and the displacement
-    commanded at the previous step (``action * max_step``; steps with ``|Δr| < min_step`` are
-    skipped). ``Ĵ`` and the memory are reset where ``episode_start`` is true. ``settings``: a
+    commanded at the previous step (``action * max_step``; steps with ``|Δr| <`` :data:`MIN_CORRECTION_STEP`
+    are skipped). ``Ĵ`` and the memory are reset where ``episode_start`` is true. ``settings``: a
     :class:`how_policy.settings.BroydenSettings` (or its settings by name).
     """
 
@@ -217,14 +223,16 @@ class BroydenServo(_JacobianServo):
         update = self.settings.update
         for b, i in enumerate(env_ids):
             st = self._envs[i]
-            if st.z_prev is not None and float(np.linalg.norm(st.dr_prev)) >= update.min_step:
+            if st.z_prev is not None and float(np.linalg.norm(st.dr_prev)) >= MIN_CORRECTION_STEP:
                 J = self.jacobian0 if st.jacobian is None else st.jacobian
                 st.jacobian = broyden_update(J, z[b] - st.z_prev, st.dr_prev, update.gamma)
                 st.pinv = _damped_pinv(st.jacobian, self.settings.jacobian.damping)
             st.z_now = z[b]
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
-                        final: np.ndarray | None = None) -> np.ndarray:
+    def _config_error_estimate(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                               final: np.ndarray | None = None) -> np.ndarray:
+        """``Ĵ⁺ P (s - s*)`` with each env's current ``Ĵ`` (the initial one where stateless), the estimate of
+        ``r - r*``."""
         z = self.project(errors)
         if env_ids is None:
             return z @ self._pinv0.T

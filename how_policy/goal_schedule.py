@@ -1,12 +1,13 @@
 """One env's progress along a goal list: which goal the servo aims at, when a goal counts as reached,
-and the final approach on the last goal of a sequence.
+and the final approach on the last goal of a sequence; :class:`StepTargets`, the targets of one step.
 
 The goal of a ``"sequence"`` (the paper's f_h2, ``i* = argmin_i (c(m_i) - λ F(s - s_i))``) is read as
 ``i* = argmin_{i remaining} (c_i + |s - s_i| / |s_0 - s_i|)``: the goal's current feature error made
 dimensionless by its error at the episode's first step. Without costs the goals are visited in their
 order. A goal is removed once its relative error falls below ``reach_tol`` or the servo has converged
 on it (:func:`stalled`), and the choice is redone in the same step; the last goal is never left by the
-stall rule, and once it is reached it stays the target.
+stall rule, and once it is reached it stays the target. A goal of a ``"set"`` is chosen by feature error,
+or with ``set_choice_rows`` by the grey levels of the images' top rows (:func:`top_rows_grey`).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 
 from .settings import FinalApproach, GoalSchedule
 
-__all__ = ["GoalProgress", "stalled"]
+__all__ = ["GoalProgress", "StepTargets", "stalled", "top_rows_grey"]
 
 
 def stalled(schedule: GoalSchedule, history: Sequence[float], speeds: Sequence[float]) -> bool:
@@ -111,3 +112,31 @@ class GoalProgress:
     def rose(self, approach: FinalApproach) -> bool:
         """Whether, on the final approach, the relative error rose ``approach_rise`` above its smallest."""
         return approach.approach_rise is not None and self.rel > (1.0 + approach.approach_rise) * self.approach_min
+
+
+def top_rows_grey(images: np.ndarray, share: float | None) -> np.ndarray | None:
+    """``(B, K)`` float32: the grey levels (channel means) of the top ``share`` of the rows of each
+    image of a uint8 batch ``(B, H, W, 3)``, flattened (None when ``share`` is None)."""
+    if share is None:
+        return None
+    rows = max(1, int(round(images.shape[1] * share)))
+    return images[:, :rows].astype(np.float32).mean(axis=-1).reshape(images.shape[0], -1)
+
+
+@dataclass
+class StepTargets:
+    """The goal targets of one servo step and where each env stands on its goals (stage 1 of the servo's
+    step, :meth:`how_policy.servo.ServoPolicyBase._goal_stage`).
+
+    :param goals: ``(B, D)``, the target features ``s*``.
+    :param from_list: the targets come from the goal list (False: the observations' own goal images).
+    :param final: ``(B,)`` bool, the target is a final goal (the last of a sequence; any goal of a single or set).
+    :param last_left: ``(B,)`` bool, the target is the last goal left of a sequence.
+    :param approach: ``(B,)`` bool, on the final approach of the last goal left.
+    """
+
+    goals: np.ndarray
+    from_list: bool
+    final: np.ndarray
+    last_left: np.ndarray
+    approach: np.ndarray

@@ -6,7 +6,10 @@ chromaticity, red above green above blue, which neither the table's beige nor a 
 bottom being the robot's side), triangulated (:func:`triangulate`) and followed:
 ``v = λ (target - r)`` with the target ``reach`` metres past the fingertips along the line from
 each gripper to its hand when both were first seen, ``drop`` metres below them and ``lead``
-seconds ahead along the hands' estimated velocity.
+seconds ahead along the hands' estimated velocity (a running average of their step-to-step velocity,
+each new estimate weighted :data:`VELOCITY_SMOOTHING`); the action by
+:func:`how_policy.shaping.shape_actions` (``"scale"`` saturation: the whole action shrunk until its
+largest component is 1).
 ``r`` is the robot's own configuration (proprioception). Nothing of the person's state is read:
 where the hands are and how fast they move come from the images alone.
 """
@@ -20,9 +23,13 @@ import numpy as np
 
 from .features.base import check_image
 from .settings import MeetingSettings
+from .shaping import shape_actions
 from .validation import check_float_array, check_integer, check_number
 
-__all__ = ["HandMeetingServo", "hand_tips", "skin_mask", "triangulate"]
+__all__ = ["HandMeetingServo", "VELOCITY_SMOOTHING", "hand_tips", "skin_mask", "triangulate"]
+
+# The weight of each new step-to-step estimate of the hands' velocity in its running average.
+VELOCITY_SMOOTHING = 0.5
 
 # The skin's chromaticity: the ranges of (red - blue) and (red - green) over the pixel's sum, and the
 # darkest sum. The upper ends leave out saturated reds (a red cloth, the grippers).
@@ -97,7 +104,15 @@ class HandMeetingServo:
     :meth:`set_cameras` gives the two views' projection matrices before an episode;
     :meth:`predict` takes the observation with ``"configuration"``, the robot's gripper positions.
     While the hands are not found in both views it holds still.
+
+    Capabilities (the contract of :mod:`how_policy.servo`'s module doc): ``needs_cameras`` and
+    ``needs_configuration`` are True, ``needs_background`` and ``needs_scene`` False.
     """
+
+    needs_background: bool = False  # no feature, no background to subtract
+    needs_scene: bool = False  # no set_scene
+    needs_configuration: bool = True  # reads observation["configuration"], the robot's gripper positions
+    needs_cameras: bool = True  # set_cameras(projections) before each episode
 
     def __init__(self, settings: MeetingSettings | None = None, *, views: Sequence[str], max_step: float,
                  control_rate: float, n_hands: int = 2, **values: Any) -> None:
@@ -152,15 +167,12 @@ class HandMeetingServo:
             return np.zeros(3 * self.n_hands, np.float32), None
         if self.hands is not None:
             step_velocity = (hands - self.hands) * self.control_rate
-            self.velocity = (1 - m.smoothing) * self.velocity + m.smoothing * step_velocity
+            self.velocity = (1 - VELOCITY_SMOOTHING) * self.velocity + VELOCITY_SMOOTHING * step_velocity
         self.hands = hands
         if self.direction is None:
             toward = hands - r
             self.direction = toward / np.maximum(np.linalg.norm(toward, axis=1, keepdims=True), 1e-9)
         target = hands + m.reach * self.direction + m.lead * self.velocity
         target[:, 2] -= m.drop
-        step = m.gain * (target - r) / self.control_rate / self.max_step
-        biggest = np.abs(step).max()
-        if biggest > 1.0:
-            step = step / biggest
-        return step.ravel().astype(np.float32), None
+        velocity = m.gain * (target - r)
+        return shape_actions(velocity.ravel(), self.control_rate, self.max_step, "scale"), None

@@ -1,9 +1,11 @@
 """The visual-feedback-dictionary servo (Jia et al. 2018) as an SB3-style policy.
 
 Per step: ``e = s(I) - s*``; sparse-code ``e`` over the dictionary words Δs (Lasso, see
-:mod:`how_policy.sparse`); ``v = -λ Σ_i β_i Δr_i``; env action
-``clip((v / control_rate) / max_step, -1, 1)`` as float32. Goal handling (single / set /
-sequence) and the SB3 ``predict`` interface live in :class:`how_policy.servo.ServoPolicyBase`.
+:mod:`how_policy.sparse`): ``Σ_i β_i Δr_i`` estimates ``r - r*`` (:meth:`DictionaryServoPolicy._config_error_estimate`);
+``v = -λ Σ_i β_i Δr_i``; env action ``(v / control_rate) / max_step`` saturated to ``[-1, 1]`` as float32
+(:func:`how_policy.shaping.shape_actions`; ``saturation``: by default ``"scale"``, the action shrunk until its
+largest component is 1, keeping its direction; ``"clip"`` clips each component). Goal handling (single / set /
+sequence), the step's stages and the SB3 ``predict`` interface live in :class:`how_policy.servo.ServoPolicyBase`.
 """
 
 from __future__ import annotations
@@ -91,8 +93,10 @@ class DictionaryServoPolicy(ServoPolicyBase):
     def feature_dim(self) -> int:
         return self.dictionary.feature_dim
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
-                        final: np.ndarray | None = None) -> np.ndarray:
+    def _config_error_estimate(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                               final: np.ndarray | None = None) -> np.ndarray:
+        """The paper's sparse code: ``Σ_i β_i Δr_i``, the estimate of ``r - r*``, with ``β`` the Lasso code of
+        each error over the dictionary's words (over the goal-local words on a final goal, ``local_demos``)."""
         local = np.zeros(errors.shape[0], bool)
         if self.settings.coding.local_demos is not None and goals is not None:
             local = np.ones(errors.shape[0], bool) if final is None else np.asarray(final, bool)
@@ -134,12 +138,15 @@ class DictionaryServoPolicy(ServoPolicyBase):
             self._local_coders[key] = coder
         return coder
 
-    @property
-    def needs_configuration(self) -> bool:
-        return self.settings.action.keep_separation or self.settings.pose.pose_words is not None
+    def _configuration_reader(self) -> str | None:
+        """``keep_separation`` where it is on, else ``pose_words`` where it is on (the grippers' planar motion
+        comes from the pose error through their configuration), else None."""
+        return super()._configuration_reader() or ("pose_words" if self.settings.pose.pose_words is not None
+                                                    else None)
 
     @property
     def needs_scene(self) -> bool:
+        """Whether each episode needs :meth:`set_scene`: ``pose_words`` is on."""
         return self.settings.pose.pose_words is not None
 
     def set_scene(self, background_image: np.ndarray, table_homography: np.ndarray) -> None:

@@ -5,11 +5,19 @@ Conventions used by every controller in this package:
 * ``r`` is the end-effector configuration (``n_dof`` values, 6 in the cloth envs); a velocity
   ``v`` is in configuration units per second.
 * The env action is a displacement per control step in units of ``max_step``
-  (:func:`how_policy.shaping.velocity_to_action`).
+  (:func:`how_policy.shaping.shape_actions`).
 * Features ``s(I)`` come from a feature object (``feat(image) -> 1-D float32``, ``feat.config()``);
   controllers work on ``e = s - s*``.
 * Settings are data: each servo class takes its :class:`how_policy.settings.ServoSettings` subclass,
   or the same settings by their flat names.
+* Capabilities: every servo class of this package (:class:`ServoPolicyBase` and its subclasses,
+  :class:`how_policy.meeting.HandMeetingServo`) says what its caller must give it, by four bool
+  attributes that are always defined (False where not used), so a caller reads them directly:
+  ``needs_background`` (its feature subtracts a background: call ``servo.feature.set_background(image)``
+  with the scene without the cloth before setting goals, and at every reset whose scene differs),
+  ``needs_scene`` (call ``set_scene(background_image, table_homography)`` at every reset),
+  ``needs_configuration`` (every observation must carry ``"configuration"``, the robot's r) and
+  ``needs_cameras`` (call ``set_cameras(projections)`` before each episode).
 """
 
 from __future__ import annotations
@@ -20,14 +28,14 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .goal_schedule import GoalProgress
+from .goal_schedule import GoalProgress, StepTargets, top_rows_grey
 from .settings import ServoSettings
-from .shaping import cap_actions, keep_distance, velocity_to_action
+from .shaping import shape_actions
 from .validation import check_bool, check_choice, check_float_array, check_image_batch, check_number
 
-__all__ = ["GOAL_MODES", "EpisodeState", "ServoPolicyBase", "top_rows_grey"]
+__all__ = ["SERVO_GOAL_MODES", "EpisodeState", "ServoPolicyBase"]
 
-GOAL_MODES = ("single", "set", "sequence")
+SERVO_GOAL_MODES = ("single", "set", "sequence")  # the goal modes a servo follows (ServoPolicyBase.goal_mode)
 
 
 @dataclass
@@ -49,32 +57,31 @@ class EpisodeState:
     separation: float | None = None
 
 
-def top_rows_grey(images: np.ndarray, share: float | None) -> np.ndarray | None:
-    """``(B, K)`` float32: the grey levels (channel means) of the top ``share`` of the rows of each
-    image of a uint8 batch ``(B, H, W, 3)``, flattened (None when ``share`` is None)."""
-    if share is None:
-        return None
-    rows = max(1, int(round(images.shape[1] * share)))
-    return images[:, :rows].astype(np.float32).mean(axis=-1).reshape(images.shape[0], -1)
-
-
 class ServoPolicyBase:
     """Feature-space servo controller with SB3's ``predict`` interface.
 
-    A subclass implements :meth:`_velocity_batch` (error ``e = s - s*`` -> the estimate of ``r - r*``)
-    and may use :meth:`_before_step`, :meth:`_after_step`, :meth:`_approach_estimate` and its own
-    :class:`EpisodeState` subclass (``state_type``). Each step (:meth:`_step`):
+    A subclass implements :meth:`_config_error_estimate` (errors ``e = s - s*`` -> estimates of ``r - r*``)
+    and may override :meth:`_before_step`, :meth:`_after_step`, :meth:`_approach_estimate`,
+    :meth:`_configuration_reader` and use its own :class:`EpisodeState` subclass (``state_type``). Each
+    step (:meth:`_step`) runs four stages:
 
-    1. the target ``s*`` of each env: the observation's own goal image, else the goal list by the goal
-       mode (``"single"``: its one goal; ``"set"``, the paper's f_h1: the goal with the smallest feature
-       error, or with ``set_choice_rows`` the smallest grey-level difference of the image's top rows,
-       chosen anew every step; ``"sequence"``, f_h2: :class:`how_policy.goal_schedule.GoalProgress`);
-    2. ``v = -gain * estimate(s - s*)``, replaced on the final approach of a sequence's last goal by
-       :meth:`_approach_estimate`;
-    3. holding still once converged (``hold_converged``) or once the error rises on the final approach
-       (``approach_rise``);
-    4. the action (:mod:`how_policy.shaping`): conversion and saturation, the held edge's length
-       (``keep_separation``, from the robot's own configuration), the final approach's speed cap.
+    1. goal targets (:meth:`_goal_stage`): the target ``s*`` of each env, the observation's own goal
+       image, else the goal list by the goal mode (``"single"``: its one goal; ``"set"``, the paper's
+       f_h1: the goal with the smallest feature error, or with ``set_choice_rows`` the smallest
+       grey-level difference of the image's top rows, chosen anew every step; ``"sequence"``, f_h2:
+       :class:`how_policy.goal_schedule.GoalProgress`), and whether it is the final goal, the last goal
+       left and on its final approach;
+    2. estimate (:meth:`_estimate_stage`): the estimate of ``r - r*`` from ``s - s*``, replaced on the
+       final approach by :meth:`_approach_estimate`;
+    3. hold (:meth:`_hold_stage`): ``v = -gain * estimate``, zero once the servo holds still (converged,
+       ``hold_converged``, or the error rose on the final approach, ``approach_rise``); each env's speed
+       is recorded for the stall rule;
+    4. shape (:meth:`_shape_stage`): the action by :func:`how_policy.shaping.shape_actions`: conversion
+       and saturation, the held edge's length (``keep_separation``, from the robot's own
+       configuration), the final approach's speed cap.
+
+    Capabilities (see the module doc): ``needs_background``, ``needs_scene``, ``needs_configuration``,
+    ``needs_cameras``.
 
     ``n_dof``, ``max_step`` (configuration units per step for action 1.0; scalar or per DOF) and
     ``control_rate`` (steps per second) describe the robot; ``goal_mode``, ``goal_images`` and
@@ -100,7 +107,7 @@ class ServoPolicyBase:
         image_size: tuple[int, int] | None = None,
         **values: Any,
     ) -> None:
-        check_choice("goal_mode", goal_mode, GOAL_MODES)
+        check_choice("goal_mode", goal_mode, SERVO_GOAL_MODES)
         self.check_arguments(values)
         self.settings = self.make_settings(settings, values)
         self.settings.check_for(goal_mode, int(n_dof))
@@ -160,22 +167,37 @@ class ServoPolicyBase:
                              f"{type(settings).__name__}")
         return settings.replace(**values) if values else settings
 
-    # ---------------------------------------------------------------- settings
+    # ---------------------------------------------------------------- settings and capabilities
     @property
     def gain(self) -> float:
         """λ in 1/s (``settings.action.gain``)."""
         return self.settings.action.gain
 
+    needs_cameras: bool = False  # a feature servo takes no camera calibration (no set_cameras)
+
+    @property
+    def needs_background(self) -> bool:
+        """Whether the feature subtracts a background (its ``needs_background``): the caller gives it the
+        scene without the cloth, ``servo.feature.set_background(image)``, before setting goals and at
+        every reset whose scene differs. False without a feature."""
+        return bool(getattr(self.feature, "needs_background", False))
+
     @property
     def needs_configuration(self) -> bool:
         """Whether every step needs the robot's configuration (``"configuration"`` in a dict
-        observation, or ``predict_features(..., configuration=...)``)."""
-        return self.settings.action.keep_separation
+        observation, or ``predict_features(..., configuration=...)``): some setting reads it
+        (:meth:`_configuration_reader`)."""
+        return self._configuration_reader() is not None
 
     @property
     def needs_scene(self) -> bool:
-        """Whether each episode needs ``set_scene`` (the background image and the table homography)."""
+        """Whether each episode needs ``set_scene(background_image, table_homography)``; False here."""
         return False
+
+    def _configuration_reader(self) -> str | None:
+        """The name of the setting that reads the robot's configuration (None: none does); here
+        ``keep_separation`` where it is on."""
+        return "keep_separation" if self.settings.action.keep_separation else None
 
     # ---------------------------------------------------------------- abstract / hooks
     @property
@@ -183,9 +205,10 @@ class ServoPolicyBase:
         """Feature dimension expected by the controller (None: any)."""
         return None
 
-    def _velocity_batch(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
-                        final: np.ndarray | None = None) -> np.ndarray:
-        """Estimates of ``r - r*`` ``(B, n_dof)`` for errors ``(B, D)``; ``env_ids`` None: stateless.
+    def _config_error_estimate(self, errors: np.ndarray, env_ids: np.ndarray | None, goals: np.ndarray | None = None,
+                               final: np.ndarray | None = None) -> np.ndarray:
+        """Estimates of the configuration error ``r - r*`` ``(B, n_dof)`` for feature errors ``s - s*``
+        ``(B, D)`` (not velocities: the servo commands ``-gain`` times them); ``env_ids`` None: stateless.
         ``goals`` ``(B, D)``: the goal features the errors are taken to; ``final`` ``(B,)`` bool: the goal
         is a final one (the last of a sequence, any goal of a single or set; None: all final)."""
         raise NotImplementedError
@@ -197,7 +220,7 @@ class ServoPolicyBase:
         return estimate
 
     def _before_step(self, features: np.ndarray, env_ids: np.ndarray, fresh: np.ndarray) -> None:
-        """Called with the current features before the velocity is computed."""
+        """Called with the current features after the goal targets and before the estimate."""
 
     def _after_step(self, features: np.ndarray, actions: np.ndarray, env_ids: np.ndarray) -> None:
         """Called with the returned actions (float32, ``[-1, 1]``)."""
@@ -383,7 +406,7 @@ class ServoPolicyBase:
         if s2.shape != g2.shape:
             raise ValueError(f"features {s.shape} and goal_features {g.shape} do not match")
         self._check_feature_array(s2, "features")
-        v = self.gain * -self._velocity_batch(s2 - g2, None, np.ascontiguousarray(g2))
+        v = self.gain * -self._config_error_estimate(s2 - g2, None, np.ascontiguousarray(g2))
         return v[0] if single else v
 
     def predict_features(
@@ -451,8 +474,8 @@ class ServoPolicyBase:
         """The robot configurations ``(B, n_dof)`` given with an observation, checked (None if not
         given and not needed)."""
         if configuration is None:
-            if self.needs_configuration:
-                what = "keep_separation" if self.settings.action.keep_separation else "pose_words"
+            what = self._configuration_reader()
+            if what is not None:
                 raise ValueError(f"{what} needs the robot's configuration: pass a dict observation with "
                                  f"'configuration' (the grippers' positions, {self.n_dof} values per env) or "
                                  "predict_features(..., configuration=...)")
@@ -467,49 +490,64 @@ class ServoPolicyBase:
     # ---------------------------------------------------------------- the step
     def _step(self, feats: np.ndarray, goals: np.ndarray | None, fresh: np.ndarray,
               config: np.ndarray | None = None, images: np.ndarray | None = None) -> np.ndarray:
-        """One control step of every env: targets, estimate, holding, action (see the class doc);
-        ``images``: the observations the features come from (None: features only)."""
+        """One control step of every env, the four stages of the class doc; ``goals``: the observations' own
+        goal features (None: the goal list), ``fresh``: the envs starting an episode, ``config``: the robots'
+        configurations, ``images``: the observations the features come from (None: features only)."""
+        env_ids = np.arange(feats.shape[0])
+        targets = self._goal_stage(feats, goals, images)
+        self._before_step(feats, env_ids, fresh)
+        estimate = self._estimate_stage(feats - targets.goals, targets, env_ids, config)
+        velocity = self._hold_stage(estimate, targets)
+        act = self._shape_stage(velocity, targets, config)
+        self._after_step(feats, act, env_ids)
+        for st in self._envs[:feats.shape[0]]:
+            st.steps += 1
+        return act
+
+    def _goal_stage(self, feats: np.ndarray, goals: np.ndarray | None, images: np.ndarray | None) -> StepTargets:
+        """Stage 1, goal targets: each env's target ``s*`` (the observations' own goal features
+        ``goals``, else :meth:`_goal_targets` from the goal list, which updates each env's progress) and,
+        on a sequence, whether the target is its last goal, the last goal left and on its final approach
+        (:meth:`how_policy.goal_schedule.GoalProgress.approaching`, once a step on the last goal left)."""
         B = feats.shape[0]
         states = self._envs[:B]
-        env_ids = np.arange(B)
         from_list = goals is None
         if from_list:
             goals = self._goal_targets(feats, images)
         else:
             for st in states:
                 st.progress.active = 0
-        self._before_step(feats, env_ids, fresh)
-        sequence = from_list and self.goal_mode == "sequence"
-        final = np.ones(B, bool)  # aiming at a final goal (the last of a sequence)
-        last_left = np.zeros(B, bool)  # on the last goal left of a sequence
-        approach = np.zeros(B, bool)  # on the final approach
-        if sequence:
+        targets = StepTargets(goals, from_list, np.ones(B, bool), np.zeros(B, bool), np.zeros(B, bool))
+        if from_list and self.goal_mode == "sequence":
             last = self.goal_features.shape[0] - 1
-            final = np.array([st.progress.active == last for st in states])
-            last_left = np.array([st.progress.on_last_goal() for st in states], bool)
-            approach = np.array([last_left[b] and st.progress.approaching(self.settings.approach)
-                                 for b, st in enumerate(states)], bool)
-        errors = feats - goals
-        estimate = self._velocity_batch(errors, env_ids, goals, final)
-        if approach.any():
-            estimate = self._approach_estimate(estimate, errors, goals, approach, config)
-        v = -self.gain * estimate
-        cap = np.ones(B)  # the largest action component allowed
-        if from_list:
-            cap[approach] = self.settings.approach.approach_speed
-            for b, st in enumerate(states):
-                st.holding = st.holding or self._holds(st, last_left[b], approach[b])
+            targets.final = np.array([st.progress.active == last for st in states])
+            targets.last_left = np.array([st.progress.on_last_goal() for st in states], bool)
+            targets.approach = np.array([targets.last_left[b] and st.progress.approaching(self.settings.approach)
+                                         for b, st in enumerate(states)], bool)
+        return targets
+
+    def _estimate_stage(self, errors: np.ndarray, targets: StepTargets, env_ids: np.ndarray,
+                        config: np.ndarray | None) -> np.ndarray:
+        """Stage 2, estimate: the estimates of ``r - r*`` ``(B, n_dof)`` from the feature errors
+        ``s - s*`` (:meth:`_config_error_estimate`), those of the envs on the final approach replaced by
+        :meth:`_approach_estimate`."""
+        estimate = self._config_error_estimate(errors, env_ids, targets.goals, targets.final)
+        if targets.approach.any():
+            estimate = self._approach_estimate(estimate, errors, targets.goals, targets.approach, config)
+        return estimate
+
+    def _hold_stage(self, estimate: np.ndarray, targets: StepTargets) -> np.ndarray:
+        """Stage 3, hold: the velocities ``v = -gain * estimate``; with targets from the goal list, an env
+        starts holding still where :meth:`_holds` says so and then commands zero for the rest of the
+        episode, and each env's speed ``|v|`` is recorded for the stall rule."""
+        velocity = -self.gain * estimate
+        if targets.from_list:
+            for b, st in enumerate(self._envs[:velocity.shape[0]]):
+                st.holding = st.holding or self._holds(st, targets.last_left[b], targets.approach[b])
                 if st.holding:
-                    v[b] = 0.0
-                st.progress.speeds.append(float(np.linalg.norm(v[b])))
-        act = velocity_to_action(v, self.control_rate, self.max_step, self.settings.action.saturation)
-        if self.settings.action.keep_separation:
-            act = self._keep_separation(act, config)
-        act = cap_actions(act, cap)
-        self._after_step(feats, act, env_ids)
-        for st in states:
-            st.steps += 1
-        return act
+                    velocity[b] = 0.0
+                st.progress.speeds.append(float(np.linalg.norm(velocity[b])))
+        return velocity
 
     def _holds(self, st: EpisodeState, last_left: bool, approach: bool) -> bool:
         """Whether an env starts holding still: converged on the last goal left (``hold_converged``) or
@@ -519,16 +557,24 @@ class ServoPolicyBase:
         converged = self.settings.schedule.hold_converged and st.progress.converged(self.settings.schedule)
         return converged or (approach and st.progress.rose(self.settings.approach))
 
-    def _keep_separation(self, act: np.ndarray, config: np.ndarray) -> np.ndarray:
-        """:func:`how_policy.shaping.keep_distance` at each env's first-step separation; envs holding
-        still are left alone."""
-        states = self._envs[:act.shape[0]]
+    def _shape_stage(self, velocity: np.ndarray, targets: StepTargets, config: np.ndarray | None) -> np.ndarray:
+        """Stage 4, shape: the actions for the velocities by :func:`how_policy.shaping.shape_actions`, with
+        ``saturation``, the held edge (``keep_separation``: each env's grippers kept at their first-step
+        distance, :meth:`_held_edge`) and the speed cap (``approach_speed`` on the final approach)."""
+        held_edge = self._held_edge(config) if self.settings.action.keep_separation else None
+        cap = np.where(targets.approach, self.settings.approach.approach_speed, 1.0)
+        return shape_actions(velocity, self.control_rate, self.max_step, self.settings.action.saturation,
+                             held_edge=held_edge, cap=cap)
+
+    def _held_edge(self, config: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(positions, separations, skip)`` for :func:`how_policy.shaping.keep_distance`: the grippers now,
+        each env's distance at its first step (recorded then) and the envs holding still (left alone)."""
+        states = self._envs[:config.shape[0]]
         for b, st in enumerate(states):
             if st.separation is None:
                 p = config[b].reshape(2, 3)
                 st.separation = float(np.linalg.norm(p[0] - p[1]))
-        separations = np.array([st.separation for st in states])
-        return keep_distance(act, config, separations, self.max_step, np.array([st.holding for st in states]))
+        return config, np.array([st.separation for st in states]), np.array([st.holding for st in states])
 
     def displacement(self, actions: np.ndarray) -> np.ndarray:
         """The displacement (configuration units) an env executes for ``actions``."""

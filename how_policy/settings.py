@@ -254,7 +254,6 @@ class JacobianFit(_Group):
 
     n_components: int | None = setting(None, "work in the top this many principal directions of the words "
                                               "(None: the full feature space)", _integer(1, optional=True))
-    ridge: float = setting(0.0, "ridge penalty of the least-squares fit", _number(0.0))
     damping: float = setting(0.0, "relative Levenberg damping of the pseudo-inverse (0: plain pseudo-inverse)",
                              _number(0.0))
 
@@ -264,8 +263,6 @@ class BroydenUpdate(_Group):
     """The Broyden servo's online correction of its Jacobian."""
 
     gamma: float = setting(0.5, "the rate of each Broyden correction", _number(0.0, 1.0, low_open=True))
-    min_step: float = setting(1e-9, "steps whose commanded displacement is shorter than this (metres) are not "
-                                    "used for a correction", _number(0.0))
 
 
 @dataclass(frozen=True)
@@ -279,8 +276,6 @@ class Meeting(_Group):
     drop: float = setting(0.007, "the target lies this far (metres) below the fingertips", _number())
     lead: float = setting(0.0, "seconds of the hands' estimated velocity added to the target (anticipates the "
                                "person's pace; 0: off)", _number(0.0))
-    smoothing: float = setting(0.5, "the weight of each new velocity estimate in its running average",
-                               _number(0.0, 1.0, low_open=True))
 
 
 class SettingGroups:

@@ -2,13 +2,16 @@
 
 The env action is a displacement per control step in units of ``max_step``:
 ``action = (v / control_rate) / max_step``, saturated to ``[-1, 1]`` and returned as float32.
+:func:`shape_actions` is the one step every servo of this package turns its velocities into actions
+with (the feature servos of :mod:`how_policy.servo` and :class:`how_policy.meeting.HandMeetingServo`);
+the other functions are its parts.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cap_actions", "keep_distance", "velocity_to_action"]
+__all__ = ["cap_actions", "keep_distance", "shape_actions", "velocity_to_action"]
 
 
 def velocity_to_action(
@@ -64,3 +67,26 @@ def cap_actions(actions: np.ndarray, cap: np.ndarray) -> np.ndarray:
         return actions
     peak = np.max(np.abs(actions), axis=1)
     return (actions * np.minimum(1.0, cap / np.maximum(peak, 1e-30))[:, None]).astype(np.float32)
+
+
+def shape_actions(
+    velocity: np.ndarray,
+    control_rate: float,
+    max_step: float | np.ndarray,
+    saturation: str,
+    *,
+    held_edge: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    cap: np.ndarray | None = None,
+) -> np.ndarray:
+    """The env actions (float32, ``[-1, 1]``) for velocities ``(..., n_dof)`` in units/s, in three steps:
+    :func:`velocity_to_action` (conversion and ``saturation``); with ``held_edge`` = ``(positions,
+    separations, skip)``, :func:`keep_distance` (two 3-D grippers kept at ``separations``, batches
+    ``(B, 6)`` only); with ``cap`` ``(B,)``, :func:`cap_actions` (each action's largest component at
+    most ``cap[b]``)."""
+    actions = velocity_to_action(velocity, control_rate, max_step, saturation)
+    if held_edge is not None:
+        positions, separations, skip = held_edge
+        actions = keep_distance(actions, positions, separations, max_step, skip)
+    if cap is not None:
+        actions = cap_actions(actions, cap)
+    return actions

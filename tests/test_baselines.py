@@ -41,7 +41,7 @@ def cosines(ctrl, A, rng, n=12):
 
 def test_interaction_matrix_servo_recovers_direction():
     rng, A, ds, dr = linear_words(0)
-    L = fit_interaction_matrix(ds, dr, 0.0)
+    L = fit_interaction_matrix(ds, dr)
     assert np.linalg.norm(L - A) < 0.05 * np.linalg.norm(A)
     full = InteractionMatrixServo((ds, dr), None, gain=1.0)
     assert np.mean(cosines(full, A, rng)) >= 0.95
@@ -78,6 +78,19 @@ def test_interaction_matrix_servo_from_a_dictionary_and_bad_input():
         InteractionMatrixServo((np.ones((10, 5)), np.c_[np.ones((10, 1)), np.zeros((10, 5))]))
     with pytest.raises(ValueError, match="dimension"):
         servo.predict_features(np.zeros(81, np.float32), np.zeros(81, np.float32))
+    with pytest.raises(ValueError, match="InteractionMatrixServo takes no argument 'ridge'"):
+        InteractionMatrixServo(vfd, None, ridge=0.1)  # the fit is plain least squares
+    with pytest.raises(ValueError, match="BroydenServo takes no argument 'min_step'"):
+        BroydenServo(vfd, None, min_step=1e-6)  # a constant, MIN_CORRECTION_STEP
+
+
+def test_the_classical_servos_state_their_capabilities():
+    rng, A, ds, dr = linear_words(5)
+    for cls in (InteractionMatrixServo, BroydenServo):
+        plain = cls((ds, dr), None)
+        assert (plain.needs_background, plain.needs_scene, plain.needs_configuration, plain.needs_cameras) == \
+            (False, False, False, False)
+        assert cls((ds, dr), None, keep_separation=True).needs_configuration
 
 
 def test_broyden_update_reduces_jacobian_error():

@@ -68,6 +68,32 @@ def test_the_servo_steps_toward_the_hands_past_them_by_reach(monkeypatch) -> Non
     assert action.dtype == np.float32
 
 
+def test_the_servo_states_its_capabilities_and_has_no_smoothing_setting() -> None:
+    servo = HandMeetingServo(views=("a", "b"), max_step=0.02, control_rate=10.0)
+    assert (servo.needs_background, servo.needs_scene, servo.needs_configuration, servo.needs_cameras) == \
+        (False, False, True, True)
+    assert HandMeetingServo.needs_cameras is True  # class attributes: known before a servo is built
+    with pytest.raises(ValueError, match="has no setting 'smoothing'"):
+        HandMeetingServo(views=("a", "b"), max_step=0.02, control_rate=10.0, smoothing=0.3)
+
+
+def test_a_lead_follows_the_hands_smoothed_velocity(monkeypatch) -> None:
+    from how_policy.meeting import VELOCITY_SMOOTHING
+
+    servo = HandMeetingServo(views=("a", "b"), max_step=0.02, control_rate=10.0, gain=1.0, reach=0.0, drop=0.0,
+                             lead=0.5)
+    servo.set_cameras([np.eye(3, 4), np.eye(3, 4)])
+    hands = [np.array([[-0.2, 0.1, 0.3], [0.2, 0.1, 0.3]])]
+    monkeypatch.setattr(servo, "locate_hands", lambda obs: hands[0])
+    r = np.array([-0.2, 0.0, 0.3, 0.2, 0.0, 0.3])
+    servo.predict({"a": None, "b": None, "configuration": r}, episode_start=np.array([True]))
+    hands[0] = hands[0] + [0.0, 0.001, 0.0]  # 1 mm a step: 0.01 m/s
+    action, _ = servo.predict({"a": None, "b": None, "configuration": r})
+    np.testing.assert_allclose(servo.velocity, [[0, VELOCITY_SMOOTHING * 0.01, 0]] * 2, atol=1e-12)
+    # v = gain (hands + lead * velocity - r): 0.101 + 0.5 * 0.005 = 0.1035 m/s along y, 0.5175 of a step
+    np.testing.assert_allclose(action.reshape(2, 3)[:, 1], [0.5175, 0.5175], rtol=1e-6)
+
+
 def test_the_servo_holds_still_without_hands_and_names_bad_input() -> None:
     servo = HandMeetingServo(views=("a", "b"), max_step=0.02, control_rate=10.0)
     with pytest.raises(ValueError, match="set_cameras"):

@@ -142,6 +142,44 @@ def test_action_units_and_saturation():
     assert np.all(np.abs(c) <= 1.0) and np.sum(np.abs(c) == 1.0) >= 2
 
 
+def test_saturation_clip_clips_each_component_where_scale_keeps_the_direction():
+    rng, A, vfd = linear_problem(1)
+    r = np.array([0.3, -0.2, 0.05, 0.01, -0.4, 0.0])  # far from the goal r* = 0: a saturated action
+    s, goal = (A @ r).astype(np.float32), np.zeros(A.shape[0], np.float32)
+    kw = dict(gain=1.0, max_step=0.015, control_rate=10.0)
+    scale = DictionaryServoPolicy(vfd, None, **kw)
+    clip = DictionaryServoPolicy(vfd, None, saturation="clip", **kw)
+    raw = scale.velocity(s, goal) / 10.0 / 0.015  # the action before saturation
+    assert np.sum(np.abs(raw) > 1.0) >= 2 and np.sum(np.abs(raw) < 1.0) >= 2
+    a_scale, a_clip = scale.predict_features(s, goal), clip.predict_features(s, goal)
+    np.testing.assert_allclose(a_scale, raw / np.abs(raw).max(), rtol=1e-5, atol=1e-6)  # shrunk as a whole
+    np.testing.assert_allclose(a_clip, np.clip(raw, -1.0, 1.0), rtol=1e-5, atol=1e-6)  # each component alone
+    big = np.abs(raw) > 1.0
+    np.testing.assert_array_equal(np.abs(a_clip[big]), 1.0)
+    assert np.all(np.abs(a_clip[~big]) > np.abs(a_scale[~big]))  # clip leaves the small components as they were
+    cos = a_clip @ raw / np.linalg.norm(a_clip) / np.linalg.norm(raw)
+    assert cos < 0.99 < a_scale @ raw / np.linalg.norm(a_scale) / np.linalg.norm(raw)
+
+
+def test_every_servo_states_its_capabilities(feat, vfd):
+    class BackgroundFeature(ProjFeature):
+        needs_background = True  # as a background-subtraction feature says
+
+    plain = DictionaryServoPolicy(vfd, feat)
+    assert (plain.needs_background, plain.needs_scene, plain.needs_configuration, plain.needs_cameras) == \
+        (False, False, False, False)
+    assert DictionaryServoPolicy(vfd, None).needs_background is False  # no feature
+    assert DictionaryServoPolicy(vfd, BackgroundFeature()).needs_background is True
+    kept = DictionaryServoPolicy(vfd, feat, keep_separation=True)
+    assert kept.needs_configuration and not kept.needs_scene
+    posed = DictionaryServoPolicy(vfd, feat, goal_mode="sequence", approach_error=0.6, pose_words=10)
+    assert posed.needs_configuration and posed.needs_scene and not posed.needs_background
+    with pytest.raises(ValueError, match="pose_words needs the robot's configuration"):
+        posed._configuration(None, 1)
+    with pytest.raises(ValueError, match="keep_separation needs the robot's configuration"):
+        kept._configuration(None, 1)
+
+
 def test_bad_inputs_raise_clear_errors():
     rng, A, vfd = linear_problem(2)
     pol = DictionaryServoPolicy(vfd, None)

@@ -148,3 +148,22 @@ def test_the_final_approach_moves_the_grippers_by_the_pose_words_estimate(featur
         DictionaryServoPolicy(vfd, feature, pose_words=60, pose_turn=2.0, **kw)
     with pytest.raises(ValueError, match="table_homography is singular"):
         pol.set_scene(BACKGROUND, np.zeros((3, 3)))
+
+
+def test_pose_shift_bounds_the_shifts_the_pose_words_estimate(feature):
+    """The pose words span shifts within ±pose_shift: a 3 cm shift is estimated near 3 cm by the default
+    words (±6 cm) and as no more than about their span by words within ±5 mm."""
+    vfd = _servo_dictionary(feature)
+    kw = dict(gain=4.0, goal_mode="sequence", approach_error=0.9, approach_speed=1.0, approach_rise=None,
+              max_step=0.02, control_rate=10.0)
+    at = np.array([[0.0 - 0.2 + 0.03, 0.15, 0.02], [0.2 + 0.03, 0.15, 0.02]]).ravel()  # the cloth 3 cm right
+    shift_x = {}
+    for pose_shift in (0.06, 0.005):
+        pol = DictionaryServoPolicy(vfd, feature, pose_words=60, pose_shift=pose_shift, **kw)
+        pol.set_goals([scene(0.0, 0.0)[0]])
+        pol.set_scene(BACKGROUND, HOMOGRAPHY)
+        pol.predict({"image": scene(0.08, 0.0)[0], "configuration": at}, episode_start=np.array([True]))
+        act = pol.predict({"image": scene(0.03, 0.0)[0], "configuration": at})[0].reshape(2, 3)
+        shift_x[pose_shift] = -act[:, 0] * 0.02 * 10.0 / 4.0  # the estimated shift: action * max_step * rate / gain
+    assert np.all((0.02 < shift_x[0.06]) & (shift_x[0.06] < 0.04)), shift_x
+    assert np.all((0.0 < shift_x[0.005]) & (shift_x[0.005] < 0.01)), shift_x

@@ -179,4 +179,4 @@ def test_a_sweep_config_checks_each_tasks_settings_when_it_is_read() -> None:
                                          r"number in \(0, 1\], got 0"):
         sweep.parse_config(config)
     config["methods"][0]["params"] = {"stall_speed": {"ClothFold-v0": 1.0, "ClothPlace-v0": 0.5}}
-    assert sweep.parse_config(config).methods[0].params["stall_speed"]["ClothPlace-v0"] == 0.5
+    assert sweep.parse_config(config).methods[0].on["ClothPlace-v0"].params["stall_speed"] == 0.5
