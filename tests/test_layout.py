@@ -9,7 +9,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 LIBRARIES = ("cloth_envs", "how_policy", "cloth_eval")
 TOOLS = ("benchmarks", "scripts")
-MAX_LINES = 700
+MAX_LINES = 600
 # Modules still over MAX_LINES; the test fails when one of them shrinks under it or another grows over.
 OVERSIZE: set[str] = set()
 

@@ -152,8 +152,8 @@ def test_offline_direction_protocols_and_baselines(data):
     text = offline.format_tables(rows)
     assert text.index("Protocol `pairs`") < text.index("Protocol `final`") and "paper" in text
     with pytest.raises(ValueError, match="overlap"):
-        offline.run([str(data["train"])], [str(data["train"])], ["hog"], build=DictionarySettings(n_pairs=50, n_words=5),
-                    progress=False)
+        offline.run([str(data["train"])], [str(data["train"])], ["hog"],
+                    build=DictionarySettings(n_pairs=50, n_words=5), progress=False)
 
 
 def test_offline_baselines_on_synthetic_queries():

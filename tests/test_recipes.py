@@ -70,7 +70,7 @@ def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_p
         recipes.method_entry("best", ["ClothHumanFold-v0", "ClothFold-v0"])
     with pytest.raises(ValueError, match=r"recipe must be one of \['best', 'paper'\], got 'fastest'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": [{"recipe": "fastest"}]})
-    with pytest.raises(ValueError, match=r"methods\[0\]: unknown key\(s\) \['env'\]"):
+    with pytest.raises(ValueError, match=r"methods\[0\]: unknown key 'env' \(allowed: \['recipe'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "env": {"camera": "top"}}]})
 
@@ -80,7 +80,7 @@ def test_a_recipe_entry_over_tasks_of_different_methods_runs_each_tasks_own(tmp_
             "methods": [{"recipe": "best"}, {"method": "expert"}]}
     config = sweep.parse_config(data)
     parts = [m for m in config.methods if m.label == "best"]
-    assert sorted((m.method, m.tasks) for m in parts) == [("how", ("ClothFold-v0", "ClothHumanStretch-v0")),
+    assert sorted((m.method, tuple(m.on)) for m in parts) == [("how", ("ClothFold-v0", "ClothHumanStretch-v0")),
                                                          ("meet", ("ClothHumanFold-v0",))]
     cells = _cells(data, tmp_path)
     assert {(t, c.method) for (t, label), c in cells.items() if label == "best"} == {
@@ -88,7 +88,7 @@ def test_a_recipe_entry_over_tasks_of_different_methods_runs_each_tasks_own(tmp_
     alone = _cells({**data, "tasks": ["ClothFold-v0"]}, tmp_path)  # the same cell as in a one-task sweep
     assert alone[("ClothFold-v0", "best")].config_hash == cells[("ClothFold-v0", "best")].config_hash
     assert "x 2 method(s) x" in sweep.make_plan(config, tmp_path).describe()
-    with pytest.raises(ValueError, match="method labels must be unique"):
+    with pytest.raises(ValueError, match="labels must be unique"):
         sweep.parse_config({**data, "methods": [{"recipe": "best"}, {"method": "expert", "name": "best"}]})
 
 
@@ -97,7 +97,7 @@ def test_the_human_fold_recipe_is_the_hand_meeting_servo_without_a_dictionary(tm
                   tmp_path)[("ClothHumanFold-v0", "best")]
     assert cell.job["method"] == "meet" and cell.dictionary is None
     assert cell.job["env_kwargs"]["cameras"] == ("main", "top") and cell.job["env_kwargs"]["obs_mode"] == "rgb"
-    with pytest.raises(ValueError, match=r"only the servo methods .* use a dictionary, not 'meet'"):
+    with pytest.raises(ValueError, match=r"only the methods \['how', 'interaction', 'broyden'\] build a dictionary, not 'meet'"):
         sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "dictionary": {"n_words": 50}}]})
 

@@ -55,7 +55,7 @@ def _declarations(path: Path) -> list[tuple[str, str]]:
 
 
 def test_a_sweep_setting_is_declared_only_in_cloth_eval_settings() -> None:
-    assert ROOT / "cloth_eval" / "sweep" / "config.py" in SCANNED and ROOT / "scripts" / "build_dictionary.py" in SCANNED
+    assert {ROOT / "cloth_eval" / "sweep" / "config.py", ROOT / "scripts" / "build_dictionary.py"} <= set(SCANNED)
     names = {f.name for cls in (DictionarySettings, Condition) for f in settings.declarations(cls)}
     assert DISTINCT <= names
     found = [d for path in SCANNED for d in _declarations(path) if d not in ALLOWED]
