@@ -288,7 +288,7 @@ def test_disturbance_axes_are_sweep_conditions_of_the_human_tasks() -> None:
     condition = config.conditions[0]
     assert condition.env_kwargs() == {"human_tug": 2.0, "human_pause": 0.5}
     assert condition.applies_to("ClothHumanShirt-v0") and not condition.applies_to("ClothFold-v0")
-    with pytest.raises(ValueError, match=r"conditions\[0\]\.human_switch: got 2; expected a number in \[0, 1\]"):
+    with pytest.raises(ValueError, match=r"conditions\[0\]\.human_switch must lie in \[0\.0, 1\.0\], got 2"):
         sweep.parse_config({**{"name": "t", "tasks": ["ClothHumanShirt-v0"], "seeds": "2000",
                                "methods": [{"method": "zero"}]}, "conditions": [{"human_switch": 2}]})
 

@@ -427,13 +427,14 @@ def test_a_method_camera_and_dictionary_may_be_per_task(tmp_path):
     assert cells[("ClothPlace-v0", "expert")].job["env_kwargs"]["camera"] == "wide"
     assert cells[("ClothPlace-v0", "expert")].dictionary is None
     bad = {**cfg, "methods": [{"method": "how", "camera": {"ClothPlace-v0": "side", "default": None}}]}
-    with pytest.raises(ValueError, match=r"methods\[0\]\.camera: got 'side'"):
+    with pytest.raises(ValueError, match=r"methods\[0\]\.camera must be one of \['main', 'wide', 'top'\], got 'side'"):
         sweep.parse_config(bad)
     missing = {**cfg, "methods": [{"method": "how", "dictionary": {"ClothPlace-v0": {"n_words": 9}}}]}
-    with pytest.raises(ValueError, match=r"methods\[0\]\.dictionary.*no value for task\(s\) \['ClothFold-v0'\]"):
+    with pytest.raises(ValueError, match=r"methods\[0\]\.dictionary: per-task values lack \['ClothFold-v0'\]"):
         sweep.parse_config(missing)
     wrong = {**cfg, "methods": [{"method": "how", "dictionary": {"ClothPlace-v0": {"n_word": 9}, "default": {}}}]}
-    with pytest.raises(ValueError, match=r"methods\[0\]\.dictionary\.ClothPlace-v0"):
+    with pytest.raises(ValueError, match=r"methods\[0\]\.dictionary\.ClothPlace-v0: unknown key 'n_word'; did you mean "
+                                         r"'n_words'\?"):
         sweep.parse_config(wrong)
 
 
@@ -451,7 +452,7 @@ def test_a_method_env_section_reaches_its_envs_only(tmp_path):
     carried, plain = cells[("ClothPlace-v0", "carried")], cells[("ClothPlace-v0", "plain")]
     assert carried.dictionary.key == plain.dictionary.key and carried.config_hash != plain.config_hash
     bad = {**cfg, "methods": [{"method": "how", "env": {"ClothPlace-v0": {"intermediate_goals": ["carried"]}}}]}
-    with pytest.raises(ValueError, match=r"methods\[0\]\.env: .*no value for task\(s\) \['ClothFold-v0'\]"):
+    with pytest.raises(ValueError, match=r"methods\[0\]\.env: per-task values lack \['ClothFold-v0'\]"):
         sweep.parse_config(bad)
 
 

@@ -228,10 +228,10 @@ def success_strips(plan: Any, rows: Sequence[Mapping[str, Any]], out: str | os.P
             again = run_row({"cell": dict(cell.job), "seed": int(row["seed"]), "strip": str(draft)})
             # Not bit for bit: the HOW feature's fast path varies slightly between calls, and the
             # actions with it.
-            if not np.isclose(again["return"], row["return"], rtol=1e-5, atol=1e-6) or not again["is_success"]:
+            if not np.isclose(again.return_, row["return"], rtol=1e-5, atol=1e-6) or not again.is_success:
                 draft.unlink()
                 raise RuntimeError(f"{task} / {label} / {row['condition']} seed {row['seed']}: the rerun gave return "
-                                   f"{again['return']} (success {again['is_success']}), the row {row['return']}")
+                                   f"{again.return_} (success {again.is_success}), the row {row['return']}")
             os.replace(draft, path)
             written.append(path)
     return written
