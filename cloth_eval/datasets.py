@@ -248,10 +248,6 @@ def attach_goal_images(trajs: Sequence[Trajectory], meta: dict) -> None:
         env.close()
 
 
-def split_seeds(trajs: Sequence[Trajectory]) -> set[int]:
-    return {t.seed for t in trajs}
-
-
 # --------------------------------------------------------------------------------------------
 # collection
 # --------------------------------------------------------------------------------------------
