@@ -181,10 +181,6 @@ class DictionarySettings(_Checked):
         """The env kwargs of the demonstrations beyond the material (only those set)."""
         return {k: getattr(self, k) for k in ("randomize_visuals", "camera") if getattr(self, k) not in (None, False)}
 
-    def build_kwargs(self) -> dict[str, Any]:
-        """The ``build`` stage's settings by name (:func:`cloth_eval.dictionaries.build_from_trajectories`)."""
-        return {s.name: getattr(self, s.name) for s in declarations(type(self)) if s.metadata.get("stage") == "build"}
-
 
 @dataclass(frozen=True)
 class Condition(_Checked):
@@ -193,19 +189,24 @@ class Condition(_Checked):
 
     name: str = field(default="default", metadata={"meaning": "the condition's name in the tables (default: its "
                                                               "settings, e.g. 'material=towel')"})
-    material: str | None = setting(None, "the cloth's material preset", _optional(_choice(_materials)))
-    randomize_visuals: bool | None = setting(None, "cloth colour, light and camera jitter drawn per seed",
-                                             _optional(_FLAG))
-    randomize_physics: bool | None = setting(None, "the cloth's physics drawn per seed", _optional(_FLAG))
-    human_speed: float | None = setting(None, "the person's speed factor", _optional(_POSITIVE), human=True)
-    human_amplitude: float | None = setting(None, "the person's motion amplitude factor", _optional(_POSITIVE),
-                                            human=True)
-    human_tug: float | None = setting(None, "the person's tug factor", _optional(_POSITIVE), human=True)
-    human_pause: float | None = setting(None, "the probability that the person pauses", _optional(_SHARE),
-                                        human=True)
-    human_switch: float | None = setting(None, "the probability that the person switches motion",
+    material: str | None = setting(None, "the env's material: a preset of cloth_envs.MATERIALS",
+                                   _optional(_choice(_materials)))
+    randomize_visuals: bool | None = setting(None, "the env's randomize_visuals: cloth colour, light direction and "
+                                             "camera position drawn per episode", _optional(_FLAG))
+    randomize_physics: bool | None = setting(None, "the env's randomize_physics: stiffness, damping, mass and "
+                                             "friction drawn per episode", _optional(_FLAG))
+    human_speed: float | None = setting(None, "the scripted person's pace, a multiplier (2: twice as fast)",
+                                        _optional(_POSITIVE), human=True)
+    human_amplitude: float | None = setting(None, "how far the scripted person moves, a multiplier of their drawn "
+                                            "amplitude", _optional(_POSITIVE), human=True)
+    human_tug: float | None = setting(None, "how hard the scripted person pulls, a multiplier of their hands' motion "
+                                      "toward themselves", _optional(_POSITIVE), human=True)
+    human_pause: float | None = setting(None, "the chance that the scripted person pauses before each move",
+                                        _optional(_SHARE), human=True)
+    human_switch: float | None = setting(None, "the chance that the scripted person changes their mind part-way",
                                          _optional(_SHARE), human=True)
-    human_hand_size: float | None = setting(None, "the person's hand size factor", _optional(_POSITIVE), human=True)
+    human_hand_size: float | None = setting(None, "the size of the person's hands, a multiple of the default hand's "
+                                            "(visual only)", _optional(_POSITIVE), human=True)
 
     def env_kwargs(self) -> dict[str, Any]:
         """The env kwargs of the condition (only those set)."""

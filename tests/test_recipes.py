@@ -97,7 +97,8 @@ def test_the_human_fold_recipe_is_the_hand_meeting_servo_without_a_dictionary(tm
                   tmp_path)[("ClothHumanFold-v0", "best")]
     assert cell.job["method"] == "meet" and cell.dictionary is None
     assert cell.job["env_kwargs"]["cameras"] == ("main", "top") and cell.job["env_kwargs"]["obs_mode"] == "rgb"
-    with pytest.raises(ValueError, match=r"only the methods \['how', 'interaction', 'broyden'\] build a dictionary, not 'meet'"):
+    with pytest.raises(ValueError, match=r"only the methods \['how', 'interaction', 'broyden'\] build a "
+                                         r"dictionary, not 'meet'"):
         sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "dictionary": {"n_words": 50}}]})
 
