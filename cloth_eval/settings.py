@@ -17,11 +17,11 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from cloth_envs.validation import (check_bool, check_choice, check_int, check_interval, check_keys, check_positive,
-                                  check_real)
+from cloth_envs.validation import (check_bool, check_choice, check_int, check_interval, check_keys, check_nonnegative,
+                                  check_positive)
 
-__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_per_task",
-           "declarations", "from_mapping", "is_per_task", "per_task", "reference_table"]
+__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_per_task", "declarations",
+           "from_arguments", "from_mapping", "is_per_task", "per_task", "reference_table", "setting"]
 
 
 @dataclass(frozen=True)
@@ -54,17 +54,8 @@ def _integer(low: int) -> Rule:
     return Rule(f"an integer >= {low}", lambda name, v: check_int(name, v, minimum=low), int)
 
 
-def _number(low: float) -> Rule:
-    def check(name: str, value: Any) -> float:
-        out = check_real(name, value)
-        if out < low:
-            raise ValueError(f"{name} must be >= {low:g}, got {value!r}")
-        return out
-
-    return Rule(f"a number >= {low:g}", check, float)
-
-
 _POSITIVE = Rule("a number > 0", check_positive, float)
+_NONNEGATIVE = Rule("a number >= 0", check_nonnegative, float)
 _SHARE = Rule("a number in [0, 1]", lambda name, v: check_interval(name, v, 0.0, 1.0), float)
 _FLAG = Rule("true or false", check_bool)
 
@@ -150,7 +141,7 @@ class DictionarySettings(_Checked):
     max_steps: int | None = setting(None, "the demonstrations' episode length (null: the task's)",
                                     _optional(_integer(1)), stage="demonstrations")
     noise: float = setting(0.02, "the std (metres per gripper coordinate) of the smooth offset on the expert's path "
-                           "(cloth_eval.datasets.CollectionPolicy; 0: the clean expert)", _number(0.0),
+                           "(cloth_eval.datasets.CollectionPolicy; 0: the clean expert)", _NONNEGATIVE,
                            stage="demonstrations")
     materials: tuple[str, ...] = setting((), "record the seeds once per material preset and build from all of "
                                          "them (empty: the task's own material)",
