@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import replace
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Mapping
 
 import gymnasium as gym
 import numpy as np
@@ -92,7 +92,8 @@ class ClothEnv(gym.Env, EzPickle):
     :param render_size: (height, width) of :meth:`render` frames.
     :param cloth_count: vertices per side of the square cloth (default 12: 144 vertices).
     :param cloth_size: side of the square cloth, metres.
-    :param material: a preset name (``"stretchable"``, ``"unstretchable"``, ``"towel"``) or a Material.
+    :param material: a preset name (``"stretchable"``, ``"unstretchable"``, ``"towel"``), a Material, or a
+        mapping of a Material's fields (``{"young": 3e4, "thickness": 2e-3}``, the others at their defaults).
     :param randomize_physics: draw stiffness, damping, mass and friction per episode.
     :param physics_ranges: the ranges for ``randomize_physics`` (default :class:`Randomization`).
     :param randomize_visuals: vary cloth colour, light direction and camera position per episode.
@@ -139,7 +140,7 @@ class ClothEnv(gym.Env, EzPickle):
         render_size: tuple[int, int] = (480, 640),
         cloth_count: int = 12,
         cloth_size: float = 0.4,
-        material: str | Material | None = None,
+        material: str | Material | Mapping[str, float] | None = None,
         randomize_physics: bool = False,
         physics_ranges: Randomization | None = None,
         randomize_visuals: bool = False,

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from cloth_envs.validation import check_interval, check_nonnegative, check_positive, check_range
+from cloth_envs.validation import check_interval, check_keys, check_nonnegative, check_positive, check_range
 
 
 @dataclass(frozen=True)
@@ -82,12 +84,20 @@ class Randomization:
         )
 
 
-def get_material(material: str | Material) -> Material:
-    """A preset by name, or the given Material unchanged."""
+def get_material(material: str | Material | Mapping[str, float]) -> Material:
+    """A preset by name, the given Material unchanged, or a Material from a mapping of its fields
+    (``{"young": 3e4, "thickness": 2e-3}``; the others at their defaults)."""
     if isinstance(material, Material):
         return material
+    if isinstance(material, Mapping):
+        fields = [f.name for f in dataclasses.fields(Material)]
+        check_keys("material", material, fields)
+        if "young" not in material:
+            raise ValueError(f"material as a mapping of Material fields needs 'young' (Pa), got {dict(material)!r}")
+        return Material(**material)
     if not isinstance(material, str):
-        raise TypeError(f"material must be a preset name {sorted(MATERIALS)} or a Material, got {material!r} "
+        raise TypeError(f"material must be a preset name {sorted(MATERIALS)}, a Material or a mapping of its fields "
+                        f"{[f.name for f in dataclasses.fields(Material)]}, got {material!r} "
                         f"({type(material).__name__})")
     if material not in MATERIALS:
         raise ValueError(f"unknown material {material!r}; presets: {sorted(MATERIALS)}")

@@ -86,6 +86,20 @@ def _cameras() -> tuple[str, ...]:
     return tuple(CAMERAS)
 
 
+def _check_material(name: str, value: Any) -> str | dict[str, float]:
+    """A preset name, or a mapping of :class:`cloth_envs.Material`'s fields as the full Material's fields."""
+    from collections.abc import Mapping
+
+    from cloth_envs.materials import get_material
+
+    if isinstance(value, Mapping):
+        try:
+            return get_material(value).as_dict()
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{name}: {exc}") from None
+    return check_choice(name, value, _materials())
+
+
 def _check_presets(name: str, value: Any) -> tuple[str, ...]:
     if isinstance(value, str) or not isinstance(value, Iterable):
         raise TypeError(f"{name} must be a list of material presets, got {value!r}")
@@ -180,8 +194,11 @@ class Condition(_Checked):
 
     name: str = field(default="default", metadata={"meaning": "the condition's name in the tables (default: its "
                                                               "settings, e.g. 'material=towel')"})
-    material: str | None = setting(None, "the env's material: a preset of cloth_envs.MATERIALS",
-                                   _optional(_choice(_materials)))
+    material: str | dict[str, float] | None = setting(
+        None, "the env's material: a preset of cloth_envs.MATERIALS or a mapping of cloth_envs.Material's fields "
+        "({young: 3.0e4, thickness: 0.002}; the others at their defaults)",
+        _optional(Rule("a preset (" + ", ".join(repr(m) for m in _materials()) + ") or a mapping of Material fields",
+                       _check_material)))
     randomize_visuals: bool | None = setting(None, "the env's randomize_visuals: cloth colour, light direction and "
                                              "camera position drawn per episode", _optional(_FLAG))
     randomize_physics: bool | None = setting(None, "the env's randomize_physics: stiffness, damping, mass and "

@@ -81,6 +81,8 @@ def tiny(tmp_path_factory):
     ({"dictionary": {"camera": "wide"}}, r"dictionary: unknown key 'camera'"),
     ({"methods": [{"method": "expert", "env": {"intermediate_goal": ["carried"]}}]},
      r"methods\[0\]\.env\.intermediate_goal: .*ClothFold-v0 takes no env argument 'intermediate_goal'"),
+    ({"methods": [{"method": "expert", "env": {"frame_skp": 3}}]},
+     r"methods\[0\]\.env\.frame_skp: ClothFold-v0 takes no env argument 'frame_skp'; did you mean 'frame_skip'\?"),
     ({"methods": [{"method": "expert", "env": {"camera": "wide"}}]},
      r"methods\[0\]\.env\.camera: .*'camera' is set by the sweep"),
     ({"methods": [{"method": "expert", "env": {"ClothPlace-v0": ["carried"], "default": {}}}]},

@@ -138,3 +138,26 @@ def test_one_rule_decides_a_per_task_value(value, per) -> None:
         assert settings.per_task(value, "ClothPlace-v0") == value["default"] if "default" in value else True
     else:
         assert settings.per_task(value, "ClothFold-v0") == value
+
+
+def test_a_condition_takes_a_custom_material_as_gym_make_does() -> None:
+    import gymnasium as gym
+
+    from cloth_eval import sweep
+    from cloth_envs import Material
+
+    config = sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": ["zero"],
+                                 "conditions": [{"name": "soft", "material": {"young": 3e4, "thickness": 0.002}}]})
+    material = config.conditions[0].env_kwargs()["material"]
+    assert material == Material(young=3e4, thickness=0.002).as_dict()
+    env = gym.make("ClothFold-v0", material=material)
+    try:
+        env.reset(seed=0)
+        assert env.unwrapped.sim.material == Material(young=3e4, thickness=0.002)
+    finally:
+        env.close()
+    for bad, message in (({"yung": 3e4}, "did you mean 'young'"), ({"young": -1.0}, "Material.young must be > 0"),
+                         ({"thickness": 0.002}, "needs 'young'")):
+        with pytest.raises(ValueError, match=message):
+            sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": ["zero"],
+                                "conditions": [{"material": bad}]})

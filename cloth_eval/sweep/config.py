@@ -5,6 +5,7 @@ and what is allowed). The dictionary builds and the conditions are the settings 
 
 from __future__ import annotations
 
+import difflib
 import inspect
 import os
 from dataclasses import asdict, dataclass, field, replace
@@ -136,7 +137,9 @@ def _env_section(where: str, kw: Any, task: str) -> dict[str, Any]:
             raise ValueError(f"{where}.{k}: {k!r} is set by the sweep (the method's obs mode, its 'camera' or "
                              "'goal_mode' key, or a condition), not by a method's env section")
         if k not in takes:
-            raise ValueError(f"{where}.{k}: {task} takes no env argument {k!r}; it takes {sorted(takes)}")
+            near = difflib.get_close_matches(str(k), sorted(takes), n=1)
+            raise ValueError(f"{where}.{k}: {task} takes no env argument {k!r}"
+                             + (f"; did you mean {near[0]!r}?" if near else "") + f" (it takes {sorted(takes)})")
     return dict(kw)
 
 
