@@ -56,6 +56,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help=f"run the quick profile ({QUICK.relative_to(CONFIGS.parent.parent)})")
     p.add_argument("--backend", choices=sweep.BACKENDS, default="local")
     p.add_argument("--out", type=Path, default=None, help="output folder (default outputs/sweeps/<config name>)")
+    p.add_argument("--cache", type=Path, default=None,
+                   help="the demonstrations' and dictionaries' folder, shareable between sweeps, servo_for and "
+                        "make demo (outputs/cache; default <out>/cache)")
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
                    help="worker processes / Ray CPUs (default %(default)s; 0: local, in this process)")
     p.add_argument("--ray-address", default=None, help="an existing Ray cluster (default: start a local one)")
@@ -94,7 +97,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = a.out or Path("outputs") / "sweeps" / config.name
     if a.dry_run or a.summary_only or a.success_strips:
         try:
-            plan = sweep.make_plan(config, out)
+            plan = sweep.make_plan(config, out, cache=a.cache)
         except ValueError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
@@ -109,7 +112,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     try:
         res = sweep.run_sweep(config, out, backend=a.backend, workers=a.workers, ray_address=a.ray_address,
-                              progress=not a.no_progress, rows_from=a.rows_from)
+                              progress=not a.no_progress, rows_from=a.rows_from, cache=a.cache)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -7,8 +7,9 @@
 
 :func:`servo_for` runs the recipe (:mod:`cloth_eval.recipes`) through the sweep's own plan. It records
 the expert demonstrations or reuses them, builds the dictionary or loads it (both cached under
-``cache``, keyed by their content like a sweep's), and makes the policy the sweep would run, so
-``evaluate`` with it gives the rows of a sweep entry ``{recipe: best}`` on the same seeds.
+``cache``, keyed by their content like a sweep's; ``make demo`` shares the same cache), and makes the
+policy the sweep would run, so ``evaluate`` with it gives the rows of a sweep entry ``{recipe: best}``
+on the same seeds.
 """
 
 from __future__ import annotations
@@ -17,15 +18,18 @@ import os
 from pathlib import Path
 from typing import Any
 
-DEFAULT_CACHE = Path("outputs") / "recipes"
+DEFAULT_CACHE = Path("outputs") / "cache"
+"""The demonstrations and dictionaries shared by ``servo_for``, ``make demo`` and sweeps run with
+``--cache outputs/cache`` (named by their content keys)."""
 
 
 def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = DEFAULT_CACHE) -> tuple[Any, dict]:
     """``(policy, env_kwargs)``: the servo of ``recipe`` for ``env_id`` and the env arguments it runs
     in (``gym.make(env_id, **env_kwargs)``; observation mode, camera, goal mode, task arguments).
 
-    The policy is bound to the env it is run in at each episode's start (``run_episode`` and
-    ``evaluate`` call its ``start_episode``)."""
+    The first call records the expert's demonstrations and builds the dictionary (tqdm bars); later
+    calls with the same recipe load them from ``cache``. The policy is bound to the env it is run in at
+    each episode's start (``run_episode`` and ``evaluate`` call its ``start_episode``)."""
     from cloth_eval import sweep
     from cloth_eval.envs import make_env, task_name
     from cloth_eval.policies import make_policy
@@ -33,10 +37,10 @@ def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = D
     task = task_name(env_id)
     config = sweep.parse_config({"name": f"recipe-{recipe}", "tasks": [task], "seeds": "2000",
                                  "conditions": [{"name": "default"}], "methods": [{"recipe": recipe}]})
-    cell = sweep.make_plan(config, Path(cache)).cells[0]
+    cell = sweep.make_plan(config, Path(cache), cache=cache).cells[0]
     job = cell.job
     if cell.dictionary is not None:
-        sweep.build_dictionary_file(cell.dictionary.payload())
+        sweep.build_dictionary_file(cell.dictionary.payload(), progress=True)
     env_kwargs = {**job["env_kwargs"], "goal_mode": job["goal_mode"]}
     env = make_env(task, **env_kwargs)
     try:

@@ -154,8 +154,19 @@ def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
     monkeypatch.setitem(recipes.RECIPES, "tiny", {"ClothFold-v0": tiny})
     config = {"name": "tiny", "tasks": ["ClothFold-v0"], "seeds": "2000-2001", "max_steps": 4,
               "methods": [{"recipe": "tiny"}], "report": {"bootstrap_reps": 100}}
-    res = sweep.run_sweep(sweep.parse_config(config), tmp_path, workers=0, progress=False, log=lambda m: None)
-    policy, env_kwargs = servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path)
+    cache = tmp_path / "shared"  # one cache for the sweep (make demo's --cache) and servo_for
+    res = sweep.run_sweep(sweep.parse_config(config), tmp_path / "sweep", workers=0, progress=False,
+                          log=lambda m: None, cache=cache)
+    import cloth_eval.datasets
+    import cloth_eval.dictionaries
+
+    def fail(*a, **k):
+        raise AssertionError("servo_for should have reused the sweep's demonstrations and dictionary")
+
+    with monkeypatch.context() as m:
+        m.setattr(cloth_eval.datasets, "collect", fail)
+        m.setattr(cloth_eval.dictionaries, "build_from_trajectories", fail)
+        policy, env_kwargs = servo_for("ClothFold-v0", recipe="tiny", cache=cache)
     assert env_kwargs == {"obs_mode": "rgb_goal", "goal_mode": "sequence"}
     assert policy.servo.gain == 3.0 and policy.servo.settings.schedule.hold_converged
     mine = evaluate("ClothFold-v0", policy=policy, env_kwargs=env_kwargs, seeds="2000-2001", max_steps=4,
@@ -163,8 +174,8 @@ def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
     theirs = sorted(res.rows, key=lambda r: r["seed"])
     assert [(r["seed"], r["normalized_performance"]) for r in mine] == \
         [(r["seed"], r["normalized_performance"]) for r in theirs]
-    built = list((tmp_path / "cache" / "dictionaries").glob("*.npz"))
-    assert len(built) == 1  # built once, then reused
+    built = list((cache / "dictionaries").glob("*.npz"))
+    assert len(built) == 1 and not (tmp_path / "sweep" / "cache").exists()  # built once, then reused
     # the dictionary records what its demonstrations saw; a servo refuses an env that renders otherwise
     from how_policy.dictionary import VisualFeedbackDictionary
 

@@ -43,7 +43,7 @@ def demonstration_units(payload: Mapping[str, Any]) -> list[dict[str, Any]]:
             for material in s.materials or (None,)]
 
 
-def collect_demonstrations(unit: Mapping[str, Any], with_goal_images: bool = False):
+def collect_demonstrations(unit: Mapping[str, Any], with_goal_images: bool = False, progress: bool = False):
     """Load one demonstration dataset of :func:`demonstration_units`, recording it first if it is
     missing or was left half-written by a killed sweep; returns ``(trajectories, meta)``."""
     from cloth_eval.datasets import collect, load_trajectories, resolve_dataset
@@ -53,7 +53,7 @@ def collect_demonstrations(unit: Mapping[str, Any], with_goal_images: bool = Fal
         return load_trajectories(resolve_dataset(unit["dataset_id"], root), with_goal_images=with_goal_images)
     except (FileNotFoundError, ValueError, OSError, KeyError):
         data = collect(unit["task"], s.seeds, "expert", root, unit["dataset_id"], noise=s.noise, max_steps=s.max_steps,
-                       overwrite=True, ref_seeds=(), progress=False,
+                       overwrite=True, ref_seeds=(), progress=progress,
                        env_kwargs={**({} if material is None else {"material": material}),
                                    **s.demo_env_kwargs()} or None)
         return load_trajectories(data, with_goal_images=with_goal_images)
@@ -65,8 +65,9 @@ def record_demonstrations(unit: Mapping[str, Any]) -> str:
     return str(unit["dataset_id"])
 
 
-def build_dictionary_file(payload: Mapping[str, Any]) -> str:
-    """Build (or reuse) one :class:`DictionaryJob` (as its ``payload()``); returns the file's path."""
+def build_dictionary_file(payload: Mapping[str, Any], progress: bool = False) -> str:
+    """Build (or reuse) one :class:`DictionaryJob` (as its ``payload()``); returns the file's path.
+    ``progress``: tqdm bars of the demonstrations' recording and of the frames' features."""
     from cloth_eval.dictionaries import build_from_trajectories, combine_training_data
     from cloth_eval.episodes import single_thread
 
@@ -76,11 +77,12 @@ def build_dictionary_file(payload: Mapping[str, Any]) -> str:
     s = _settings(payload)
     mixed = bool(s.materials)
     # one dataset per material, the trajectories mixed
-    loaded = [collect_demonstrations(unit, with_goal_images=mixed) for unit in demonstration_units(payload)]
+    loaded = [collect_demonstrations(unit, with_goal_images=mixed, progress=progress)
+              for unit in demonstration_units(payload)]
     trajs, meta = combine_training_data(loaded, mixed_env_kwargs=mixed)
     with single_thread(), warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
-        vfd, _, _ = build_from_trajectories(trajs, meta, s, progress=False)
+        vfd, _, _ = build_from_trajectories(trajs, meta, s, progress=progress)
     vfd.meta["sweep_dictionary_key"] = key
     path.parent.mkdir(parents=True, exist_ok=True)
     vfd.save(path)  # a temporary file, then a rename

@@ -54,6 +54,7 @@ class Plan:
     cells: tuple[Cell, ...]
     skipped: tuple[str, ...]
     versions: Mapping[str, Any]
+    cache: Path | None = None
 
     @property
     def seeds(self) -> tuple[int, ...]:
@@ -92,25 +93,29 @@ def _rl_model(params: Mapping[str, Any]) -> tuple[str | None, str]:
         return None, str(exc)
 
 
-def _dictionary_job(task: str, s: DictionarySettings, out: Path, versions: Mapping[str, Any]) -> DictionaryJob:
-    """Where the sweep caches ``task``'s dictionary of build ``s`` and its demonstrations."""
+def _dictionary_job(task: str, s: DictionarySettings, cache: Path, versions: Mapping[str, Any]) -> DictionaryJob:
+    """Where the sweep caches (under ``cache``) ``task``'s dictionary of build ``s`` and its demonstrations."""
     from cloth_eval.datasets import default_dataset_id
 
     key = dictionary_key(task, s, versions)
     short = default_dataset_id(task, "expert", s.seeds).split("/")[1].split("-")[0]
     return DictionaryJob(task=task, settings=s, key=key,
-                         path=str(out / "cache" / "dictionaries" / f"{task}-{s.feature}-{key[:16]}.npz"),
-                         dataset_root=str(out / "cache" / "datasets"),
+                         path=str(cache / "dictionaries" / f"{task}-{s.feature}-{key[:16]}.npz"),
+                         dataset_root=str(cache / "datasets"),
                          dataset_id=f"sweep/{short}-expert-{dataset_key(task, s, versions)[:16]}-v0")
 
 
-def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str, Any] | None = None) -> Plan:
-    """Resolve every cell's parameters, env kwargs and config hash (nothing is run or built)."""
+def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str, Any] | None = None,
+              cache: str | os.PathLike | None = None) -> Plan:
+    """Resolve every cell's parameters, env kwargs and config hash (nothing is run or built). ``cache``:
+    where the demonstrations and dictionaries go (None: ``<out>/cache``); their names are their content
+    keys, so sweeps, ``servo_for`` and ``make demo`` may share one."""
     import cloth_envs
 
     from cloth_eval.policies import DICTIONARY_METHODS, RL_METHODS, get_spec
 
     out = Path(out)
+    cache = out / "cache" if cache is None else Path(cache)
     versions = dict(versions or package_versions())
     cells: list[Cell] = []
     skipped: list[str] = []
@@ -130,7 +135,7 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                                          f"{str(p)!r} is not a file")
                     hashed["dictionary"] = {"sha256": file_sha256(p)}
                 else:
-                    job_dict = _dictionary_job(task, on.dictionary, out, versions)
+                    job_dict = _dictionary_job(task, on.dictionary, cache, versions)
                     params["dictionary"] = job_dict.path
                     hashed["dictionary"] = {"built": job_dict.key}
             if entry.method in RL_METHODS:
@@ -162,4 +167,5 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                 cells.append(Cell(task, entry.label, entry.method, cond.name, h, job, job_dict))
     # a condition skipped on every task of a method is reported once per task, not per method
     skipped = list(dict.fromkeys(skipped))
-    return Plan(config=config, out=out, cells=tuple(cells), skipped=tuple(skipped), versions=versions)
+    return Plan(config=config, out=out, cells=tuple(cells), skipped=tuple(skipped), versions=versions,
+                cache=cache)

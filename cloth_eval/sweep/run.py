@@ -63,7 +63,7 @@ class Phases:
 
         units = list({u["dataset_id"]: u for j in jobs for u in demonstration_units(j.payload())}.values())
         self.log(f"recording or checking {len(units)} demonstration dataset(s), then building {len(jobs)} "
-                 f"dictionary(ies) under {self.out / 'cache'}")
+                 f"dictionary(ies) under {Path(jobs[0].path).parent.parent}")
         for i, _, exc in tqdm(self.backend.imap(record_demonstrations, units), total=len(units),
                               desc="demonstrations", disable=not self.progress):
             if exc is not None:
@@ -146,18 +146,19 @@ def _write_failures(out: Path, failures: list[Failure]) -> None:
 def run_sweep(config: SweepConfig, out: str | os.PathLike, *, backend: str = "local", workers: int = 2,
               ray_address: str | None = None, ray_init: Mapping[str, Any] | None = None,
               progress: bool = True, summary: bool = True, log: Callable[[str], None] | None = None,
-              rows_from: str | os.PathLike | None = None) -> SweepResult:
+              rows_from: str | os.PathLike | None = None, cache: str | os.PathLike | None = None) -> SweepResult:
     """Run every row of ``config`` that ``<out>/rows.jsonl`` does not hold yet, then write the summary.
 
     ``rows_from``: a ``rows.jsonl`` or ``rows.jsonl.gz`` (a published profile's rows) whose rows of this
     plan (the same task, label, condition, seed and config hash) go into ``<out>/rows.jsonl`` first,
-    so that only the cells whose config changed run."""
+    so that only the cells whose config changed run. ``cache``: the demonstrations' and dictionaries'
+    folder (None: ``<out>/cache``; :func:`cloth_eval.sweep.make_plan`)."""
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))
     out = Path(out)
     be = make_backend(backend, workers, ray_address, ray_init)
     archived = load_archived_rows(rows_from) if rows_from is not None else []
     with folder_lock(out):
-        plan = make_plan(config, out)
+        plan = make_plan(config, out, cache=cache)
         write_json(out / "plan.json", {"format": CONFIG_FORMAT, "config": config.as_dict(),
                                        "cells": [c.job for c in plan.cells], "skipped": list(plan.skipped)})
         store = RowStore(out / ROWS_FILE).open()
