@@ -10,11 +10,13 @@ algorithm's own arguments. The same file drives the zoo:
 ``python -m rl_zoo3.train --algo ppo --env ClothFold-v0 --gym-packages cloth_envs -conf
 cloth_eval/hyperparams/ppo.yml``.
 
-A run folder holds ``config.json`` (the settings, versions, the model files' SHA-256),
-``checkpoints/``, ``best_model.zip`` (best validation normalized performance),
+A run folder holds ``config.json`` (the settings, versions, the model files' SHA-256, the steps
+and wall time of the last process and of all), ``checkpoints/`` (the newest
+:data:`KEEP_CHECKPOINTS`), ``best_model.zip`` (best validation normalized performance),
 ``final_model.zip``, ``eval.csv`` (the learning curve: return, normalized performance and
-success on the validation seeds at each evaluation), ``progress-<step>.csv`` (SB3's training
-log) and TensorBoard events. ``train(..., resume=True)`` continues from the newest checkpoint.
+success on the validation seeds at each evaluation, at most one per policy update),
+``progress-<step>.csv`` (SB3's training log) and TensorBoard events. ``train(..., resume=True)``
+continues from the newest checkpoint.
 SAC checkpoints leave out the replay buffer (about 0.5 GB of images at the default size), so a
 resumed SAC run refills it.
 
@@ -31,6 +33,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+from cloth_envs.validation import check_int
 
 from cloth_eval.envs import gym_id, task_name
 
@@ -50,15 +53,31 @@ def hyperparams_path(algo: str) -> Path:
 
 
 def load_hyperparams(algo: str, env_id: str, path: str | os.PathLike | None = None) -> dict[str, Any]:
-    """The zoo-format entry of ``env_id`` in ``path`` (default: the suite's file for ``algo``)."""
+    """The zoo-format entry of ``env_id`` in ``path`` (default: the suite's file for ``algo``).
+
+    A registered cloth task without an entry of its own (a new task, ``docs/add_task.md``) gets the
+    file's ``default`` entry; rl-baselines3-zoo itself reads only the task's own key. A
+    ``"module:Id"`` env id imports ``module`` first, as ``gym.make`` does (it registers the task).
+    """
+    import importlib
+
     import yaml
+
+    import cloth_envs
 
     path = Path(path) if path is not None else hyperparams_path(algo)
     table = yaml.safe_load(path.read_text())
     key = task_name(env_id)
     if key not in table:
         known = sorted(k for k in table if "-v" in k)
-        raise ValueError(f"{path} has no entry for {key!r}; it has {known}")
+        if ":" in env_id:
+            importlib.import_module(env_id.split(":")[0])
+        if key not in cloth_envs.TASKS:
+            raise ValueError(f"{path} has no entry for {key!r}, which is not a registered cloth task (those get "
+                             f"the 'default' entry); it has {known}")
+        if "default" not in table:
+            raise ValueError(f"{path} has no entry for {key!r} and no 'default' entry; it has {known}")
+        key = "default"
     hp = copy.deepcopy(dict(table[key]))
     if hp.get("normalize"):
         raise ValueError(f"{path}: {key}: normalize must be false (the policies scale images themselves)")
@@ -119,31 +138,89 @@ def update_threads_callback(threads: int, rollout_threads: int = 1):
     return UpdateThreads()
 
 
-def _callbacks(out: Path, env_id: str, env_kwargs: Mapping[str, Any], frame_stack: int, eval_seeds: Sequence[int],
-               eval_freq: int, checkpoint_freq: int, n_envs: int, algo: str):
-    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+KEEP_CHECKPOINTS = 2
+"""How many checkpoints a run folder keeps (the newest; :func:`train`'s ``keep_checkpoints``, an
+integer >= 1): a resume needs only the newest."""
 
-    class ClothEvalCallback(BaseCallback):
-        """Every ``eval_freq`` env steps: validation return, normalized performance and success to
-        the logger (TensorBoard + CSV) and ``eval.csv``; keeps ``best_model.zip``."""
+
+def _chunk(model: Any) -> int:
+    """The env steps between two policy updates of ``model`` (PPO: its rollout, ``n_steps * n_envs``)."""
+    if hasattr(model, "n_steps"):
+        return int(model.n_steps) * int(model.n_envs)
+    freq = getattr(model, "train_freq", None)
+    unit = getattr(getattr(freq, "unit", None), "value", "step")
+    return int(model.n_envs) * (int(freq.frequency) if freq is not None and unit == "step" else 1)
+
+
+def planned_steps(model: Any, remaining: int) -> int:
+    """The env steps ``model.learn(remaining, reset_num_timesteps=False)`` takes: whole rollouts
+    (PPO) or whole vector steps (SAC), so at least ``remaining``."""
+    chunk = _chunk(model)
+    return -(-max(int(remaining), 0) // chunk) * chunk
+
+
+def _eval_rows(path: Path) -> list[list[str]]:
+    return [line.split(",") for line in path.read_text().splitlines()[1:]] if path.is_file() else []
+
+
+def _checkpoints(out: Path) -> list[tuple[int, Path]]:
+    found = []
+    for p in (out / "checkpoints").glob("model_*_steps.zip"):
+        try:
+            found.append((int(p.stem.split("_")[1]), p))
+        except ValueError:
+            continue
+    return sorted(found)
+
+
+def _run_callback(out: Path, env_id: str, env_kwargs: Mapping[str, Any], frame_stack: int,
+                  eval_seeds: Sequence[int], eval_freq: int, checkpoint_freq: int, keep_checkpoints: int,
+                  start: int, on_checkpoint: Any = None):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class RunCallback(BaseCallback):
+        """At each rollout's start (after the previous policy update) and at the end of training:
+        every ``eval_freq`` env steps the validation return, normalized performance and success
+        to the logger (TensorBoard + CSV) and ``eval.csv``, keeping ``best_model.zip``, but only
+        where the policy changed since the last evaluation (one row per policy); every
+        ``checkpoint_freq`` steps, and at the end, ``checkpoints/model_<step>_steps.zip``, keeping
+        the newest ``keep_checkpoints``. A resume drops the rows after its checkpoint (an
+        abandoned continuation's)."""
 
         def __init__(self) -> None:
             super().__init__()
-            self.last = -1
             path = out / "eval.csv"
-            self.best = -np.inf
-            if path.is_file():
-                for line in path.read_text().splitlines()[1:]:
-                    self.best = max(self.best, float(line.split(",")[2]))
+            rows = _eval_rows(path)
+            kept = [r for r in rows if int(r[0]) <= start]
+            if len(kept) < len(rows):
+                path.write_text("".join(line + "\n" for line in path.read_text().splitlines()[:1 + len(kept)]))
+            self.best = max((float(r[2]) for r in kept), default=-np.inf)
+            self.last_eval = int(kept[-1][0]) if kept else 0
+            self.eval_updates: int | None = None  # the policy's update count at the last evaluation
+            self.last_ckpt = start
+
+        def _on_rollout_start(self) -> None:
+            self.at_update(end=False)
+
+        def _on_training_end(self) -> None:
+            self.at_update(end=True)
 
         def _on_step(self) -> bool:
-            step = self.num_timesteps
-            if self.last < 0:
-                self.last = step - step % eval_freq
-            if step - self.last >= eval_freq:
-                self.last = step - step % eval_freq
-                self.run(step)
             return True
+
+        def at_update(self, end: bool) -> None:
+            step, updates = self.num_timesteps, int(getattr(self.model, "_n_updates", 0))
+            if step // eval_freq > self.last_eval // eval_freq and updates != self.eval_updates:
+                self.last_eval, self.eval_updates = step, updates
+                self.run(step)
+            if step > self.last_ckpt and (end or step // checkpoint_freq > self.last_ckpt // checkpoint_freq):
+                self.last_ckpt = step
+                (out / "checkpoints").mkdir(exist_ok=True)
+                self.model.save(out / "checkpoints" / f"model_{step}_steps.zip")
+                for _, old in _checkpoints(out)[:-keep_checkpoints]:
+                    old.unlink()
+                if on_checkpoint is not None:
+                    on_checkpoint(step)
 
         def run(self, step: int) -> None:
             t0 = time.perf_counter()
@@ -163,22 +240,45 @@ def _callbacks(out: Path, env_id: str, env_kwargs: Mapping[str, Any], frame_stac
                 self.best = s["mean_normalized_performance"]
                 self.model.save(out / "best_model.zip")
 
-    ckpt = CheckpointCallback(save_freq=max(checkpoint_freq // n_envs, 1), save_path=str(out / "checkpoints"),
-                              name_prefix="model", save_replay_buffer=False)
-    return [ckpt, ClothEvalCallback()]
+    return RunCallback()
+
+
+def progress_callback(start: int, steps: int, label: str = ""):
+    """An SB3 callback: a tqdm bar (stderr) over the ``steps`` env steps of this process, from
+    ``start`` to ``start + steps``, with this process's time."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class Progress(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=int(steps), unit="step",
+                            desc=f"{label}steps {start:,} -> {start + steps:,}".strip())
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    return Progress()
 
 
 def _latest_checkpoint(out: Path) -> tuple[Path, int] | None:
-    found = []
-    for p in (out / "checkpoints").glob("model_*_steps.zip"):
-        try:
-            found.append((int(p.stem.split("_")[1]), p))
-        except ValueError:
-            continue
+    found = _checkpoints(out)
     if not found:
         return None
-    steps, path = max(found)
+    steps, path = found[-1]
     return path, steps
+
+
+def run_line(cfg: Mapping[str, Any]) -> str:
+    """The line of a finished :func:`train`: the steps trained in this process, their wall time,
+    and the step count reached (of the budget)."""
+    last = cfg["last_run"]
+    return (f"{cfg['algo']} {cfg['env_id']}: {last['steps']:,} steps in {last['wall_s']:.0f} s, "
+            f"from step {last['from_timesteps']:,} to {last['to_timesteps']:,} "
+            f"(budget {cfg['total_timesteps']:,})")
 
 
 VEC_ENVS = ("subproc", "cloth")
@@ -218,7 +318,7 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
           eval_seeds: Sequence[int] = RL_EVAL_SEEDS, eval_freq: int | None = None,
           checkpoint_freq: int | None = None, torch_threads: int = 1, progress: bool = True,
           overrides: Mapping[str, Any] | None = None, vec_env: str = "cloth",
-          update_threads: int | None = None) -> dict[str, Any]:
+          update_threads: int | None = None, keep_checkpoints: int = KEEP_CHECKPOINTS) -> dict[str, Any]:
     """Train ``algo`` on ``env_id`` into the run folder ``out``; returns the run's config.
 
     ``total_timesteps`` / ``n_envs`` override the YAML's ``n_timesteps`` / ``n_envs``;
@@ -228,6 +328,14 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
     ``torch_threads``: torch's threads while the envs step; ``update_threads``: in each update
     (:func:`update_threads_callback`; None: one per env). Neither changes the envs' transitions; a
     resume may change them (they are kept in ``config.json``'s ``speed``).
+
+    Evaluations (every ``eval_freq`` env steps, default 1/10 of the budget) and checkpoints (every
+    ``checkpoint_freq``, default ``eval_freq``, and at the end; the newest ``keep_checkpoints``
+    kept, :data:`KEEP_CHECKPOINTS`) happen after a policy update, at most one evaluation per
+    update. PPO trains whole rollouts (:func:`planned_steps`), so a run may end past the budget.
+    The config's ``last_run`` holds this process's steps (``from_timesteps`` -> ``to_timesteps``)
+    and wall time; ``num_timesteps`` the steps reached, ``train_wall_s`` the time of all of them
+    (every process of the run, as of its newest checkpoint).
     """
     import stable_baselines3
     import torch
@@ -242,6 +350,7 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
     policy, env_kwargs, frame_stack = run["policy"], run["env_kwargs"], run["frame_stack"]
     eval_freq = int(eval_freq or max(total // 10, 1))
     checkpoint_freq = int(checkpoint_freq or eval_freq)
+    keep_checkpoints = check_int("keep_checkpoints", keep_checkpoints, minimum=1)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     settings = {"format": RUN_FORMAT, "algo": algo, "env_id": task_name(env_id), "policy": policy,
@@ -271,7 +380,7 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
         ckpt = _latest_checkpoint(out) if resume else None
         done = 0
         if ckpt is not None:
-            model = load_model(ckpt[0], env=venv, check=False)
+            model = load_model(ckpt[0], env=venv, check=False).model
             done = model.num_timesteps
         else:
             model = cls(policy, venv, seed=int(seed), verbose=0, device="cpu", **hp)
@@ -280,20 +389,31 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
                                     "high": float(venv.action_space.high.max()),
                                     "dim": int(venv.action_space.shape[0])}
         settings["versions"] = {"stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__}
-        write_json(cfg_path, settings)
+
+        def record(step: int) -> None:  # at the start and at each checkpoint: a resume continues from it
+            settings["num_timesteps"] = int(step)
+            settings["train_wall_s"] = round(wall_before + time.perf_counter() - t0, 1)
+            settings["last_run"] = {"from_timesteps": int(done), "to_timesteps": int(step), "steps": int(step - done),
+                                    "wall_s": round(time.perf_counter() - t0, 1)}
+            write_json(cfg_path, settings)
+
+        record(done)
         formats = [CSVOutputFormat(str(out / f"progress-{done}.csv")), TensorBoardOutputFormat(str(out / "tb"))]
         model.set_logger(Logger(str(out), formats))
-        callbacks = _callbacks(out, env_id, env_kwargs, frame_stack, eval_seeds, eval_freq, checkpoint_freq,
-                               n_envs, algo) + [update_threads_callback(update_threads_n, torch_threads)]
-        remaining = total - done
-        if remaining > 0:
-            model.learn(remaining, callback=callbacks, reset_num_timesteps=done == 0, progress_bar=progress)
+        steps = planned_steps(model, total - done)
+        callbacks = [_run_callback(out, env_id, env_kwargs, frame_stack, eval_seeds, eval_freq, checkpoint_freq,
+                                   keep_checkpoints, done, record),
+                     update_threads_callback(update_threads_n, torch_threads)]
+        if progress:
+            callbacks.append(progress_callback(done, steps, f"{algo} {task_name(env_id)}: "))
+        if steps > 0:
+            model.learn(steps, callback=callbacks, reset_num_timesteps=done == 0)
         model.save(out / "final_model.zip")
         if not (out / "best_model.zip").is_file():
             model.save(out / "best_model.zip")
     finally:
         venv.close()
-    settings["train_wall_s"] = round(wall_before + time.perf_counter() - t0, 1)
+    record(model.num_timesteps)
     settings["sha256"] = {n: file_sha256(out / n) for n in ("best_model.zip", "final_model.zip")}
     write_json(cfg_path, settings)
     return settings

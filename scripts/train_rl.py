@@ -6,9 +6,11 @@
     python -m scripts.train_rl --plot docs/rl_learning_curves.png   # learning curves of outputs/rl
 
 Hyperparameters: ``cloth_eval/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, keyed by env id).
-The run folder gets checkpoints, ``best_model.zip`` / ``final_model.zip``, ``eval.csv`` (validation
-return, normalized performance and success over training), TensorBoard events and
-``config.json``; see :mod:`cloth_eval.rl`. Score a run like every other method:
+The run folder gets checkpoints (the newest ``--keep-checkpoints``), ``best_model.zip`` /
+``final_model.zip``, ``eval.csv`` (validation return, normalized performance and success over
+training, one row per policy update at most), TensorBoard events and ``config.json``; see
+:mod:`cloth_eval.rl`. The last line names the steps and wall time of this process and the step
+count reached. Score a run like every other method:
 ``python -m scripts.evaluate_servo --method ppo --model outputs/rl/ppo/ClothFold-v0/seed0``.
 """
 
@@ -20,7 +22,7 @@ from pathlib import Path
 from typing import Sequence
 
 from cloth_eval.cli import run_cli
-from cloth_eval.rl import VEC_ENVS, train
+from cloth_eval.rl import KEEP_CHECKPOINTS, VEC_ENVS, run_line, train
 from cloth_eval.rl_models import ALGOS
 
 
@@ -39,6 +41,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--hyperparams", default=None, help="YAML file (default: the suite's for --algo)")
     p.add_argument("--out", default=None, help="run folder (default outputs/rl/<algo>/<env>/seed<k>)")
     p.add_argument("--resume", action="store_true", help="continue from the run folder's newest checkpoint")
+    p.add_argument("--keep-checkpoints", type=int, default=KEEP_CHECKPOINTS,
+                   help="how many checkpoints the run folder keeps (the newest; >= 1)")
     p.add_argument("--torch-threads", type=int, default=1, help="torch threads while the envs step")
     p.add_argument("--update-threads", type=int, default=None, help="torch threads in each update (default: n_envs)")
     p.add_argument("--vec-env", choices=VEC_ENVS, default="cloth",
@@ -60,8 +64,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         cfg = train(a.algo, env_id, out, total_timesteps=a.timesteps, seed=a.seed, n_envs=a.n_envs,
                     hyperparams=a.hyperparams, resume=a.resume, torch_threads=a.torch_threads,
                     progress=not a.quiet, vec_env=a.vec_env,
-                    update_threads=a.update_threads)
-        print(f"{a.algo} {env_id}: {cfg['total_timesteps']} steps in {cfg['train_wall_s']:.0f} s -> {out}")
+                    update_threads=a.update_threads, keep_checkpoints=a.keep_checkpoints)
+        print(f"{run_line(cfg)} -> {out}")
     return 0
 
 

@@ -1,8 +1,10 @@
 """The RL path: zoo-format hyperparams for every task, one PPO smoke run (train, resume, load
-without pickle, score through the registry and SB3's evaluate_policy)."""
+without pickle, score through the registry and SB3's evaluate_policy), a resume's report, its
+checkpoints and evaluations, and the committed models' cards (their lines run as written)."""
 
 from __future__ import annotations
 
+import ast
 import io
 import json
 import os
@@ -24,7 +26,9 @@ from cloth_eval.policies import make_policy
 from cloth_eval.seeds import RL_EVAL_SEEDS, SPLITS, TEST_SEEDS
 
 ENV = "ClothFold-v0"
-REPO_RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "rl"
+REPO = Path(__file__).resolve().parents[1]
+REPO_RESULTS = REPO / "benchmarks" / "results" / "rl"
+COMMITTED = sorted((REPO / "benchmarks" / "results").glob("**/best_model.zip"))
 SMOKE = {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "env_kwargs": {"obs_mode": "rgb", "image_size": 64}}
 
 
@@ -64,7 +68,9 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     cfg = rl.train("ppo", ENV, out, total_timesteps=192, n_envs=1, eval_seeds=[1500], eval_freq=64,
                    overrides=SMOKE, progress=False, resume=True)
     assert len((out / "eval.csv").read_text().splitlines()) == 1 + 3 and (out / "progress-128.csv").is_file()
-    assert rl_models.load_model(out / "final_model.zip").num_timesteps == 192
+    loaded = rl_models.load_model(out / "final_model.zip")
+    assert loaded.model.num_timesteps == 192 and loaded.env_id == ENV
+    assert dict(loaded.env_kwargs) == SMOKE["env_kwargs"] and loaded.frame_stack == 1
 
     # the registry loads the run (no unpickling) and scores it like every other method
     def refuse(*args, **kwargs):
@@ -110,6 +116,7 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
         exported = rl_models.export_model(run, tmp_path / "export" / run.name)
         first = exported.read_bytes()
         assert rl_models.export_model(run, exported.parent).read_bytes() == first  # the same source: kept
+        run_card(exported.parent / "README.md")  # the card's SB3 lines run as written (SAC's too)
         with zipfile.ZipFile(exported) as zf:
             optimizers = [n for n in zf.namelist() if n.endswith("optimizer.pth")]
             assert optimizers and all(not torch.load(io.BytesIO(zf.read(n)), weights_only=True)["state"]
@@ -130,6 +137,90 @@ def test_ppo_trains_resumes_loads_without_pickle_and_scores(tmp_path, monkeypatc
     with pytest.raises(ValueError, match="SHA-256"):
         rl_models.load_model(out)
     assert json.loads((out / "config.json").read_text())["format"] == rl_models.RUN_FORMAT
+
+
+def card_calls(text: str) -> dict[str, tuple[list, dict]]:
+    """The literal arguments of the calls in a model card's Python block, by callee."""
+    def literal(node):
+        try:
+            return ast.literal_eval(node)
+        except ValueError:
+            return None
+
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    return {ast.unparse(n.func): ([literal(a) for a in n.args], {k.arg: literal(k.value) for k in n.keywords})
+            for n in ast.walk(ast.parse(code)) if isinstance(n, ast.Call)}
+
+
+def run_card(readme: Path) -> dict[str, tuple[list, dict]]:
+    """Load the card's model with plain SB3 as its lines do (from the repository's root) and run
+    ``evaluate_policy`` on its ``gym.make`` env for one short episode."""
+    import stable_baselines3
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack
+
+    calls = card_calls(readme.read_text())
+    (env_id,), kwargs = calls["gym.make"]
+    load = next(k for k in calls if k.endswith(".load"))
+    model = getattr(stable_baselines3, load.split(".")[0]).load(REPO / calls[load][0][0])
+    env = gym.make(env_id, max_episode_steps=5, **kwargs)
+    if "VecFrameStack" in calls:
+        env = VecFrameStack(DummyVecEnv([lambda: env]), calls["VecFrameStack"][1]["n_stack"])
+    try:
+        mean, _ = evaluate_policy(model, env, n_eval_episodes=1, warn=False)
+    finally:
+        env.close()
+    assert np.isfinite(mean)
+    return calls
+
+
+@pytest.mark.parametrize("model", COMMITTED, ids=lambda p: "/".join(p.parts[-4:-1]))
+def test_committed_models_have_cards_whose_lines_load_and_evaluate(model: Path) -> None:
+    cfg = rl_models.run_config(model.parent)
+    readme = model.parent / "README.md"
+    assert readme.is_file(), f"{model.parent} has no model card: cloth_eval.rl_models.write_model_card"
+    text = readme.read_text()
+    assert f"`{cfg['sha256'][model.name]}`" in text and "## Held-out result" in text
+    calls = run_card(readme)
+    (env_id,), kwargs = calls["gym.make"]
+    shape = cfg["model_observation_shape"]
+    assert env_id == cfg["env_id"] and kwargs == rl_models.env_arguments(cfg)
+    assert kwargs.items() >= cfg["env_kwargs"].items() and kwargs["image_size"] == shape[1] == shape[2]
+    assert calls[f"{cfg['algo'].upper()}.load"][0] == [model.relative_to(REPO).as_posix()]
+
+
+def test_a_resume_reports_its_own_steps_keeps_checkpoints_and_evaluates_once_per_update(tmp_path, capsys) -> None:
+    # 2 envs x 64 steps: a policy update every 128 env steps; evaluations and checkpoints asked every 50
+    out, rollout = tmp_path / "run", 128
+    kw = {"n_envs": 2, "eval_seeds": [1500], "eval_freq": 50, "checkpoint_freq": 50,
+          "overrides": {"n_steps": 64, "batch_size": 64, "n_epochs": 1,
+                        "env_kwargs": {"obs_mode": "rgb", "image_size": 36}}}  # NatureCNN's smallest input
+    with pytest.raises(ValueError, match="keep_checkpoints"):
+        rl.train("ppo", ENV, out, total_timesteps=200, keep_checkpoints=0, progress=False, **kw)
+    first = rl.train("ppo", ENV, out, total_timesteps=200, progress=False, **kw)  # 2 whole rollouts: 256 steps
+    assert first["last_run"] | {"wall_s": 0} == {"from_timesteps": 0, "to_timesteps": 256, "steps": 256, "wall_s": 0}
+    assert first["num_timesteps"] == 256 and rl.run_line(first).endswith("from step 0 to 256 (budget 200)")
+    ckpts = lambda: sorted(p.name for p in (out / "checkpoints").iterdir())  # noqa: E731
+    assert ckpts() == ["model_128_steps.zip", "model_256_steps.zip"]  # KEEP_CHECKPOINTS = 2
+    capsys.readouterr()
+
+    cfg = rl.train("ppo", ENV, out, total_timesteps=450, resume=True, keep_checkpoints=3, **kw)
+    bar = capsys.readouterr().err
+    last = cfg["last_run"]
+    assert last | {"wall_s": 0} == {"from_timesteps": 256, "to_timesteps": 512, "steps": 256, "wall_s": 0}
+    assert cfg["num_timesteps"] == 512 and cfg["total_timesteps"] == 450
+    assert cfg["train_wall_s"] == pytest.approx(first["train_wall_s"] + last["wall_s"], abs=0.15)
+    assert rl.run_line(cfg) == (f"ppo {ENV}: 256 steps in {last['wall_s']:.0f} s, from step 256 to 512 "
+                                f"(budget 450)")
+    # the bar: this process's 256 steps (not the 194 left of the budget), from 256 to 512
+    assert "256/256" in bar and "steps 256 -> 512" in bar and "/194" not in bar
+    assert json.loads((out / "config.json").read_text())["last_run"] == last
+    assert ckpts() == ["model_256_steps.zip", "model_384_steps.zip", "model_512_steps.zip"]
+
+    # one row per policy: distinct steps, each at an update (the policy after update step // rollout)
+    steps = [int(line.split(",")[0]) for line in (out / "eval.csv").read_text().splitlines()[1:]]
+    assert steps == [128, 256, 384, 512] and all(s % rollout == 0 for s in steps)
+    assert rl_models.load_model(out / "final_model.zip").model._n_updates == 512 // rollout  # n_epochs=1
 
 
 @pytest.mark.parametrize("run", sorted(Path(REPO_RESULTS).glob("*/*/best_model.zip")), ids=lambda p: p.parent.name)
