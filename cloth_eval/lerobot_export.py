@@ -230,8 +230,8 @@ def export_lerobot(dataset: str | os.PathLike, out: str | os.PathLike | None = N
     ``root``) in the LeRobotDataset v3.0 layout (see the module docstring); returns ``out``.
 
     ``vcodec``: ``"h264"`` (default; every FFmpeg decodes it) or ``"libsvtav1"``; ``crf``: the
-    encoder's constant rate factor (lower is closer to the recorded images; 18 keeps the mean
-    absolute error of a decoded frame about 1 of 255 on the suite's images).
+    encoder's constant rate factor (lower is closer to the recorded images; at 18 a decoded frame's
+    mean absolute error is about 2 of 255 on 128x128 fold images, 2.6 on 48x48 ones, either codec).
     """
     import pyarrow as pa
 

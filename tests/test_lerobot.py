@@ -105,8 +105,6 @@ def test_every_file_of_the_layout_reads_and_matches_the_minari_dataset(export) -
     assert task.startswith(ENV) and "fold_distance" in task
     tasks = tables["meta/tasks.parquet"]
     assert tasks.column("__index_level_0__").to_pylist() == [task] and tasks.column("task_index").to_pylist() == [0]
-    pd = pytest.importorskip("pandas")
-    assert pd.read_parquet(out / "meta" / "tasks.parquet").loc[task, "task_index"] == 0  # as LeRobot reads it
 
     # The video: one frame per row at i / fps, close to the recorded images (H.264 is lossy).
     assert features[KEY]["shape"] == [SIZE, SIZE, 3] and features[KEY]["info"]["video.codec"] == "h264"
@@ -129,6 +127,18 @@ def test_every_file_of_the_layout_reads_and_matches_the_minari_dataset(export) -
     np.testing.assert_allclose(stats["action"]["q50"], np.median(col["action"], 0), atol=1e-6)
     np.testing.assert_allclose(np.asarray(stats[KEY]["mean"]).ravel(), recorded.reshape(-1, 3).mean(0) / 255)
     assert np.asarray(stats[KEY]["min"]).shape == (3, 1, 1)
+    pd = pytest.importorskip("pandas")
+    assert pd.read_parquet(out / "meta" / "tasks.parquet").loc[task, "task_index"] == 0  # as LeRobot reads it
+
+
+def test_av1_videos_decode_as_well(export, tmp_path) -> None:
+    # libsvtav1, LeRobot's own default codec; the frames decode with PyAV's AV1 decoder.
+    out = export_lerobot(export["path"], tmp_path / "av1", vcodec="libsvtav1")
+    info = json.loads((out / "meta" / "info.json").read_text())
+    assert info["features"][KEY]["info"]["video.codec"] == "av1"
+    frames, _ = _decode(next(out.rglob("*.mp4")))
+    recorded = np.concatenate([np.asarray(ep.observations)[:-1] for ep in export["episodes"]])
+    assert frames.shape == recorded.shape and np.abs(frames.astype(np.int16) - recorded).mean() < 8
 
 
 def test_export_refuses_what_it_cannot_write(export, tmp_path) -> None:
