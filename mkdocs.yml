@@ -6,6 +6,9 @@ site_description: >-
   visual-feedback-dictionary controller, baselines and benchmarks.
 docs_dir: docs
 strict: true
+# Wide tables scroll sideways, denser cells, a wider grid (tests/test_docs_html.py checks the site).
+extra_css:
+  - stylesheets/extra.css
 
 theme:
   name: material
