@@ -1,7 +1,7 @@
 """Every registered cloth task as a dm_control environment (the ``dm_env`` interface).
 
 Gymnasium stays the primary interface; this layer is built on its public API only, so it covers
-whatever :data:`cloth_envs.TASKS` holds::
+whatever :data:`cloth_envs.TASKS` holds:
 
     from cloth_envs import dm
     env = dm.load("ClothFold-v0", seed=0)          # a dm_control.rl.control.Environment

@@ -1,4 +1,4 @@
-"""The servo of a named recipe in three lines::
+"""The servo of a named recipe in three lines:
 
     from cloth_eval import evaluate, servo_for
 

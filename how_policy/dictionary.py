@@ -1,7 +1,7 @@
 """The visual feedback dictionary (Jia et al. 2018, Algorithm 2) and its file format.
 
 A word is a pair ``(Δs, Δr)`` of a feature velocity and the end-effector velocity that caused
-it, sampled from recorded trajectories::
+it, sampled from recorded trajectories:
 
     Δs = (s(I_p) - s(I_q)) / ((p - q) / C_fr),   Δr = (r_p - r_q) / ((p - q) / C_fr)
 

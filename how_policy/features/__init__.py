@@ -11,7 +11,7 @@ Blocks (each L2-normalised, concatenated in the order named):
 Any ``"+"``-combination is accepted, e.g. ``"how+hog"`` (2784 values) or ``"how+hog+color"`` (2912).
 Dimensions do not depend on the image size.
 
-Example::
+Example:
 
     feat = make_feature("how+hog", method="fast")
     feat.set_background(empty_table)   # the scene without the cloth (segmentation="mog2", the default)

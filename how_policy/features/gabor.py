@@ -5,12 +5,13 @@ Conventions (shared by both computation paths):
 * ``x`` is the column index, ``y`` the row index (pointing down); a pixel ``i`` covers ``[i, i + 1)``.
 * Filter ``(lambda, theta)`` is the complex (quadrature) Gabor
 
-  ``g(x, y) = A * exp(-(x'^2 + gamma^2 y'^2) / (2 sigma^2)) * (exp(2 pi i x' / lambda) - kappa)``
+    ``g(x, y) = A * exp(-(x'^2 + gamma^2 y'^2) / (2 sigma^2)) * (exp(2 pi i x' / lambda) - kappa)``
 
-  with ``x' = x cos(theta) + y sin(theta)``, ``y' = -x sin(theta) + y cos(theta)``. Its real and imaginary
-  parts are the paper's Gabor at phases ``phi = pi/2`` and ``phi = 0``; ``kappa`` removes the (tiny) DC
-  response of the even part, and ``A = gamma / (2 pi sigma^2)`` normalises every filter to unit peak gain,
-  so a grating of contrast ``c`` at the filter's frequency gives an energy of ``c / 2`` at any wavelength.
+    with ``x' = x cos(theta) + y sin(theta)``, ``y' = -x sin(theta) + y cos(theta)``. Its real and imaginary
+    parts are the paper's Gabor at phases ``phi = pi/2`` and ``phi = 0``; ``kappa`` removes the (tiny) DC
+    response of the even part, and ``A = gamma / (2 pi sigma^2)`` normalises every filter to unit peak gain,
+    so a grating of contrast ``c`` at the filter's frequency gives an energy of ``c / 2`` at any wavelength.
+
 * The response energy is the magnitude ``|g * I|`` (phase invariant).
 * Grid pooling: for each grid size ``G`` the image is cut into ``G x G`` equal cells (relative to the image
   size, so the dimension never depends on it) and each cell holds the mean energy divided by ``G`` (so
