@@ -53,6 +53,7 @@ nav:
       - Servo settings: settings.md
       - Dictionaries: dictionaries.md
       - Evaluation and RL: evaluation.md
+      - Add a task: add_task.md
   - Results:
       - Results: results.md
       - Benchmarks: benchmarks.md

@@ -1,6 +1,7 @@
 """Gymnasium cloth-manipulation environments on MuJoCo flex cloth.
 
-``import cloth_envs`` registers the tasks; then ``gymnasium.make("ClothFold-v0")``.
+``import cloth_envs`` registers the tasks; then ``gymnasium.make("ClothFold-v0")``. A new task is its
+class and one :func:`register_task` call (``docs/add_task.md``).
 """
 
 import os
@@ -17,12 +18,11 @@ from cloth_envs.experts import ScriptedExpert  # noqa: E402
 from cloth_envs.materials import MATERIALS, Material, Randomization  # noqa: E402
 from cloth_envs.goals import GOAL_MODES, Goal  # noqa: E402
 from cloth_envs.human import HumanState, Intention, ScriptedHuman  # noqa: E402
-from cloth_envs.registry import TASKS, TaskSpec, register_all, task_ids  # noqa: E402
+from cloth_envs.registry import (TASKS, TaskSpec, register_all, register_task, task_ids,  # noqa: E402, F401
+                                 unregister_task)
 from cloth_envs.scene import SimConfig  # noqa: E402
 from cloth_envs.simulator import ClothSimulator  # noqa: E402
 
-register_all()
-
-__all__ = ["TASKS", "TaskSpec", "task_ids", "ClothEnv", "HumanClothEnv", "ClothSimulator", "SimConfig",
-           "ScriptedExpert", "MATERIALS", "Material", "Randomization", "GOAL_MODES", "Goal", "HumanState",
-           "Intention", "ScriptedHuman"]
+__all__ = ["TASKS", "TaskSpec", "register_task", "unregister_task", "task_ids", "ClothEnv", "HumanClothEnv",
+           "ClothSimulator", "SimConfig", "ScriptedExpert", "MATERIALS", "Material", "Randomization", "GOAL_MODES",
+           "Goal", "HumanState", "Intention", "ScriptedHuman"]

@@ -5,7 +5,9 @@
 # images (CnnPolicy = NatureCNN; 128x128 renders and convolves ~4x the pixels).
 # No frame stack and no VecNormalize: the image shows the grippers and the cloth, and SB3 scales
 # pixels to [0, 1] itself.
-cloth-defaults: &defaults
+# `default`: the shared settings, and the entry of a registered task without a key of its own
+# (cloth_eval.rl.load_hyperparams; rl_zoo3 reads only the task's own key: add one to use the zoo).
+default: &defaults
   policy: CnnPolicy
   n_envs: 2
   n_timesteps: 30000

@@ -4,7 +4,9 @@
 # Budget of the full profile: 4k env steps per task at 64x64 images, one shared CNN, one gradient
 # step per 2 transitions (its gradient steps bound its rate: docs/evaluation.md). The replay buffer
 # holds them all.
-cloth-defaults: &defaults
+# `default`: the shared settings, and the entry of a registered task without a key of its own
+# (cloth_eval.rl.load_hyperparams; rl_zoo3 reads only the task's own key: add one to use the zoo).
+default: &defaults
   policy: CnnPolicy
   n_envs: 2
   n_timesteps: 4000
