@@ -33,7 +33,6 @@ PAGE_ENTRY_POINT = "cloth_envs.tasks.diagonal_fold:ClothDiagonalFoldEnv"
 
 
 # The page's cloth_envs/tasks/diagonal_fold.py from its constants on (test_the_page_shows_this_task).
-HELD = ("corner_pp", "corner_mm")  # gripper 0 carries corner_pp onto corner_mm, which gripper 1 holds down
 LIFT = 0.05  # m: the expert carries the corner this much higher than the upright goal
 
 
@@ -62,18 +61,11 @@ class ClothDiagonalFoldEnv(ClothFoldEnv):
     - v0: first release.
     """
 
+    held = ("corner_pp", "corner_mm")  # gripper 0 carries corner_pp onto corner_mm, which gripper 1 holds down
+
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._moving, self._fixed = diagonal_pairs(self.sim.mesh.vertices)
-
-    def _setup_episode(self) -> None:
-        rng, sim = self.np_random, self.sim
-        center = rng.uniform(-self.position_noise, self.position_noise, 2)
-        flat = sim.flat_configuration(center, rng.uniform(-self.yaw_noise, self.yaw_noise))
-        sim.set_particle_positions(flat)
-        self._hold(HELD)
-        self._fixed_initial = flat[self._fixed]
-        self._flat = flat
 
     def _make_goals(self, mode: str) -> list[Goal]:
         final = self._folded(1.0, "folded", self.success_threshold)
@@ -88,7 +80,7 @@ class ClothDiagonalFoldEnv(ClothFoldEnv):
         crease = flat[keys["corner_mp"]] - flat[keys["corner_pm"]]
         particles = fold_part(flat, self._moving, flat.mean(axis=0), crease, fraction,
                               layer=2 * self.sim.config.vertex_radius)
-        return Goal(name, particles, particles[[keys[k] for k in HELD]], tolerance=tolerance,
+        return Goal(name, particles, particles[[keys[k] for k in self.held]], tolerance=tolerance,
                     at_rest=fraction >= 1.0)
 
     def expert_waypoints(self) -> list[np.ndarray]:
@@ -156,7 +148,7 @@ def task() -> cloth_envs.TaskSpec:
 def test_the_page_shows_this_task() -> None:
     module = block("python", "# cloth_envs/tasks/diagonal_fold.py")
     source = Path(__file__).read_text()
-    assert module[module.index("\nHELD = ") + 1:] in source
+    assert module[module.index("\nLIFT = ") + 1:] in source
     assert all(line in source.splitlines() for line in module.splitlines() if line.startswith(("import ", "from ")))
 
 

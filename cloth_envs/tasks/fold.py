@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium.utils import EzPickle
@@ -59,6 +59,7 @@ class ClothFoldEnv(ClothEnv):
     """
 
     default_material = "stretchable"
+    held: ClassVar[tuple[str, str]] = HELD  # the keypoints the robot holds, gripper i the i-th
     _episode_state_attrs = ClothEnv._episode_state_attrs + ("_fixed_initial", "_flat")
 
     def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03,
@@ -79,7 +80,7 @@ class ClothFoldEnv(ClothEnv):
         center = rng.uniform(-self.position_noise, self.position_noise, 2)
         flat = sim.flat_configuration(center, rng.uniform(-self.yaw_noise, self.yaw_noise))
         sim.set_particle_positions(flat)
-        self._hold(HELD)
+        self._hold(self.held)
         self._fixed_initial = flat[self._fixed]
         self._flat = flat
 
@@ -96,7 +97,7 @@ class ClothFoldEnv(ClothEnv):
         """``over``: the moving half laid on the other but slid ``OVERSHOOT`` beyond it (along the
         held corners' path), its held edge ``OVER_HEIGHT`` above the table; laying the half down
         from there and pulling it back leaves it flat."""
-        start = self._flat[[self.sim.mesh.keypoints[k] for k in HELD]]
+        start = self._flat[[self.sim.mesh.keypoints[k] for k in self.held]]
         path = (final.robot_grippers - start)[:, :2].mean(axis=0)
         shift = np.append(OVERSHOOT * path / np.linalg.norm(path), 0.0)
         particles = np.array(final.particles)
@@ -112,7 +113,8 @@ class ClothFoldEnv(ClothEnv):
         crease_dir = flat[keys["corner_pm"]] - flat[keys["corner_mm"]]
         particles = fold_part(flat, self._moving, flat.mean(axis=0), crease_dir, fraction,
                               layer=2 * sim.config.vertex_radius)
-        return Goal(name, particles, particles[[keys[k] for k in HELD]], tolerance=tolerance, at_rest=fraction >= 1.0)
+        return Goal(name, particles, particles[[keys[k] for k in self.held]], tolerance=tolerance,
+                    at_rest=fraction >= 1.0)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         total, pair, drift = fold_distance(self.sim.particle_positions(), self._moving, self._fixed,
