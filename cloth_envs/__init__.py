@@ -18,8 +18,7 @@ from cloth_envs.experts import ScriptedExpert  # noqa: E402
 from cloth_envs.materials import MATERIALS, Material, Randomization  # noqa: E402
 from cloth_envs.goals import GOAL_MODES, Goal  # noqa: E402
 from cloth_envs.human import HumanState, Intention, ScriptedHuman  # noqa: E402
-from cloth_envs.registry import (TASKS, TaskSpec, register_all, register_task, task_ids,  # noqa: E402, F401
-                                 unregister_task)
+from cloth_envs.registry import TASKS, TaskSpec, register_task, task_ids, unregister_task  # noqa: E402
 from cloth_envs.scene import SimConfig  # noqa: E402
 from cloth_envs.simulator import ClothSimulator  # noqa: E402
 

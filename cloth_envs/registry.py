@@ -151,14 +151,6 @@ def unregister_task(env_id: str) -> TaskSpec:
     return TASKS.pop(env_id)
 
 
-def register_all() -> None:
-    """Register every task of :data:`TASKS` with Gymnasium again where its id is missing there
-    (:func:`register_task` already did; this restores ids removed from Gymnasium's registry)."""
-    for spec in TASKS.values():
-        if not _registered_as(spec):
-            register(id=spec.env_id, **_gym_kwargs(spec))
-
-
 def task_ids(tag: str | None = None) -> list[str]:
     """Registered ids, in benchmark order, optionally only those with ``tag``."""
     specs = sorted(TASKS.values(), key=lambda s: s.benchmark)

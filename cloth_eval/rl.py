@@ -39,7 +39,7 @@ from cloth_eval.envs import gym_id, task_name
 
 from cloth_eval.episodes import evaluate
 from cloth_eval.reports import file_sha256, write_json
-from cloth_eval.rl_models import RUN_FORMAT, ModelPolicy, algo_class, load_model
+from cloth_eval.rl_models import RUN_FORMAT, ModelPolicy, algo_class, eval_rows, load_model
 from cloth_eval.seeds import RL_EVAL_SEEDS, rl_train_seed
 
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
@@ -159,10 +159,6 @@ def planned_steps(model: Any, remaining: int) -> int:
     return -(-max(int(remaining), 0) // chunk) * chunk
 
 
-def _eval_rows(path: Path) -> list[list[str]]:
-    return [line.split(",") for line in path.read_text().splitlines()[1:]] if path.is_file() else []
-
-
 def _checkpoints(out: Path) -> list[tuple[int, Path]]:
     found = []
     for p in (out / "checkpoints").glob("model_*_steps.zip"):
@@ -190,7 +186,7 @@ def _run_callback(out: Path, env_id: str, env_kwargs: Mapping[str, Any], frame_s
         def __init__(self) -> None:
             super().__init__()
             path = out / "eval.csv"
-            rows = _eval_rows(path)
+            rows = eval_rows(path)
             kept = [r for r in rows if int(r[0]) <= start]
             if len(kept) < len(rows):
                 path.write_text("".join(line + "\n" for line in path.read_text().splitlines()[:1 + len(kept)]))

@@ -228,11 +228,17 @@ def _shown(path: Path) -> str:
     return path.as_posix()
 
 
+def eval_rows(path: str | os.PathLike) -> list[list[str]]:
+    """The rows of a run's ``eval.csv`` (``path``), each a list of its fields as text; none without the file."""
+    path = Path(path)
+    return [line.split(",") for line in path.read_text().splitlines()[1:]] if path.is_file() else []
+
+
 def held_out_results(sha256: str, env_id: str, results: str | os.PathLike = RESULTS) -> list[dict[str, Any]]:
     """The held-out rows (seeds :data:`cloth_eval.seeds.TEST_SEEDS`) of the sweeps under ``results``
     (``**/rows*.jsonl.gz``) that ran the model file ``sha256`` on ``env_id``: one entry per rows file
-    and condition (``n``, ``success``, ``mean`` normalized performance, ``goal_mode``, ``method``, and
-    the sweep's intervals from the ``summary.json`` beside, where it holds that cell)."""
+    and condition (``n``, ``success``, ``mean`` normalized performance, ``goal_mode``, the row's ``label``,
+    and the sweep's intervals from the ``summary.json`` beside, where it holds that cell)."""
     import gzip
 
     from cloth_eval.seeds import TEST_SEEDS
@@ -255,12 +261,13 @@ def held_out_results(sha256: str, env_id: str, results: str | os.PathLike = RESU
         for condition, by_seed in cells.items():
             rows = [by_seed[k] for k in sorted(by_seed)]
             entry = {"rows": _shown(rows_path), "condition": condition, "n": len(rows),
-                     "seeds": [rows[0]["seed"], rows[-1]["seed"]], "method": rows[0].get("method"),
+                     "seeds": [rows[0]["seed"], rows[-1]["seed"]],
+                     "label": rows[0].get("label", rows[0].get("method")),  # format-1 rows: "method"
                      "goal_mode": rows[0].get("goal_mode"),
                      "summaries": sorted(p.name for p in rows_path.parent.glob("summary*.md")),
                      "success": float(np.mean([bool(r["is_success"]) for r in rows])),
                      "mean": float(np.mean([float(r["normalized_performance"]) for r in rows]))}
-            cell = per_cell.get(f"{env_id}|{entry['method']}|{condition}", {})
+            cell = per_cell.get(f"{env_id}|{entry['label']}|{condition}", {})
             if cell.get("n") == entry["n"] and abs(cell.get("mean", np.inf) - entry["mean"]) < 1e-9:
                 entry["success_ci"], entry["mean_ci"] = cell.get("success_ci"), cell.get("mean_ci")
             found.append(entry)
@@ -360,8 +367,7 @@ def model_card(run: str | os.PathLike, results: str | os.PathLike = RESULTS) -> 
     algo, task, cls = cfg["algo"], cfg["env_id"], cfg["algo"].upper()
     args = env_arguments(cfg)
     versions = cfg.get("versions", {})
-    rows = [line.split(",") for line in (run / "eval.csv").read_text().splitlines()[1:]] \
-        if (run / "eval.csv").is_file() else []
+    rows = eval_rows(run / "eval.csv")
     stack = int(cfg.get("frame_stack", 1))
     shape = "x".join(str(k) for k in cfg.get("model_observation_shape", []))
     if rows:
