@@ -22,26 +22,13 @@ from cloth_envs.goals import GOAL_MODES, Goal
 from cloth_envs.materials import Material, Randomization, get_material
 from cloth_envs.mesh import ClothMesh, square_grid
 from cloth_envs.observations import MAX_POINTS, OBS_MODES, make_layout
-from cloth_envs.scene import CAMERAS, ROBOT_GRIPPERS, SimConfig
+from cloth_envs.scene import CAMERAS, ROBOT_GRIPPERS, SimConfig, check_sim_options
 from cloth_envs.simulator import MAX_IMAGE_SIZE, ClothSimulator, VisualRandomization
 from cloth_envs.validation import (check_bool, check_choice, check_image_size_arg, check_instance, check_int,
                                    check_keywords, check_nonnegative, check_positive)
 
 CONDITION_STREAM = 0x636F6E64  # spawn key of the episode-condition generator ("cond")
 POINTS_STREAM = 0x706F696E  # spawn key of the point-cloud sampling generator ("poin")
-SIM_OPTIONS = ("vertex_radius", "self_collision", "self_collision_mode", "contact_margin", "solver_tolerance",
-               "solver_iterations")
-
-
-def _check_sim_options(options: dict[str, Any] | None) -> dict[str, Any]:
-    if options is None:
-        return {}
-    if not isinstance(options, dict):
-        raise TypeError(f"sim_options must be a dict or None, got {type(options).__name__}")
-    unknown = sorted(set(options) - set(SIM_OPTIONS))
-    if unknown:
-        raise ValueError(f"sim_options has unknown keys {unknown}; allowed: {SIM_OPTIONS}")
-    return dict(options)
 STATE_FORMAT = "cloth_envs.ClothEnv.state/1"
 
 
@@ -85,6 +72,9 @@ class ClothEnv(gym.Env, EzPickle):
         (``"main"``, ``"wide"``, ``"top"``): a Dict keyed ``"<camera>/<component>"``
         (``"wide/depth"``); under ``randomize_visuals`` each camera is jittered.
     :param n_points: points per point cloud (``obs_mode="point_cloud"``).
+    :param episode_context: add the episode's context to every observation (a Dict): the robot's
+        configuration, the background, every goal image and cost, the table homography and each
+        camera's projection (:mod:`cloth_envs.observations`), for policies run without the reset info.
     :param image_size: observation image size, an int or (height, width), up to 480x640.
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"`` (MuJoCo's passive viewer through the
         task camera, updated at every reset and step at ``render_fps``; needs a display, else a
@@ -125,6 +115,8 @@ class ClothEnv(gym.Env, EzPickle):
     #: Seconds of physics before a goal image is taken (``goal_settle=None``); see ``goal_settle``.
     default_goal_settle: ClassVar[float] = 0.25
     goal_modes: ClassVar[tuple[str, ...]] = ("single", "sequence")
+    #: The most goals an episode has in any goal mode: the goal slots of ``episode_context``.
+    max_goals: ClassVar[int] = 8
     #: Names of the per-episode attributes that :meth:`get_state` copies and :meth:`set_state` puts
     #: back; a task adds its own (``_episode_state_attrs = ClothEnv._episode_state_attrs + (...)``).
     _episode_state_attrs: ClassVar[tuple[str, ...]] = (
@@ -153,6 +145,7 @@ class ClothEnv(gym.Env, EzPickle):
         goal_settle: float | None = None,
         cameras: tuple[str, ...] | None = None,
         n_points: int = 1024,
+        episode_context: bool = False,
         **unknown: Any,
     ) -> None:
         check_keywords(type(self), unknown)
@@ -162,7 +155,7 @@ class ClothEnv(gym.Env, EzPickle):
             randomize_physics=randomize_physics, physics_ranges=physics_ranges,
             randomize_visuals=randomize_visuals, max_step=max_step, frame_skip=frame_skip,
             timestep=timestep, goal_mode=goal_mode, sim_options=sim_options, camera=camera,
-            goal_settle=goal_settle, cameras=cameras, n_points=n_points,
+            goal_settle=goal_settle, cameras=cameras, n_points=n_points, episode_context=episode_context,
         )
         self.goal_mode = self._check_goal_mode(goal_mode)
         # Every argument is checked here, before anything is built (cloth_envs.validation).
@@ -197,14 +190,16 @@ class ClothEnv(gym.Env, EzPickle):
             material=material,
             timestep=timestep,
             camera=camera,
-            **_check_sim_options(sim_options),
+            **check_sim_options(sim_options),
         )))
         self._viewer = PassiveViewer(self.sim, self.metadata["render_fps"]) if render_mode == "human" else None
         self._robot_idx = [self.sim.gripper_names.index(g) for g in self.robot_grippers]
         self._other_idx = [i for i in range(self.sim.n_grippers) if i not in self._robot_idx]
         self.action_space = spaces.Box(-1.0, 1.0, (3 * len(self.robot_grippers),), np.float32)
         #: What each step observes (:mod:`cloth_envs.observations`).
-        self.observation_layout = make_layout(obs_mode, cameras, self.sim, self.image_shape, n_points)
+        self.observation_layout = make_layout(obs_mode, cameras, self.sim, self.image_shape, n_points,
+                                              check_bool("episode_context", episode_context), 3 * len(self._robot_idx),
+                                              self.max_goals)
         n_state = 3 * (self.sim.n_grippers + len(self.sim.mesh.keypoints) + self.sim.mesh.n_vertices)
         self.observation_space = self.observation_layout.space(n_state)
         self.goals: list[Goal] = []
@@ -278,7 +273,10 @@ class ClothEnv(gym.Env, EzPickle):
         layout = self.observation_layout
         goal_image = self.goal_image if layout.with_goal else None
         renders = self._goal_renders[self.goal_index] if self._goal_renders else {}
-        return layout.observe(self.sim, self._points_rng, goal_image, renders)
+        context = None if not layout.context else layout.context_entries(
+            self.sim, [g.image for g in self.goals], [g.cost for g in self.goals], self.background_image,
+            self.robot_gripper_positions())
+        return layout.observe(self.sim, self._points_rng, goal_image, renders, context)
 
     def robot_gripper_positions(self) -> np.ndarray:
         """(2, 3) positions of the robot's end-effectors: the configuration r."""

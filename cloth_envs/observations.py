@@ -22,6 +22,27 @@ The point cloud is the cloth's visible pixels (the flex in MuJoCo's segmentation
 unprojected through the depth render with the camera's pose as rendered (camera jitter included),
 N of them drawn by the env's own seeded generator: without replacement, or all of them and repeats
 when fewer are visible; N zeros when none is.
+
+``episode_context=True`` makes the observation a Dict that also carries, at every step, what a
+controller may know of the episode besides its view (a real robot's proprioception, calibration and
+task), so that a policy run by Stable-Baselines3's ``evaluate_policy`` or on a vector env needs
+nothing from the reset info (:data:`CONTEXT_KEYS`):
+
+===================================  ===========================================================
+key                                  value
+===================================  ===========================================================
+``configuration``                    (3 * robot grippers,) float64: the robot's gripper positions
+``context/background_image``         (H, W, 3) uint8: the scene camera's view without the cloth
+``context/goal_images``              (G, H, W, 3) uint8: every goal's image, then zeros
+``context/goal_costs``               (G,) float64: every goal's cost, then zeros
+``context/goal_count``               (1,) int64: how many goals the episode has (the rest are zeros)
+``context/table_homography``         (3, 3) float64: table plane (m) to the scene camera's pixels
+``context/<camera>/projection``      (3, 4) float64 per observation camera: intrinsics @ world_to_camera
+===================================  ===========================================================
+
+``G`` is the task's ``max_goals`` (the most goals an episode has in any goal mode). The entries are
+the reset info's ``background_image``, ``goal_images``, ``goal_costs``, ``table_homography`` and
+``cameras`` (``intrinsics @ world_to_camera[:3]``), bit for bit.
 """
 
 from __future__ import annotations
@@ -49,6 +70,10 @@ COMPONENTS: dict[str, tuple[str, ...]] = {
 OBS_MODES = ("rgb", "rgb_goal", "state", *(f"{m}{s}" for m in COMPONENTS if m != "rgb" for s in ("", "_goal")))
 MAX_POINTS = 100_000
 GOAL_PREFIX = "goal_"
+CONTEXT_PREFIX = "context/"
+CONTEXT_KEYS = ("configuration", *(CONTEXT_PREFIX + k for k in (
+    "background_image", "goal_images", "goal_costs", "goal_count", "table_homography")))
+"""The episode-context keys besides each camera's ``context/<camera>/projection``."""
 
 
 def check_cameras(cameras: Any) -> tuple[str, ...] | None:
@@ -100,6 +125,9 @@ class ObservationLayout:
     :param image_shape: (height, width) of every render.
     :param n_points: points per point cloud.
     :param depth_far: metres to the far clipping plane, the largest depth a render reads.
+    :param context: whether the observation carries the episode context (``episode_context``).
+    :param robot_dof: the robot's configuration size (its ``configuration`` entry).
+    :param goal_slots: the context's goal slots (the task's ``max_goals``).
     """
 
     obs_mode: str
@@ -109,6 +137,9 @@ class ObservationLayout:
     image_shape: tuple[int, int]
     n_points: int
     depth_far: float
+    context: bool = False
+    robot_dof: int = 6
+    goal_slots: int = 8
 
     @property
     def base(self) -> str:
@@ -132,7 +163,7 @@ class ObservationLayout:
         if self.base == "state":
             return "state"
         entries = self.entries
-        return entries[0][2] if len(entries) == 1 and not self.keyed else None
+        return entries[0][2] if len(entries) == 1 and not self.keyed and not self.context else None
 
     @cached_property
     def keys(self) -> list[str]:
@@ -156,7 +187,43 @@ class ObservationLayout:
             return spaces.Box(-np.inf, np.inf, (state_size,), np.float32)
         if self.bare_key is not None:
             return self.component_space(self.bare_key)
-        return spaces.Dict({key: self.component_space(name) for key, _, name in self.entries})
+        return spaces.Dict({**{key: self.component_space(name) for key, _, name in self.entries},
+                            **(self.context_spaces() if self.context else {})})
+
+    def context_spaces(self) -> dict[str, spaces.Box]:
+        """The episode-context entries' spaces (see the module doc)."""
+        h, w, m = *self.image_shape, self.goal_slots
+        out = {
+            "configuration": spaces.Box(-np.inf, np.inf, (self.robot_dof,), np.float64),
+            CONTEXT_PREFIX + "background_image": spaces.Box(0, 255, (h, w, 3), np.uint8),
+            CONTEXT_PREFIX + "goal_images": spaces.Box(0, 255, (m, h, w, 3), np.uint8),
+            CONTEXT_PREFIX + "goal_costs": spaces.Box(-np.inf, np.inf, (m,), np.float64),
+            CONTEXT_PREFIX + "goal_count": spaces.Box(1, m, (1,), np.int64),
+            CONTEXT_PREFIX + "table_homography": spaces.Box(-np.inf, np.inf, (3, 3), np.float64),
+        }
+        out.update({f"{CONTEXT_PREFIX}{cam}/projection": spaces.Box(-np.inf, np.inf, (3, 4), np.float64)
+                    for cam in self.cameras})
+        return out
+
+    def context_entries(self, sim: ClothSimulator, goal_images: Sequence[np.ndarray], goal_costs: Sequence[float],
+                        background: np.ndarray, configuration: np.ndarray) -> dict[str, np.ndarray]:
+        """The episode-context entries now: the episode's goal images and costs, its ``background``
+        image and the robot's ``configuration`` (the reset info's arrays, in the module doc's layout)."""
+        m = len(goal_images)
+        if m > self.goal_slots:
+            raise RuntimeError(f"episode_context holds {self.goal_slots} goals (the task's max_goals), this episode "
+                               f"has {m}: raise the task class's max_goals")
+        images = np.zeros((self.goal_slots, *self.image_shape, 3), np.uint8)
+        images[:m] = goal_images
+        costs = np.zeros(self.goal_slots)
+        costs[:m] = goal_costs
+        out = {"configuration": np.asarray(configuration, np.float64).ravel().copy(),
+               CONTEXT_PREFIX + "background_image": background.copy(), CONTEXT_PREFIX + "goal_images": images,
+               CONTEXT_PREFIX + "goal_costs": costs, CONTEXT_PREFIX + "goal_count": np.array([m], np.int64),
+               CONTEXT_PREFIX + "table_homography": sim.table_homography(*self.image_shape)}
+        for cam, calibration in self.camera_info(sim).items():
+            out[f"{CONTEXT_PREFIX}{cam}/projection"] = calibration["intrinsics"] @ calibration["world_to_camera"][:3]
+        return out
 
     @property
     def other_cameras(self) -> tuple[str, ...]:
@@ -193,9 +260,10 @@ class ObservationLayout:
                 if self._rendered_goal(cam, n)}
 
     def observe(self, sim: ClothSimulator, rng: np.random.Generator, goal_image: np.ndarray | None,
-                goal_renders: dict[str, np.ndarray]) -> Any:
+                goal_renders: dict[str, np.ndarray], context: dict[str, np.ndarray] | None = None) -> Any:
         """The observation now: renders of the current entries, the current goal's entries from
-        ``goal_image`` (the scene camera's) and ``goal_renders`` (:meth:`goal_renders`)."""
+        ``goal_image`` (the scene camera's) and ``goal_renders`` (:meth:`goal_renders`), and the
+        ``context`` entries (:meth:`context_entries`) with ``episode_context``."""
         if self.base == "state":
             return state_vector(sim)
         if self.bare_key is not None:
@@ -208,6 +276,8 @@ class ObservationLayout:
                 out[key] = goal_renders[key].copy()
             else:
                 out[key] = goal_image.copy()
+        if self.context:
+            out.update(context)
         return out
 
     def camera_info(self, sim: ClothSimulator) -> dict[str, dict[str, np.ndarray]]:
@@ -224,14 +294,16 @@ class ObservationLayout:
 
 
 def make_layout(obs_mode: str, cameras: Sequence[str] | None, sim: ClothSimulator, image_shape: tuple[int, int],
-                n_points: int) -> ObservationLayout:
-    """The checked layout of an env's ``obs_mode``, ``cameras`` and ``n_points`` arguments, the
-    scene camera of ``sim`` when ``cameras`` is ``None``."""
+                n_points: int, context: bool = False, robot_dof: int = 6, goal_slots: int = 8) -> ObservationLayout:
+    """The checked layout of an env's ``obs_mode``, ``cameras``, ``n_points`` and ``episode_context``
+    (``context``) arguments, the scene camera of ``sim`` when ``cameras`` is ``None``."""
     check_choice("obs_mode", obs_mode, OBS_MODES)
     chosen = check_cameras(cameras)
-    if chosen is not None and obs_mode == "state":
-        raise ValueError(f"cameras={chosen} needs a camera obs_mode; obs_mode='state' renders nothing "
-                         f"(choose one of {[m for m in OBS_MODES if m != 'state']})")
+    for what, given in (("cameras", chosen is not None), ("episode_context", context)):
+        if given and obs_mode == "state":
+            raise ValueError(f"{what}={chosen if what == 'cameras' else context} needs a camera obs_mode; "
+                             f"obs_mode='state' renders nothing (choose one of "
+                             f"{[m for m in OBS_MODES if m != 'state']})")
     far = float(sim.model.vis.map.zfar * sim.model.stat.extent) * 1.001  # the float32 depth may round above it
     return ObservationLayout(obs_mode, chosen or (sim.config.camera,), sim.config.camera, chosen is not None,
-                             tuple(image_shape), n_points, far)
+                             tuple(image_shape), n_points, far, context, robot_dof, goal_slots)

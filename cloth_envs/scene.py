@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from importlib import resources
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -222,3 +223,19 @@ def _cloth_spec(config: SimConfig, material: Material, height: float) -> mujoco.
     <contact condim="3" friction="{friction}" selfcollide="{selfcollide}" margin="{cfg.contact_margin!r}"/>
   </flexcomp>
 </worldbody></mujoco>""")
+
+
+SIM_OPTIONS = ("vertex_radius", "self_collision", "self_collision_mode", "contact_margin", "solver_tolerance",
+               "solver_iterations")
+
+
+def check_sim_options(options: dict[str, Any] | None) -> dict[str, Any]:
+    """The checked ``sim_options`` of an env (None: none), a dict of :data:`SIM_OPTIONS`."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise TypeError(f"sim_options must be a dict or None, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(SIM_OPTIONS))
+    if unknown:
+        raise ValueError(f"sim_options has unknown keys {unknown}; allowed: {SIM_OPTIONS}")
+    return dict(options)

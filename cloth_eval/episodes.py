@@ -3,7 +3,8 @@ and scores them with :func:`evaluate`.
 
 A policy is anything with SB3's ``predict(observation, state=None, episode_start=None,
 deterministic=True) -> (action, state)``; if it also has ``start_episode(env, seed, info)`` it is
-called after each reset (with the reset ``info``: goal images, goal costs, goal mode). Policies are
+called after each reset (the privileged and seeded reference methods have it; the vision methods
+read everything from the observation, so SB3's ``evaluate_policy`` runs them alike). Policies are
 built by name in :mod:`cloth_eval.policies`.
 
 Which ``info`` entries are metrics has one rule, :func:`episode_metrics`: every real scalar
@@ -66,10 +67,11 @@ def check_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
     return a.astype(np.float32, copy=False)
 
 
-def run_episode(env, policy, seed: int, *, keep_frames: bool = False,
+def run_episode(env, policy, seed: int | None, *, keep_frames: bool = False,
                 on_reset: Callable[[Any, dict], None] | None = None,
                 on_step: Callable[..., None] | None = None) -> Episode:
-    """Reset ``env`` with ``seed`` and run ``policy`` until the episode ends.
+    """Reset ``env`` with ``seed`` (None: unseeded, the env's generator goes on) and run ``policy``
+    until the episode ends.
 
     ``on_reset(obs, info)`` and ``on_step(obs, action, reward, terminated, truncated, info)`` see
     every transition (data collection records through them). The row holds ``seed``, ``steps``,
@@ -77,11 +79,12 @@ def run_episode(env, policy, seed: int, *, keep_frames: bool = False,
     last step.
     """
     t0 = time.perf_counter()
-    obs, info = env.reset(seed=int(seed))
+    seed = None if seed is None else int(seed)
+    obs, info = env.reset(seed=seed)
     if on_reset is not None:
         on_reset(obs, info)
     if hasattr(policy, "start_episode"):
-        policy.start_episode(env, int(seed), info)
+        policy.start_episode(env, seed, info)
     goal_images = list(info.get("goal_images", []))
     frames = [obs] if keep_frames else []
     times: list[float] = []
@@ -103,7 +106,7 @@ def run_episode(env, policy, seed: int, *, keep_frames: bool = False,
         steps += 1
         unstable |= bool(info.get("sim_unstable", False))
         done = terminated or truncated
-    row = {"seed": int(seed), "steps": steps, "return": total}
+    row = {"seed": seed, "steps": steps, "return": total}
     row.update(episode_metrics(info))
     row["sim_unstable"] = unstable
     row["wall_s"] = round(time.perf_counter() - t0, 3)

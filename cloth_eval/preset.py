@@ -28,8 +28,9 @@ def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = D
     in (``gym.make(env_id, **env_kwargs)``; observation mode, camera, goal mode, task arguments).
 
     The first call records the expert's demonstrations and builds the dictionary (tqdm bars); later
-    calls with the same recipe load them from ``cache``. The policy is bound to the env it is run in at
-    each episode's start (``run_episode`` and ``evaluate`` call its ``start_episode``)."""
+    calls with the same recipe load them from ``cache``. The policy holds no env: it runs from the
+    observations of ``gym.make(env_id, **env_kwargs)``, which carry the episode context
+    (``episode_context=True``), under ``run_episode``, ``evaluate`` or SB3's ``evaluate_policy``."""
     from cloth_eval import sweep
     from cloth_eval.envs import make_env, task_name
     from cloth_eval.policies import make_policy

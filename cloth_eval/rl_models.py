@@ -172,13 +172,15 @@ def export_model(run: str | os.PathLike, dest: str | os.PathLike) -> Path:
 
 
 class ModelPolicy:
-    """A trained SB3 model behind the registry's predict interface, with the run's frame stack."""
+    """A trained SB3 model behind the registry's predict interface, with the run's frame stack: one
+    stack per env index (a single observation or a batch of N envs' images), zeroed where an episode
+    starts (``episode_start``, or ``start_episode``), as ``VecFrameStack`` does."""
 
     def __init__(self, model: Any, frame_stack: int = 1, deterministic: bool = True) -> None:
         self.model = model
         self.frame_stack = int(frame_stack)
         self.deterministic = bool(deterministic)
-        self._stack: np.ndarray | None = None
+        self._stack: np.ndarray | None = None  # (N, H, W, C * frame_stack), newest frame last
 
     @classmethod
     def load(cls, path: str | os.PathLike, env: Any = None, algo: str | None = None,
@@ -190,25 +192,29 @@ class ModelPolicy:
             raise ValueError(f"{path} was trained on {cfg['env_id']}, not {env.spec.id}")
         return cls(load_model(path).model, cfg.get("frame_stack", 1), deterministic)
 
-    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any] | None = None) -> None:
+    def start_episode(self, env: Any, seed: int | None, info: Mapping[str, Any] | None = None) -> None:
         self._stack = None
 
-    def _stacked(self, obs: np.ndarray) -> np.ndarray:
-        if self.frame_stack == 1:
-            return obs
+    def _stacked(self, obs: np.ndarray, starts: np.ndarray) -> np.ndarray:
         c = obs.shape[-1]
-        if self._stack is None:  # as VecFrameStack after a reset: zeros, newest frame last
+        if self._stack is None or self._stack.shape[0] != obs.shape[0]:
             self._stack = np.zeros(obs.shape[:-1] + (c * self.frame_stack,), obs.dtype)
+        self._stack[starts] = 0
         self._stack = np.roll(self._stack, -c, axis=-1)
         self._stack[..., -c:] = obs
-        return self._stack
+        return self._stack.copy()
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
         if isinstance(observation, Mapping):
             observation = observation["image"]
         obs = np.asarray(observation)
-        if obs.ndim == 3:
-            obs = self._stacked(obs)
+        single = obs.ndim == 3
+        if self.frame_stack > 1:
+            batch = obs[None] if single else obs
+            starts = np.zeros(batch.shape[0], bool) if episode_start is None else \
+                np.asarray(episode_start, bool).reshape(-1)
+            obs = self._stacked(batch, starts)
+            obs = obs[0] if single else obs
         action, state = self.model.predict(obs, state=state, episode_start=episode_start,
                                            deterministic=self.deterministic)
         return np.asarray(action, np.float32), state

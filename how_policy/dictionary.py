@@ -280,14 +280,16 @@ class VisualFeedbackDictionary:
         header["sha256"] = _digest(self.delta_s, self.delta_r, header, self._local())
         return header
 
-    def save(self, path: str | os.PathLike) -> None:
-        """Write the dictionary to ``path`` (an ``.npz`` file; the name is used as given)."""
+    def save(self, path: str | os.PathLike, compress: bool = False) -> None:
+        """Write the dictionary to ``path`` (an ``.npz`` file; the name is used as given), deflated
+        with ``compress`` (about 60% of the size, for files that ship; the arrays are the same)."""
         header = json.dumps(self.header(), sort_keys=True)
         path = os.fspath(path)
         tmp = path + ".tmp"
+        write = np.savez_compressed if compress else np.savez
         with open(tmp, "wb") as fh:
-            np.savez(fh, delta_s=self.delta_s, delta_r=self.delta_r, header=np.array(header),
-                     **{k: a for k, a in zip(LOCAL_ARRAYS, self._local())})
+            write(fh, delta_s=self.delta_s, delta_r=self.delta_r, header=np.array(header),
+                  **{k: a for k, a in zip(LOCAL_ARRAYS, self._local())})
         os.replace(tmp, path)
 
     @classmethod

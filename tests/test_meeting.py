@@ -119,11 +119,11 @@ def test_the_located_hands_lie_at_the_persons_fingertips_in_the_env() -> None:
     from cloth_eval.envs import make_env
     from cloth_eval.policies import make_policy
 
-    env = make_env("ClothHumanFold-v0", obs_mode="rgb", cameras=("main", "top"))
+    env = make_env("ClothHumanFold-v0", obs_mode="rgb", cameras=("main", "top"), episode_context=True)
     try:
         policy = make_policy("meet", env)
         obs, info = env.reset(seed=2002)
-        policy.start_episode(env, 2002, info)
+        policy.predict(obs, episode_start=np.array([True]))  # the cameras' calibration, from the context
         for _ in range(15):
             obs, *_ = env.step(np.zeros(6, np.float32))
         found = policy.servo.locate_hands(obs)

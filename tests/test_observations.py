@@ -269,3 +269,31 @@ def test_bad_arguments_are_refused_by_name(kwargs: dict, error: type, words: tup
         gym.make("ClothFold-v0", **kwargs)
     for word in words:
         assert word in str(raised.value), (word, str(raised.value))
+
+
+@pytest.mark.parametrize("env_id", cloth_envs.task_ids())
+def test_the_episode_context_is_the_reset_infos_at_every_step(env_id: str) -> None:
+    from cloth_envs.observations import CONTEXT_KEYS
+
+    env = gym.make(env_id, obs_mode="rgb_goal", episode_context=True, goal_mode=cloth_envs.TASKS[env_id].goal_modes[-1],
+                   max_episode_steps=3)
+    try:
+        obs, info = env.reset(seed=5)
+        assert set(CONTEXT_KEYS) <= set(obs) and env.observation_space.contains(obs)
+        m = len(info["goal_images"])
+        assert obs["context/goal_count"][0] == m and not obs["context/goal_images"][m:].any()
+        np.testing.assert_array_equal(obs["context/goal_images"][:m], info["goal_images"])
+        np.testing.assert_array_equal(obs["context/goal_costs"][:m], info["goal_costs"])
+        np.testing.assert_array_equal(obs["context/background_image"], info["background_image"])
+        np.testing.assert_array_equal(obs["context/table_homography"], info["table_homography"])
+        cam = info["cameras"][env.unwrapped.sim.config.camera]
+        np.testing.assert_array_equal(obs[f"context/{env.unwrapped.sim.config.camera}/projection"],
+                                      cam["intrinsics"] @ cam["world_to_camera"][:3])
+        first = obs
+        obs, *_ = env.step(env.action_space.sample() * 0 + 0.5)
+        np.testing.assert_array_equal(obs["configuration"], env.unwrapped.robot_gripper_positions().ravel())
+        assert not np.array_equal(obs["configuration"], first["configuration"])
+        for key in CONTEXT_KEYS[1:]:
+            np.testing.assert_array_equal(obs[key], first[key])
+    finally:
+        env.close()

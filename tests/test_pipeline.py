@@ -115,7 +115,7 @@ def test_policies_act_on_the_env(data, method):
 
 
 def test_how_policy_actions(data):
-    env = make_env(ENV, obs_mode="rgb_goal")
+    env = make_env(ENV, obs_mode="rgb_goal", episode_context=True)
     pol = make_policy("how", env, dictionary=str(data["dict"]))
     assert pol.servo.max_step == env.unwrapped.max_step == 0.02 and pol.servo.control_rate == 10.0
     obs, _ = env.reset(seed=3)
@@ -128,7 +128,7 @@ def test_how_policy_actions(data):
     assert moved > 0  # away from the goal the servo moves
     env.close()
     with pytest.raises(ValueError, match="built on"):
-        make_policy("how", make_env("ClothPlace-v0"), dictionary=str(data["dict"]))
+        make_policy("how", make_env("ClothPlace-v0", episode_context=True), dictionary=str(data["dict"]))
 
 
 def test_offline_direction_protocols_and_baselines(data):
@@ -200,7 +200,7 @@ def test_servo_through_the_registry_under_evaluate_policy(data):
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    venv = DummyVecEnv([lambda: Monitor(make_env(ENV, max_steps=4, obs_mode="rgb_goal"))])
+    venv = DummyVecEnv([lambda: Monitor(make_env(ENV, max_steps=4, obs_mode="rgb_goal", episode_context=True))])
     policy = make_policy("how", venv.envs[0], dictionary=str(data["dict"]))
     venv.seed(1000)
     mean, _ = evaluate_policy(policy, venv, n_eval_episodes=1)

@@ -167,7 +167,7 @@ def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
         m.setattr(cloth_eval.datasets, "collect", fail)
         m.setattr(cloth_eval.dictionaries, "build_from_trajectories", fail)
         policy, env_kwargs = servo_for("ClothFold-v0", recipe="tiny", cache=cache)
-    assert env_kwargs == {"obs_mode": "rgb_goal", "goal_mode": "sequence"}
+    assert env_kwargs == {"obs_mode": "rgb_goal", "episode_context": True, "goal_mode": "sequence"}
     assert policy.servo.gain == 3.0 and policy.servo.settings.schedule.hold_converged
     mine = evaluate("ClothFold-v0", policy=policy, env_kwargs=env_kwargs, seeds="2000-2001", max_steps=4,
                     progress=False)["per_seed"]
@@ -181,13 +181,15 @@ def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
 
     seen = VisualFeedbackDictionary.load(built[0]).meta["observation"]
     assert seen == {"camera": "main", "image_size": [128, 128], "randomize_visuals": False, "material": None}
-    wide = make_env("ClothFold-v0", obs_mode="rgb_goal", camera="wide")
+    wide = make_env("ClothFold-v0", obs_mode="rgb_goal", camera="wide", episode_context=True)
     with pytest.raises(ValueError, match=r"camera='main' and image_size=\(128, 128\), this env has "
                                          r"camera='wide' and image_size=\(128, 128\)"):
         make_policy("how", wide, dictionary=str(built[0]))
-    small = make_env("ClothFold-v0", obs_mode="rgb_goal", image_size=64)
+    small = make_env("ClothFold-v0", obs_mode="rgb_goal", image_size=64, episode_context=True)
     obs, info = small.reset(seed=0)
-    with pytest.raises(ValueError, match=r"this env has camera='main' and image_size=\(64, 64\)"):
-        policy.start_episode(small, 0, info)
-    towel = make_env("ClothFold-v0", obs_mode="rgb_goal", material="towel", randomize_visuals=True)
+    with pytest.raises(ValueError, match=r"built from 128x128 images \(height x width\), got 64x64; make the env "
+                                         r"with image_size=\(128, 128\)"):
+        policy.predict(obs)
+    towel = make_env("ClothFold-v0", obs_mode="rgb_goal", material="towel", randomize_visuals=True,
+                     episode_context=True)
     make_policy("how", towel, dictionary=str(built[0]))  # visuals and material are conditions: allowed

@@ -1,5 +1,6 @@
-"""The servo on the human-in-the-loop tasks acts from vision alone: with the person's state out of
-everything it can reach (the reset info, the env object), it takes the same actions."""
+"""The servo on the human-in-the-loop tasks acts from vision alone: it reads only the observation
+(images, the episode context and the robot's own configuration), and built from an env that hides
+the person's state it takes the same actions."""
 
 from __future__ import annotations
 
@@ -9,14 +10,16 @@ import numpy as np
 import pytest
 
 import cloth_envs
+from cloth_envs.observations import CONTEXT_KEYS
 from cloth_eval import recipes, servo_for
 from cloth_eval.envs import make_env
 
 HUMAN_IDS = cloth_envs.task_ids("human")
-# What a vision policy may read of the reset info: images, the cameras' geometry and the task's goals.
-VISIBLE_INFO = ("goal_mode", "goal_images", "goal_costs", "background_image", "table_homography", "cameras")
-# ... and of the env: the task's settings, the camera and image size, the robot's own grippers.
-VISIBLE_ENV = ("goal_mode", "max_step", "metadata", "image_shape", "background_image", "robot_gripper_positions")
+# What a vision policy observes: images, the episode context and the robot's own configuration.
+OBSERVED = {"image", "goal_image", "main/image", "top/image", *CONTEXT_KEYS}
+# What its builder may read of the env: the task's settings and its grippers and hands (class facts), the
+# camera and the image size.
+VISIBLE_ENV = ("goal_mode", "max_step", "metadata", "image_shape", "robot_grippers", "human_keypoints")
 
 
 class _Only:
@@ -39,18 +42,17 @@ def vision_only(env: Any) -> _Only:
     cloth = env.unwrapped
     sim = _Only(cloth.sim, {"config": _Only(cloth.sim.config, {"camera": None})})
     unwrapped = _Only(cloth, {**{k: None for k in VISIBLE_ENV}, "sim": sim})
-    return _Only(env, {"spec": None, "action_space": None, "observation_space": None, "unwrapped": unwrapped})
+    return _Only(env, {"spec": None, "action_space": None, "observation_space": None, "unwrapped": unwrapped,
+                       "close": None})
 
 
-def _actions(env_id: str, policy: Any, env_kwargs: dict, seed: int, hide: bool) -> tuple[np.ndarray, float]:
+def _actions(env_id: str, policy: Any, env_kwargs: dict, seed: int) -> tuple[np.ndarray, float]:
+    """The policy's actions from the observations alone, and how far the person moved."""
     env = make_env(env_id, max_steps=40, **env_kwargs)
     try:
         obs, info = env.reset(seed=seed)
+        assert set(obs) <= OBSERVED | {f"context/{c}/projection" for c in ("main", "wide", "top")}, sorted(obs)
         start = env.unwrapped.human_positions().copy()
-        if hide:
-            policy.start_episode(vision_only(env), seed, {k: info[k] for k in VISIBLE_INFO if k in info})
-        else:
-            policy.start_episode(env, seed, info)
         actions, first = [], np.array([True])
         done, moved = False, 0.0
         while not done:
@@ -65,6 +67,16 @@ def _actions(env_id: str, policy: Any, env_kwargs: dict, seed: int, hide: bool) 
     return np.array(actions), moved
 
 
+def _hidden_servo_for(env_id: str, monkeypatch, **kwargs: Any) -> tuple[Any, dict]:
+    """``servo_for`` with its policy built from :func:`vision_only` of the env."""
+    import cloth_eval.envs
+
+    real = cloth_eval.envs.make_env
+    with monkeypatch.context() as m:
+        m.setattr(cloth_eval.envs, "make_env", lambda *a, **k: vision_only(real(*a, **k)))
+        return servo_for(env_id, **kwargs)
+
+
 @pytest.mark.parametrize("env_id", HUMAN_IDS)
 def test_hiding_the_person_changes_no_action_of_the_servo(env_id: str, tmp_path, monkeypatch) -> None:
     best = recipes.RECIPES["best"].get(env_id, recipes.Recipe())  # its goal mode and goal choice
@@ -73,17 +85,19 @@ def test_hiding_the_person_changes_no_action_of_the_servo(env_id: str, tmp_path,
                           params={**best.params, "gain": 2.0, "keep_separation": True})
     monkeypatch.setitem(recipes.RECIPES, "tiny", {env_id: tiny})
     policy, env_kwargs = servo_for(env_id, recipe="tiny", cache=tmp_path)
-    seen, moved = _actions(env_id, policy, env_kwargs, 2000, hide=False)
-    hidden, _ = _actions(env_id, policy, env_kwargs, 2000, hide=True)
+    seen, moved = _actions(env_id, policy, env_kwargs, 2000)
+    hidden, _ = _actions(env_id, _hidden_servo_for(env_id, monkeypatch, recipe="tiny", cache=tmp_path)[0],
+                         env_kwargs, 2000)
     assert moved > 0.01 and np.abs(seen).max() > 0  # the person moved and the servo acted
     np.testing.assert_array_equal(hidden, seen)
 
 
-def test_hiding_the_person_changes_no_action_of_the_hand_meeting_servo() -> None:
+def test_hiding_the_person_changes_no_action_of_the_hand_meeting_servo(monkeypatch) -> None:
     policy, env_kwargs = servo_for("ClothHumanFold-v0", recipe="best")  # no dictionary: nothing is built
     assert type(policy.servo).__name__ == "HandMeetingServo"
-    seen, moved = _actions("ClothHumanFold-v0", policy, env_kwargs, 2001, hide=False)
-    hidden, _ = _actions("ClothHumanFold-v0", policy, env_kwargs, 2001, hide=True)
+    seen, moved = _actions("ClothHumanFold-v0", policy, env_kwargs, 2001)
+    hidden, _ = _actions("ClothHumanFold-v0", _hidden_servo_for("ClothHumanFold-v0", monkeypatch, recipe="best")[0],
+                         env_kwargs, 2001)
     assert moved > 0.01 and np.abs(seen).max() > 0.5
     np.testing.assert_array_equal(hidden, seen)
 

@@ -105,6 +105,7 @@ class ClothHumanStretchEnv(HumanClothEnv):
     default_material = "unstretchable"
     _episode_state_attrs = HumanClothEnv._episode_state_attrs + ("_reference", "_robot_start", "_within", "_counted")
     goal_modes = ("single", "set")
+    max_goals = len(person_offsets())  # the goal set
     human_keypoints = HUMAN_HELD
     human_side = (0.0, 1.0)
     intentions = INTENTIONS

@@ -12,31 +12,34 @@ whether it is vision-only. :func:`cloth_eval.episodes.evaluate` makes the env ea
 ``interaction``, ``broyden``), :data:`RL_METHODS` the trained models (``ppo``, ``sac``).
 
 Every policy has SB3's ``predict``; the servos and RL models also work with SB3's
-``evaluate_policy`` on a VecEnv (the servo then uses the observation's goal image, i.e. the
-``single`` goal mode). A servo comes in its adapter, which gives it what its capabilities
-(``needs_background``, ``needs_scene``, ``needs_configuration``, ``needs_cameras``) ask for;
-the servo itself, with its ``gain``, ``settings`` and goals, is ``policy.servo``.
+``evaluate_policy`` on a plain env or a VecEnv, with the same actions as :func:`cloth_eval.episodes.evaluate`.
+A servo comes in its adapter, which reads from the observation (an env made with
+``episode_context=True``, which the servos' ``env_kwargs`` have) what its capabilities
+(``needs_background``, ``needs_scene``, ``needs_configuration``, ``needs_cameras``) ask for, one
+servo per env index; env 0's servo, with its ``gain``, ``settings`` and goals, is ``policy.servo``.
 
 The modules:
 
 * :mod:`cloth_eval.policies.registry`: :class:`PolicySpec`, :data:`POLICIES`,
   :func:`get_spec`, :func:`make_policy` and the builders.
-* :mod:`cloth_eval.policies.adapters`: :class:`GoalListServo` and :class:`HandMeetingAdapter`
-  (a servo bound to a cloth_envs env), :func:`check_env_fits`, :func:`robot_configuration`.
+* :mod:`cloth_eval.policies.adapters`: :class:`ContextServo` and its :class:`GoalListServo` and
+  :class:`HandMeetingAdapter` (servos run from the observation's episode context),
+  :func:`check_env_fits`, :func:`require_context`.
 * :mod:`cloth_eval.policies.reference`: :class:`RandomPolicy` (and its :class:`SmoothNoise`),
   :class:`ZeroPolicy`, :class:`ExpertPolicy`.
 """
 
 from cloth_eval.policies.adapters import (
     MEETING_CAMERAS,
+    ContextServo,
     GoalListServo,
     HandMeetingAdapter,
     check_env_fits,
-    robot_configuration,
+    require_context,
 )
 from cloth_eval.policies.reference import ExpertPolicy, RandomPolicy, SmoothNoise, ZeroPolicy
 from cloth_eval.policies.registry import DICTIONARY_METHODS, POLICIES, RL_METHODS, PolicySpec, get_spec, make_policy
 
-__all__ = ["DICTIONARY_METHODS", "MEETING_CAMERAS", "POLICIES", "RL_METHODS", "ExpertPolicy", "GoalListServo",
-           "HandMeetingAdapter", "PolicySpec", "RandomPolicy", "SmoothNoise", "ZeroPolicy", "check_env_fits",
-           "get_spec", "make_policy", "robot_configuration"]
+__all__ = ["DICTIONARY_METHODS", "MEETING_CAMERAS", "POLICIES", "RL_METHODS", "ContextServo", "ExpertPolicy",
+           "GoalListServo", "HandMeetingAdapter", "PolicySpec", "RandomPolicy", "SmoothNoise", "ZeroPolicy",
+           "check_env_fits", "get_spec", "make_policy", "require_context"]

@@ -1,32 +1,41 @@
-"""The adapters: a ``how_policy`` servo bound to a cloth_envs env.
+"""The adapters: ``how_policy`` servos run from the observations of a cloth_envs env.
 
-The servos know images, goals and the robot's configuration, not the env; an adapter gives a servo
-what it declares it needs, from the reset info and the env of the episode. Every servo declares
-four capabilities (always-defined booleans): ``needs_background`` (its feature subtracts a
-background scene: ``feature.set_background(image)`` before the goals), ``needs_scene``
-(``set_scene(background, homography)`` at each reset), ``needs_configuration`` (``"configuration"``
-in every observation) and ``needs_cameras`` (``set_cameras(projections)`` at each reset).
+The servos know images, goals and the robot's configuration, not the env. An adapter reads
+everything a servo needs from the observation of an env made with ``episode_context=True``
+(:mod:`cloth_envs.observations`: the robot's configuration, the episode's background, goal images
+and costs, table homography and camera projections), so that SB3's ``evaluate_policy`` on a plain
+env, a ``DummyVecEnv`` or :class:`cloth_envs.sb3_vec.ClothSB3VecEnv` runs the same controller as
+:func:`cloth_eval.episodes.evaluate`, and no adapter holds an env.
+
+An adapter has SB3's ``predict(observation, state, episode_start, deterministic)``: a single
+observation or a batch of N envs' observations, one servo per env index (built by the adapter's
+``make_servo``; ``adapter.servos``, ``adapter.servo`` is env 0's). Env i's servo starts an episode
+where ``episode_start[i]`` is true, at its first observation, and where the episode context
+differs from the one it started with (a new episode without ``episode_start``). At the start it
+gets what it declares it needs (its four capabilities, always-defined booleans):
+``needs_background`` (``feature.set_background(context background)``, before the goals),
+``needs_scene`` (``set_scene(background, table_homography)``) and ``needs_cameras``
+(``set_cameras(projections)``); with ``needs_configuration`` every step's observation carries the
+robot's ``configuration``.
 
 :class:`GoalListServo` adapts the servos that follow the env's goal list (``how``, ``interaction``,
 ``broyden``); :class:`HandMeetingAdapter` adapts :class:`how_policy.meeting.HandMeetingServo`
-(``meet``). The adapters forward nothing else: the servo's own attributes (``gain``,
-``settings``, ``remaining_goals``, ...) are read from ``adapter.servo``.
+(``meet``).
 """
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
-__all__ = ["MEETING_CAMERAS", "GoalListServo", "HandMeetingAdapter", "check_env_fits", "robot_configuration"]
+from cloth_envs.observations import CONTEXT_KEYS, CONTEXT_PREFIX
+
+__all__ = ["MEETING_CAMERAS", "ContextServo", "GoalListServo", "HandMeetingAdapter", "check_env_fits",
+           "require_context"]
 
 MEETING_CAMERAS = ("main", "top")  # the two views the hand-meeting servo triangulates from
-
-
-def robot_configuration(env: Any) -> np.ndarray:
-    """The robot's own gripper positions r, flat float64: the proprioception a real robot reports."""
-    return np.asarray(env.unwrapped.robot_gripper_positions(), np.float64).ravel()
+_EPISODE_KEYS = tuple(k for k in CONTEXT_KEYS if k.startswith(CONTEXT_PREFIX))  # fixed for an episode
 
 
 def check_env_fits(built_for: Mapping[str, Any] | None, env: Any) -> None:
@@ -44,115 +53,129 @@ def check_env_fits(built_for: Mapping[str, Any] | None, env: Any) -> None:
                          f"image_size={tuple(here['image_size'])}; make the env with the dictionary's settings")
 
 
-class GoalListServo:
+def require_context(method: str, keys: Any) -> None:
+    """ValueError unless ``keys`` (an observation's or an observation space's) hold the episode context."""
+    missing = [k for k in CONTEXT_KEYS if k not in (keys or ())]
+    if missing:
+        raise ValueError(f"method {method!r} reads the episode context from the observation (missing {missing}): "
+                         "make the env with episode_context=True (the env_kwargs of servo_for and of "
+                         "cloth_eval.policies.get_spec(method).env_kwargs() have it)")
+
+
+class ContextServo:
+    """One servo per env index, each started from its own observation's episode context (module doc).
+
+    :param make_servo: builds one env's servo (a :class:`how_policy.servo.ServoPolicyBase` or
+        :class:`how_policy.meeting.HandMeetingServo`).
+    :param method: the registry method, for error messages.
+    """
+
+    def __init__(self, make_servo: Callable[[], Any], method: str) -> None:
+        self._make_servo = make_servo
+        self.method = method
+        self.servos: list[Any] = [make_servo()]
+        self._started: list[dict[str, np.ndarray] | None] = [None]
+
+    @property
+    def servo(self) -> Any:
+        """Env 0's servo (its settings, goals and episode state)."""
+        return self.servos[0]
+
+    def _begin(self, servo: Any, observation: Mapping[str, np.ndarray]) -> None:
+        """Give ``servo`` the episode's context from its first ``observation``."""
+        raise NotImplementedError
+
+    def _view(self, servo: Any, observation: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """What ``servo`` reads of one env's ``observation`` at each step."""
+        raise NotImplementedError
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        """SB3's ``predict``: actions ``(n_dof,)`` for one observation or ``(N, n_dof)`` for N envs, and None."""
+        if not isinstance(observation, Mapping):
+            raise ValueError(f"method {self.method!r} reads a Dict observation with the episode context, got "
+                             f"{type(observation).__name__}: make the env with episode_context=True")
+        require_context(self.method, observation)
+        config = np.asarray(observation["configuration"])
+        single = config.ndim == 1
+        batch = {k: np.asarray(v)[None] if single else np.asarray(v) for k, v in observation.items()}
+        n = batch["configuration"].shape[0]
+        starts = np.zeros(n, bool)
+        if episode_start is not None:
+            starts = np.asarray(episode_start, bool).reshape(-1)
+            if starts.shape[0] != n:
+                raise ValueError(f"episode_start: expected {n} entries (one per env), got {starts.shape[0]}")
+        while len(self.servos) < n:
+            self.servos.append(self._make_servo())
+            self._started.append(None)
+        actions = []
+        for i in range(n):
+            one = {k: v[i] for k, v in batch.items()}
+            servo, started = self.servos[i], self._started[i]
+            start = bool(starts[i]) or started is None or not all(np.array_equal(started[k], one[k])
+                                                                  for k in _EPISODE_KEYS)
+            if start:
+                self._begin(servo, one)
+                self._started[i] = {k: one[k].copy() for k in _EPISODE_KEYS}
+            action, _ = servo.predict(self._view(servo, one), None, np.array([start]), deterministic)
+            actions.append(action)
+        act = np.stack(actions)
+        return (act[0] if single else act), None
+
+
+class GoalListServo(ContextServo):
     """A ``how_policy`` servo that follows the env's goal list.
 
-    At each reset (``start_episode``), in ``set`` and ``sequence`` mode, the servo gets every goal
-    image of the episode (and the goal costs, for a sequence) and chooses the goal from the image
-    itself; the observation's ``goal_image`` (the env's current goal, which would reveal the
-    hidden choice) is then dropped. In ``single`` mode, or without ``start_episode`` (SB3's
-    ``evaluate_policy`` on a VecEnv), the observation's goal image is the goal.
-
-    A servo with ``needs_background`` (a background-subtraction feature, ``segmentation="mog2"``)
-    first gets the reset info's ``background_image`` (the episode's scene without the cloth) into
-    its feature, before any goal image is seen. Without ``start_episode`` (SB3's
-    ``evaluate_policy``), at every ``episode_start`` the feature takes
-    ``env.unwrapped.background_image`` of the env the servo was built for, which is right when that
-    env is the one stepped (a one-env ``DummyVecEnv``) or the visuals are not randomized (the
-    background then is the same in every episode).
-
-    A servo with ``needs_scene`` (``pose_words``) gets the episode's scene at each reset (the reset
-    info's ``background_image`` and ``table_homography``,
-    :meth:`how_policy.policy.DictionaryServoPolicy.set_scene`).
-
-    A servo with ``needs_configuration`` (``keep_separation`` or ``pose_words``) gets the robot's own
-    configuration r with every observation (``"configuration"``, from
-    ``env.unwrapped.robot_gripper_positions()`` of the env of the episode, or of the env it was
-    built for without ``start_episode``: the proprioception a real robot reports, not the cloth's
-    state).
-
-    :param servo: a :class:`how_policy.servo.ServoPolicyBase` (its attributes: ``adapter.servo``).
-    :param env: the env it was built for (None: the configuration and background come only from
-        ``start_episode``'s env).
-    :param built_for: the dictionary's observation settings (None: not recorded).
+    In ``set`` and ``sequence`` mode the servo gets every goal image of the episode (and the goal
+    costs, for a sequence) from the context and chooses the goal from the image itself; the
+    observation's ``goal_image`` (the env's current goal, which would reveal the hidden choice) is
+    not read. In ``single`` mode the observation's ``goal_image`` is the goal (``obs_mode="rgb_goal"``).
+    A servo with ``needs_background`` (``segmentation="mog2"``) gets the context's background before any
+    goal image is seen; with ``needs_scene`` (``pose_words``) the background and table homography; with
+    ``needs_configuration`` (``keep_separation``, ``pose_words``) the robot's configuration at every
+    step (the proprioception a real robot reports, not the cloth's state).
     """
 
-    def __init__(self, servo: Any, env: Any = None, built_for: Mapping[str, Any] | None = None) -> None:
-        self.servo = servo
-        self.built_for = built_for
-        self.own_goals = False
-        self.env = env
-        self._background_from_env = True
+    def _begin(self, servo: Any, observation: Mapping[str, np.ndarray]) -> None:
+        background = observation[CONTEXT_PREFIX + "background_image"]
+        if servo.needs_background:
+            servo.feature.set_background(background)
+            servo.reset()  # goal features cached under the previous background are stale
+        if servo.needs_scene:
+            servo.set_scene(background, observation[CONTEXT_PREFIX + "table_homography"])
+        if servo.goal_mode != "single":
+            m = int(observation[CONTEXT_PREFIX + "goal_count"][0])
+            costs = observation[CONTEXT_PREFIX + "goal_costs"][:m] if servo.goal_mode == "sequence" else None
+            servo.set_goals(list(observation[CONTEXT_PREFIX + "goal_images"][:m]), costs)
 
-    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any]) -> None:
-        check_env_fits(self.built_for, env)
-        self.env = env  # the configuration and background come from the env this episode runs in
-        mode = info.get("goal_mode", "single")
-        self.own_goals = mode != "single"
-        self._background_from_env = False
-        if self.servo.needs_background:
-            if "background_image" not in info:
-                raise ValueError("the servo's feature subtracts a background (segmentation='mog2') but the reset "
-                                 "info has no 'background_image'; use a cloth_envs env or a 'gmm' dictionary")
-            self.servo.feature.set_background(info["background_image"])
-            self.servo.reset()  # goal features cached under the previous background are stale
-        if self.servo.needs_scene:
-            if "background_image" not in info or "table_homography" not in info:
-                raise ValueError("pose_words needs the reset info's 'background_image' and 'table_homography' "
-                                 "(a cloth_envs env); pass pose_words=None")
-            self.servo.set_scene(info["background_image"], info["table_homography"])
-        if self.own_goals:
-            self.servo.set_goals(list(info["goal_images"]), info["goal_costs"] if mode == "sequence" else None)
-
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
-        if (self._background_from_env and self.servo.needs_background and self.env is not None
-                and episode_start is not None and np.any(episode_start)):
-            background = getattr(self.env.unwrapped, "background_image", None)
-            if background is not None:
-                self.servo.feature.set_background(background)
-        if self.own_goals and isinstance(observation, Mapping):
-            observation = {"image": observation["image"]}
-        if self.servo.needs_configuration:
-            if self.env is None:
-                raise ValueError("keep_separation and pose_words need the robot's configuration: build the servo "
-                                 "with its env (make_policy(method, env, ...))")
-            if not isinstance(observation, Mapping):
-                observation = {"image": observation}
-            observation = {**observation, "configuration": robot_configuration(self.env)}
-        return self.servo.predict(observation, state, episode_start, deterministic)
+    def _view(self, servo: Any, observation: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        view = {"image": observation["image"]}
+        if servo.goal_mode == "single":
+            if "goal_image" not in observation:
+                raise ValueError(f"method {self.method!r} with goal_mode='single' reads the observation's "
+                                 "'goal_image': make the env with obs_mode='rgb_goal'")
+            view["goal_image"] = observation["goal_image"]
+        if servo.needs_configuration:
+            view["configuration"] = observation["configuration"]
+        return view
 
 
-class HandMeetingAdapter:
-    """A :class:`how_policy.meeting.HandMeetingServo` bound to a cloth_envs env: with
-    ``needs_cameras``, at each reset it gets the two cameras' projection matrices from the reset
-    info's ``cameras`` (intrinsics and ``world_to_camera``, jitter included), and with
-    ``needs_configuration``, with every observation the robot's own configuration
-    (``env.unwrapped.robot_gripper_positions()``: proprioception, not the cloth's or the person's state).
+class HandMeetingAdapter(ContextServo):
+    """A :class:`how_policy.meeting.HandMeetingServo`: with ``needs_cameras``, at each episode's start it
+    gets the projection matrices of cameras :data:`MEETING_CAMERAS` from the context (jitter
+    included), and with ``needs_configuration`` the robot's configuration at every step
+    (proprioception, not the cloth's or the person's state)."""
 
-    :param servo: the servo (its attributes: ``adapter.servo``).
-    :param env: the env it was built for (the configuration's source until ``start_episode``).
-    """
-
-    def __init__(self, servo: Any, env: Any) -> None:
-        self.servo = servo
-        self.env = env
-
-    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any]) -> None:
-        self.env = env
-        if self.servo.needs_cameras:
-            cameras = info.get("cameras", {})
-            missing = [c for c in MEETING_CAMERAS if c not in cameras]
+    def _begin(self, servo: Any, observation: Mapping[str, np.ndarray]) -> None:
+        if servo.needs_cameras:
+            keys = [f"{CONTEXT_PREFIX}{c}/projection" for c in MEETING_CAMERAS]
+            missing = [c for c, k in zip(MEETING_CAMERAS, keys) if k not in observation]
             if missing:
-                raise ValueError(f"method 'meet' needs the reset info's calibration of cameras "
-                                 f"{list(MEETING_CAMERAS)}, missing {missing}: make the env with "
-                                 f"cameras={MEETING_CAMERAS}")
-            self.servo.set_cameras([np.asarray(cameras[c]["intrinsics"])
-                                    @ np.asarray(cameras[c]["world_to_camera"])[:3] for c in MEETING_CAMERAS])
+                raise ValueError(f"method 'meet' needs the calibration of cameras {list(MEETING_CAMERAS)}, missing "
+                                 f"{missing}: make the env with cameras={MEETING_CAMERAS}")
+            servo.set_cameras([observation[k] for k in keys])
 
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
-        if not isinstance(observation, Mapping):
-            raise ValueError(f"method 'meet' reads the observation of cameras={MEETING_CAMERAS} (a dict), got "
-                             f"{type(observation).__name__}")
-        if self.servo.needs_configuration:
-            observation = {**observation, "configuration": robot_configuration(self.env)}
-        return self.servo.predict(observation, state, episode_start, deterministic)
+    def _view(self, servo: Any, observation: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        view = {k: v for k, v in observation.items() if not k.startswith(CONTEXT_PREFIX) and k != "configuration"}
+        if servo.needs_configuration:
+            view["configuration"] = observation["configuration"]
+        return view

@@ -51,7 +51,9 @@ class RandomPolicy:
         self.rng = np.random.default_rng(0)
         self.noise: SmoothNoise | None = None
 
-    def start_episode(self, env: Any, seed: int, info: Mapping[str, Any] | None = None) -> None:
+    def start_episode(self, env: Any, seed: int | None, info: Mapping[str, Any] | None = None) -> None:
+        if seed is None:
+            raise ValueError("RandomPolicy draws its actions from the episode seed: run it with an integer seed")
         self.rng = np.random.default_rng([int(seed), 7])
         self.noise = SmoothNoise(6, self.std, self.tau, self.rng) if self.smooth else None
 

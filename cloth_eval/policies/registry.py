@@ -14,7 +14,7 @@ from typing import Any, Callable, Mapping
 
 from how_policy.settings import BroydenSettings, HowSettings, InteractionSettings, MeetingSettings, SettingGroups
 
-from .adapters import MEETING_CAMERAS, GoalListServo, HandMeetingAdapter, check_env_fits
+from .adapters import MEETING_CAMERAS, GoalListServo, HandMeetingAdapter, check_env_fits, require_context
 from .reference import ExpertPolicy, RandomPolicy, ZeroPolicy
 
 __all__ = ["DICTIONARY_METHODS", "POLICIES", "RL_METHODS", "PolicySpec", "get_spec", "make_policy"]
@@ -87,12 +87,12 @@ def _servo(kind: str) -> Callable[..., Any]:
             raise ValueError(f"the dictionary was built on {built_on}, not {env.spec.id}")
         built_for = dictionary.meta.get("observation")
         check_env_fits(built_for, env)
-        feature = feature_from_config(dictionary.feature_config)
+        require_context(kind, env.observation_space.spaces if hasattr(env.observation_space, "spaces") else None)
         params.setdefault("goal_mode", env.unwrapped.goal_mode)
         params.setdefault("max_step", float(env.unwrapped.max_step))
         params.setdefault("control_rate", control_rate_of(env))
         cls = {"how": DictionaryServoPolicy, "interaction": InteractionMatrixServo, "broyden": BroydenServo}[kind]
-        return GoalListServo(cls(dictionary, feature, **params), env, built_for)
+        return GoalListServo(lambda: cls(dictionary, feature_from_config(dictionary.feature_config), **params), kind)
 
     return build
 
@@ -108,13 +108,19 @@ def _meeting(env: Any, **params: Any) -> HandMeetingAdapter:
         name = env.spec.id if env.spec is not None else type(cloth).__name__
         raise ValueError(f"method 'meet' pairs each robot gripper with a hand of the person: {name} has "
                          f"{len(cloth.robot_grippers)} gripper(s) and {n_hands} hand(s)")
-    servo = HandMeetingServo(views=[f"{c}/image" for c in MEETING_CAMERAS], max_step=float(cloth.max_step),
-                             control_rate=control_rate_of(env), n_hands=n_hands, **params)
-    return HandMeetingAdapter(servo, env)
+    require_context("meet", env.observation_space.spaces if hasattr(env.observation_space, "spaces") else None)
+    robot = {"max_step": float(cloth.max_step), "control_rate": control_rate_of(env), "n_hands": n_hands}
+    return HandMeetingAdapter(lambda: HandMeetingServo(views=[f"{c}/image" for c in MEETING_CAMERAS], **robot,
+                                                       **params), "meet")
 
 
 # the servos' parameters besides their settings: the dictionary, the goal mode and the robot's step
 _SERVO_PARAMS = ("dictionary", "goal_mode", "max_step", "control_rate")
+
+
+def _context_env(params: Mapping[str, Any]) -> dict:
+    """The servos' env setting: the episode context in every observation (the adapters read it)."""
+    return {"episode_context": True}
 
 
 def _rl_build(algo: str) -> Callable[..., Any]:
@@ -138,13 +144,14 @@ def _rl_env_settings(params: Mapping[str, Any]) -> dict:
 
 POLICIES: dict[str, PolicySpec] = {s.name: s for s in (
     PolicySpec("how", _servo("how"), "the visual feedback dictionary servo (the paper's controller)",
-               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=HowSettings),
+               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), _context_env, HowSettings),
     PolicySpec("interaction", _servo("interaction"), "classical servo: least-squares interaction matrix L+",
-               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=InteractionSettings),
+               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), _context_env, InteractionSettings),
     PolicySpec("broyden", _servo("broyden"), "classical servo: Broyden-updated Jacobian",
-               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), settings=BroydenSettings),
+               "rgb_goal", True, _SERVO_PARAMS, ("dictionary",), _context_env, BroydenSettings),
     PolicySpec("meet", _meeting, "classical servo: the grippers to the person's hands, triangulated from two views",
-               "rgb", True, env_settings=lambda params: {"cameras": MEETING_CAMERAS}, settings=MeetingSettings),
+               "rgb", True, env_settings=lambda params: {"cameras": MEETING_CAMERAS, **_context_env(params)},
+               settings=MeetingSettings),
     PolicySpec("ppo", _rl_build("ppo"), "a trained SB3 PPO model", "rgb", True, ("model", "deterministic"),
                ("model",), _rl_env_settings),
     PolicySpec("sac", _rl_build("sac"), "a trained SB3 SAC model", "rgb", True, ("model", "deterministic"),

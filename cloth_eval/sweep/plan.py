@@ -82,6 +82,12 @@ class Plan:
         return "\n".join(lines)
 
 
+def _episode_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The env arguments that shape a cell's episodes: all but ``episode_context``, which adds the
+    episode's context to the observation and changes nothing else (the cell hash covers these)."""
+    return {k: v for k, v in env_kwargs.items() if k != "episode_context"}
+
+
 def _rl_model(params: Mapping[str, Any]) -> tuple[str | None, str]:
     """(SHA-256 of the run's model file, None) or (None, why it cannot be used)."""
     from cloth_eval.rl_models import _model_file, run_config
@@ -159,7 +165,8 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                 env_kwargs = {**method_env, **on.env, **({"camera": camera} if camera else {}),
                               **cond.env_kwargs()}
                 h = digest({"format": CELL_FORMAT, "task": task, "method": entry.method, "params": hashed,
-                            "goal_mode": goal_mode, "env_kwargs": env_kwargs, "max_steps": config.max_steps,
+                            "goal_mode": goal_mode, "env_kwargs": _episode_kwargs(env_kwargs),
+                            "max_steps": config.max_steps,
                             "versions": versions})[:16]
                 job = {"task": task, "label": entry.label, "method": entry.method, "condition": cond.name,
                        "params": params, "hashed_params": hashed, "goal_mode": goal_mode, "env_kwargs": env_kwargs,
