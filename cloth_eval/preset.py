@@ -7,8 +7,9 @@
 
 :func:`servo_for` runs the recipe (:mod:`cloth_eval.recipes`) through the sweep's own plan. It records
 the expert demonstrations or reuses them, builds the dictionary or loads it (both cached under
-``cache``, keyed by their content like a sweep's; ``make demo`` shares the same cache), and makes the
-policy the sweep would run, so ``evaluate`` with it gives the rows of a sweep entry ``{recipe: best}``
+``cache``, keyed by their content like a sweep's; ``make demo`` shares the same cache; the robot-only
+tasks' ``best`` dictionaries ship with the package, :mod:`cloth_eval.shipped`), and makes the policy
+the sweep would run, so ``evaluate`` with it gives the rows of a sweep entry ``{recipe: best}``
 on the same seeds.
 """
 
@@ -18,9 +19,22 @@ import os
 from pathlib import Path
 from typing import Any
 
+from cloth_eval.shipped import SHIPPED_TASKS
+
 DEFAULT_CACHE = Path("outputs") / "cache"
 """The demonstrations and dictionaries shared by ``servo_for``, ``make demo`` and sweeps run with
 ``--cache outputs/cache`` (named by their content keys)."""
+
+
+def recipe_cell(env_id: str, recipe: str = "best", cache: str | os.PathLike = DEFAULT_CACHE) -> Any:
+    """The sweep cell (:class:`cloth_eval.sweep.Cell`) that runs ``recipe`` on ``env_id``, its
+    dictionary (if any) under ``cache``."""
+    from cloth_eval import sweep
+    from cloth_eval.envs import task_name
+
+    config = sweep.parse_config({"name": f"recipe-{recipe}", "tasks": [task_name(env_id)], "seeds": "2000",
+                                 "conditions": [{"name": "default"}], "methods": [{"recipe": recipe}]})
+    return sweep.make_plan(config, Path(cache), cache=cache).cells[0]
 
 
 def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = DEFAULT_CACHE) -> tuple[Any, dict]:
@@ -32,20 +46,51 @@ def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = D
     observations of ``gym.make(env_id, **env_kwargs)``, which carry the episode context
     (``episode_context=True``), under ``run_episode``, ``evaluate`` or SB3's ``evaluate_policy``."""
     from cloth_eval import sweep
-    from cloth_eval.envs import make_env, task_name
+    from cloth_eval.envs import make_env
     from cloth_eval.policies import make_policy
 
-    task = task_name(env_id)
-    config = sweep.parse_config({"name": f"recipe-{recipe}", "tasks": [task], "seeds": "2000",
-                                 "conditions": [{"name": "default"}], "methods": [{"recipe": recipe}]})
-    cell = sweep.make_plan(config, Path(cache), cache=cache).cells[0]
+    cell = recipe_cell(env_id, recipe, cache)
     job = cell.job
     if cell.dictionary is not None:
         sweep.build_dictionary_file(cell.dictionary.payload(), progress=True)
     env_kwargs = {**job["env_kwargs"], "goal_mode": job["goal_mode"]}
-    env = make_env(task, **env_kwargs)
+    env = make_env(job["task"], **env_kwargs)
     try:
         policy = make_policy(job["method"], env, **job["params"])
     finally:
         env.close()
     return policy, env_kwargs
+
+
+def ship_dictionaries(tasks: tuple[str, ...] = SHIPPED_TASKS, cache: str | os.PathLike | None = None,
+                      progress: bool = True) -> list[Path]:
+    """Build (in ``cache``, default ``outputs/cache``) each task's ``best`` dictionary and write it, deflated,
+    with its record into :data:`cloth_eval.shipped.SHIPPED`, replacing that task's earlier files (one
+    shipped under the same key stays); returns the paths."""
+    import shutil
+
+    from how_policy.dictionary import VisualFeedbackDictionary
+
+    from cloth_eval.shipped import MAX_SHIPPED_BYTES, SHIPPED
+    from cloth_eval.sweep import build_dictionary_file
+
+    cache = Path(DEFAULT_CACHE if cache is None else cache)
+    SHIPPED.mkdir(exist_ok=True)
+    out = []
+    for task in tasks:
+        job = recipe_cell(task, "best", cache).dictionary
+        built = Path(job.path)
+        if built.parent == SHIPPED:  # shipped already, for these versions
+            out.append(built)
+            continue
+        build_dictionary_file(job.payload(), progress=progress)
+        for old in SHIPPED.glob(f"{task}-*"):
+            old.unlink()
+        dest = SHIPPED / built.name
+        VisualFeedbackDictionary.load(built).save(dest, compress=True)
+        shutil.copyfile(built.with_suffix(".json"), dest.with_suffix(".json"))
+        out.append(dest)
+    total = sum(p.stat().st_size for p in SHIPPED.iterdir())
+    if total > MAX_SHIPPED_BYTES:
+        raise RuntimeError(f"the shipped dictionaries take {total / 1e6:.1f} MB, over {MAX_SHIPPED_BYTES / 1e6:.0f} MB")
+    return out

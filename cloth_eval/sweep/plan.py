@@ -10,6 +10,7 @@ from typing import Any, Mapping
 
 from cloth_eval.reports import file_sha256
 from cloth_eval.settings import DictionarySettings
+from cloth_eval.shipped import shipped_file
 from cloth_eval.sweep.config import SweepConfig
 from cloth_eval.sweep.keys import CELL_FORMAT, dataset_key, dictionary_key, digest, package_versions
 
@@ -100,13 +101,16 @@ def _rl_model(params: Mapping[str, Any]) -> tuple[str | None, str]:
 
 
 def _dictionary_job(task: str, s: DictionarySettings, cache: Path, versions: Mapping[str, Any]) -> DictionaryJob:
-    """Where the sweep caches (under ``cache``) ``task``'s dictionary of build ``s`` and its demonstrations."""
+    """Where the sweep caches (under ``cache``) ``task``'s dictionary of build ``s`` and its demonstrations;
+    the dictionary is a shipped one (:mod:`cloth_eval.shipped`) where the cache has none of its key."""
     from cloth_eval.datasets import default_dataset_id
 
     key = dictionary_key(task, s, versions)
     short = default_dataset_id(task, "expert", s.seeds).split("/")[1].split("-")[0]
-    return DictionaryJob(task=task, settings=s, key=key,
-                         path=str(cache / "dictionaries" / f"{task}-{s.feature}-{key[:16]}.npz"),
+    path = cache / "dictionaries" / f"{task}-{s.feature}-{key[:16]}.npz"
+    if not path.is_file():  # a dictionary that ships with the package under the same key
+        path = shipped_file(path.name) or path
+    return DictionaryJob(task=task, settings=s, key=key, path=str(path),
                          dataset_root=str(cache / "datasets"),
                          dataset_id=f"sweep/{short}-expert-{dataset_key(task, s, versions)[:16]}-v0")
 
