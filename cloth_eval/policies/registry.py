@@ -87,7 +87,7 @@ def _servo(kind: str) -> Callable[..., Any]:
             raise ValueError(f"the dictionary was built on {built_on}, not {env.spec.id}")
         built_for = dictionary.meta.get("observation")
         check_env_fits(built_for, env)
-        require_context(kind, env.observation_space.spaces if hasattr(env.observation_space, "spaces") else None)
+        require_context(kind, getattr(env.observation_space, "spaces", None))
         params.setdefault("goal_mode", env.unwrapped.goal_mode)
         params.setdefault("max_step", float(env.unwrapped.max_step))
         params.setdefault("control_rate", control_rate_of(env))
@@ -108,7 +108,7 @@ def _meeting(env: Any, **params: Any) -> HandMeetingAdapter:
         name = env.spec.id if env.spec is not None else type(cloth).__name__
         raise ValueError(f"method 'meet' pairs each robot gripper with a hand of the person: {name} has "
                          f"{len(cloth.robot_grippers)} gripper(s) and {n_hands} hand(s)")
-    require_context("meet", env.observation_space.spaces if hasattr(env.observation_space, "spaces") else None)
+    require_context("meet", getattr(env.observation_space, "spaces", None))
     robot = {"max_step": float(cloth.max_step), "control_rate": control_rate_of(env), "n_hands": n_hands}
     return HandMeetingAdapter(lambda: HandMeetingServo(views=[f"{c}/image" for c in MEETING_CAMERAS], **robot,
                                                        **params), "meet")
