@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 from cloth_eval.shipped import SHIPPED_TASKS
 
@@ -26,20 +26,34 @@ DEFAULT_CACHE = Path("outputs") / "cache"
 ``--cache outputs/cache`` (named by their content keys)."""
 
 
-def recipe_cell(env_id: str, recipe: str = "best", cache: str | os.PathLike = DEFAULT_CACHE) -> Any:
-    """The sweep cell (:class:`cloth_eval.sweep.Cell`) that runs ``recipe`` on ``env_id``, its
-    dictionary (if any) under ``cache``."""
+def recipe_cell(env_id: str, recipe: str = "best", cache: str | os.PathLike = DEFAULT_CACHE,
+                task_env: Mapping[str, Any] | None = None) -> Any:
+    """The sweep cell (:class:`cloth_eval.sweep.Cell`) that runs ``recipe`` on ``env_id`` (with the env
+    arguments ``task_env`` of a variant of the task), its dictionary (if any) under ``cache``."""
     from cloth_eval import sweep
     from cloth_eval.envs import task_name
+    from cloth_eval.policies import DICTIONARY_METHODS
+    from cloth_eval.recipes import condition_keys
+    from cloth_eval.recipes import recipe as recipe_of
 
-    config = sweep.parse_config({"name": f"recipe-{recipe}", "tasks": [task_name(env_id)], "seeds": "2000",
-                                 "conditions": [{"name": "default"}], "methods": [{"recipe": recipe}]})
+    task, variant = task_name(env_id), dict(task_env or {})
+    condition = {k: variant.pop(k) for k in list(variant) if k in condition_keys()}  # material, randomize_*
+    entry: dict[str, Any] = {"recipe": recipe, **({"task_env": variant} if variant else {})}
+    if condition and recipe_of(recipe, task).method in DICTIONARY_METHODS:  # demonstrations under all of them
+        entry["dictionary"] = {"env": {k: v for k, v in {**variant, **condition}.items() if k != "camera"}}
+    config = sweep.parse_config({"name": f"recipe-{recipe}", "tasks": [task], "seeds": "2000",
+                                 "conditions": [{"name": "default", **condition}], "methods": [entry]})
     return sweep.make_plan(config, Path(cache), cache=cache).cells[0]
 
 
-def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = DEFAULT_CACHE) -> tuple[Any, dict]:
+def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = DEFAULT_CACHE,
+              **task_env: Any) -> tuple[Any, dict]:
     """``(policy, env_kwargs)``: the servo of ``recipe`` for ``env_id`` and the env arguments it runs
     in (``gym.make(env_id, **env_kwargs)``; observation mode, camera, goal mode, task arguments).
+
+    ``task_env``: env arguments of your variant of the task (``cloth_size=0.3``, ``material="towel"``,
+    ``image_size=96``, ``camera="wide"``, ...): the expert's demonstrations are recorded and the
+    dictionary built under them, and the servo's env has them (the recipe's settings otherwise).
 
     The first call records the expert's demonstrations and builds the dictionary (tqdm bars); later
     calls with the same recipe load them from ``cache``. The policy holds no env: it runs from the
@@ -49,7 +63,7 @@ def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = D
     from cloth_eval.envs import make_env
     from cloth_eval.policies import make_policy
 
-    cell = recipe_cell(env_id, recipe, cache)
+    cell = recipe_cell(env_id, recipe, cache, task_env)
     job = cell.job
     if cell.dictionary is not None:
         sweep.build_dictionary_file(cell.dictionary.payload(), progress=True)

@@ -26,6 +26,12 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 from cloth_eval.policies import DICTIONARY_METHODS
+from cloth_eval.settings import declarations, Condition
+
+
+def condition_keys() -> tuple[str, ...]:
+    """The env arguments a sweep's condition sets (:class:`cloth_eval.settings.Condition`)."""
+    return tuple(s.name for s in declarations(Condition))
 
 
 @dataclass(frozen=True)
@@ -107,15 +113,26 @@ def _setting(own: Mapping[str, Any], override: Mapping[str, Any], key: str, task
 
 def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
                  dictionary: Mapping[str, Any] | None = None,
-                 params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+                 params: Mapping[str, Any] | None = None,
+                 task_env: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """A sweep method entry that runs recipe ``name`` on each of ``tasks`` (per-task values);
     ``dictionary``: build settings that replace the recipe's own on every task (e.g. ``materials``);
     ``params``: settings of the method that replace the recipe's own (a value, or one per task as in a
-    sweep entry's params)."""
+    sweep entry's params); ``task_env``: env arguments of a variant of the task (``cloth_size``,
+    ``material``, ``camera``, ...), for the servo's env and its demonstrations alike (``camera``
+    replaces the recipe's)."""
     if dictionary is not None and not isinstance(dictionary, Mapping):
         raise ValueError(f"dictionary must be a mapping of build settings, got {dictionary!r}")
     if params is not None and not isinstance(params, Mapping):
         raise ValueError(f"params must be a mapping of the method's settings, got {params!r}")
+    if task_env is not None and not isinstance(task_env, Mapping):
+        raise ValueError(f"task_env must be a mapping of env arguments, got {task_env!r}")
+    variant = dict(task_env or {})
+    conditions = sorted(set(variant) & set(condition_keys()))
+    if conditions:
+        raise ValueError(f"task_env may not set {conditions}: a sweep's conditions set them (conditions: "
+                         f"[{{{conditions[0]}: ...}}])")
+    camera = variant.pop("camera", None)
     chosen = {t: recipe(name, t) for t in tasks}
     methods = {r.method for r in chosen.values()}
     if len(methods) != 1:
@@ -125,10 +142,11 @@ def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
         "method": methods.pop(),
         "name": label or name,
         "goal_mode": {t: r.goal_mode for t, r in chosen.items()},
-        "camera": {t: r.camera for t, r in chosen.items()},
-        "env": {t: dict(r.env) for t, r in chosen.items()},
+        "camera": {t: camera or r.camera for t, r in chosen.items()},
+        "env": {t: {**r.env, **variant} for t, r in chosen.items()},
         "params": {k: {t: _setting(r.params, params or {}, k, t) for t, r in chosen.items()} for k in keys},
     }
     if entry["method"] in DICTIONARY_METHODS or dictionary is not None:  # the others build no dictionary
-        entry["dictionary"] = {t: {**r.dictionary, **(dictionary or {})} for t, r in chosen.items()}
+        demos = {"env": variant} if variant else {}
+        entry["dictionary"] = {t: {**r.dictionary, **demos, **(dictionary or {})} for t, r in chosen.items()}
     return entry

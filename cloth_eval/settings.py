@@ -109,6 +109,31 @@ def _check_presets(name: str, value: Any) -> tuple[str, ...]:
     return out
 
 
+RECIPE_ENV_KEYS = ("obs_mode", "episode_context", "goal_mode", "cameras", "camera", "render_mode", "render_size")
+"""Env arguments a task variant (:attr:`DictionarySettings.env`) may not set: the recipe's (observation,
+goal mode, cameras; ``camera`` has its own setting) or viewing only."""
+
+
+def _check_env(name: str, value: Any) -> dict[str, Any]:
+    """A mapping of a task's env arguments (JSON values) outside :data:`RECIPE_ENV_KEYS`."""
+    import json
+    from collections.abc import Mapping
+
+    if not isinstance(value, Mapping) or not all(isinstance(k, str) for k in value):
+        raise TypeError(f"{name} must be a mapping of env arguments such as {{cloth_size: 0.3}}, got {value!r}")
+    taken = sorted(set(value) & set(RECIPE_ENV_KEYS))
+    if taken:
+        raise ValueError(f"{name} may not set {taken}: the recipe chooses the observation, goal mode and cameras "
+                         "(camera: its own setting), and render_mode / render_size only view the env (give them to "
+                         "gym.make)")
+    try:
+        json.dumps(dict(value), sort_keys=True)
+    except TypeError:
+        raise TypeError(f"{name} values must be numbers, strings, booleans, lists or mappings, got {value!r}") \
+            from None
+    return dict(sorted(value.items()))
+
+
 def _check_demo_seeds(name: str, value: Any) -> tuple[int, ...]:
     from cloth_eval.seeds import check_split_seeds
 
@@ -166,6 +191,10 @@ class DictionarySettings(_Checked):
     camera: str | None = setting(None, "the demonstrations' camera (null: the env's default); set from the "
                                  "method's camera", _optional(_choice(_cameras)), stage="demonstrations",
                                  config=False)
+    env: dict[str, Any] | None = setting(None, "further env arguments of the demonstrations, a variant of the task "
+                                         "({cloth_size: 0.3, material: towel}; null: the task's own); servo_for's "
+                                         "env arguments", _optional(Rule("a mapping of env arguments", _check_env)),
+                                         stage="demonstrations")
     feature: str = setting("how+hog", "the how_policy feature", Rule("a how_policy feature name", _check_feature),
                            stage="build")
     n_pairs: int = setting(5000, "frame pairs sampled from the demonstrations", _integer(1), stage="build")
@@ -182,9 +211,16 @@ class DictionarySettings(_Checked):
     kmeans_dims: int | None = setting(None, "K-means on this many principal components of the words (null: the "
                                       "full features)", _optional(_integer(1)), stage="build")
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.materials and self.env and "material" in self.env:
+            raise ValueError(f"env sets material={self.env['material']!r} and materials={list(self.materials)} "
+                             "records once per material: give one of them")
+
     def demo_env_kwargs(self) -> dict[str, Any]:
-        """The env kwargs of the demonstrations beyond the material (only those set)."""
-        return {k: getattr(self, k) for k in ("randomize_visuals", "camera") if getattr(self, k) not in (None, False)}
+        """The env kwargs of the demonstrations beyond the ``materials`` (only those set)."""
+        own = {k: getattr(self, k) for k in ("randomize_visuals", "camera") if getattr(self, k) not in (None, False)}
+        return {**own, **(self.env or {})}
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -193,3 +194,30 @@ def test_servo_for_gives_the_rows_of_the_sweep_entry(tmp_path, monkeypatch):
     towel = make_env("ClothFold-v0", obs_mode="rgb_goal", material="towel", randomize_visuals=True,
                      episode_context=True)
     make_policy("how", towel, dictionary=str(built[0]))  # visuals and material are conditions: allowed
+
+
+def test_servo_for_a_variant_of_the_task_records_and_runs_under_its_env_arguments(tmp_path, monkeypatch):
+    tiny = recipes.Recipe(goal_mode="sequence", dictionary={"seeds": "0-1", "max_steps": 6, "n_pairs": 40,
+                                                           "n_words": 8, "fit_frames": 6}, params={"gain": 3.0})
+    monkeypatch.setitem(recipes.RECIPES, "tiny", {"ClothFold-v0": tiny})
+    policy, env_kwargs = servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, cloth_size=0.3, camera="wide",
+                                   material="towel")
+    assert env_kwargs == {"obs_mode": "rgb_goal", "episode_context": True, "cloth_size": 0.3, "material": "towel",
+                          "camera": "wide", "goal_mode": "sequence"}
+    from how_policy.dictionary import VisualFeedbackDictionary
+
+    built = list((tmp_path / "dictionaries").glob("*.npz"))
+    assert len(built) == 1
+    seen = VisualFeedbackDictionary.load(built[0]).meta["observation"]
+    assert seen["camera"] == "wide" and seen["material"] == "towel"
+    record = json.loads(built[0].with_suffix(".json").read_text())
+    assert record["settings"]["env"] == {"cloth_size": 0.3, "material": "towel"}
+    res = evaluate("ClothFold-v0", policy=policy, env_kwargs=env_kwargs, seeds="2000", max_steps=3, progress=False)
+    assert res["per_seed"][0]["steps"] == 3
+    # the default cloth is another dictionary; the same variant again builds nothing
+    servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, cloth_size=0.3, camera="wide", material="towel")
+    assert len(list((tmp_path / "dictionaries").glob("*.npz"))) == 1
+    with pytest.raises(ValueError, match=r"may not set \['obs_mode'\]"):
+        servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, obs_mode="rgb")
+    with pytest.raises(ValueError, match=r"cloth_sise.*did you mean 'cloth_size'"):
+        servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, cloth_sise=0.3)

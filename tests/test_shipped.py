@@ -11,7 +11,6 @@ from pathlib import Path
 from how_policy.dictionary import VisualFeedbackDictionary
 
 from cloth_eval import sweep
-from cloth_eval.preset import recipe_cell
 from cloth_eval.shipped import MAX_SHIPPED_BYTES, SHIPPED, SHIPPED_TASKS, shipped_records
 
 
@@ -24,9 +23,13 @@ def test_every_robot_only_task_ships_its_best_dictionary_within_the_budget():
         assert record["format"] == sweep.DICTIONARY_CACHE_FORMAT and record["key"][:16] in path.name
         vfd = VisualFeedbackDictionary.load(path)  # no pickle; the SHA-256 over its arrays is checked
         assert vfd.meta["sweep_dictionary_key"] == record["key"] and vfd.meta["env_id"] == record["task"]
-        # built from the recipe's settings as they are now
-        cell = recipe_cell(record["task"], "best", path.parent / "unused")
-        assert json.loads(json.dumps(asdict(cell.dictionary.settings))) == record["settings"]
+        # built from the recipe's settings as they are now: the same key under the record's versions
+        config = sweep.parse_config({"name": "shipped", "tasks": [record["task"]], "seeds": "2000",
+                                     "methods": [{"recipe": "best"}]})
+        job = sweep.make_plan(config, path.parent, versions=record["versions"], cache=path.parent).cells[0].dictionary
+        assert job.key == record["key"]
+        assert {k: v for k, v in json.loads(json.dumps(asdict(job.settings))).items() if v is not None} == \
+            {k: v for k, v in record["settings"].items() if v is not None}
 
 
 def test_the_plan_takes_a_shipped_dictionary_only_under_its_key(tmp_path):

@@ -22,7 +22,7 @@ SEED_SPLITS = ("test", "validation")
 
 _TOP_KEYS = ("name", "tasks", "seeds", "seed_split", "max_steps", "conditions", "methods", "dictionary", "report")
 _METHOD_KEYS = ("method", "name", "params", "goal_mode", "dictionary", "camera", "env")
-_RECIPE_KEYS = ("recipe", "name", "dictionary", "params")  # a method entry naming a recipe of cloth_eval.recipes
+_RECIPE_KEYS = ("recipe", "name", "dictionary", "params", "task_env")  # an entry naming a recipe (cloth_eval.recipes)
 _REPORT_KEYS = ("bootstrap_reps", "seed", "pools")
 
 
@@ -157,7 +157,7 @@ def _method_entries(where: str, data: Any, tasks: Sequence[str], dictionary: Dic
         for t in tasks:
             groups.setdefault(recipe(data["recipe"], t).method, []).append(t)
         entries = [(group, method_entry(data["recipe"], group, data.get("name"), data.get("dictionary"),
-                                        data.get("params"))) for group in groups.values()]
+                                        data.get("params"), data.get("task_env"))) for group in groups.values()]
     except ValueError as exc:
         raise ValueError(f"{where}.recipe: {exc}") from None
     return tuple(_method_entry(where, entry, group, dictionary) for group, entry in entries)
