@@ -79,7 +79,8 @@ def test_the_scan_finds_each_kind_of_second_declaration(tmp_path: Path) -> None:
 
 def test_every_setting_has_a_meaning_and_a_rule_that_refuses_a_bad_value() -> None:
     bad = {"seeds": "2000-2001", "max_steps": 0, "noise": -1.0, "materials": ["rubber"], "randomize_visuals": "yes",
-           "camera": "side", "env": {"goal_mode": "set"}, "feature": "nonsense", "n_pairs": 0, "n_words": 2.5, "seed": -1, "fit_frames": 0,
+           "camera": "side", "env": {"goal_mode": "set"},
+           "feature": "nonsense", "n_pairs": 0, "n_words": 2.5, "seed": -1, "fit_frames": 0,
            "pairs": "last", "local_stride": 0, "kmeans_dims": 0, "material": "rubber", "randomize_physics": 1,
            "human_speed": 0.0, "human_amplitude": -1.0, "human_tug": "x", "human_pause": 1.5, "human_switch": -0.1,
            "human_hand_size": 0.0}
