@@ -23,6 +23,7 @@ those servo settings replaced).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from cloth_eval.policies import DICTIONARY_METHODS
@@ -90,11 +91,55 @@ RECIPES: dict[str, dict[str, Recipe]] = {
 }
 
 
+RECIPE_FORMAT = "cloth_servo_suite.recipe/1"
+_RECIPE_FIELDS = ("method", "goal_mode", "camera", "env", "dictionary", "params")
+
+
+def recipe_to_data(rec: Recipe) -> dict[str, Any]:
+    """A recipe as plain data (a recipe file's entry of one task)."""
+    return {k: (dict(getattr(rec, k)) if isinstance(getattr(rec, k), Mapping) else getattr(rec, k))
+            for k in _RECIPE_FIELDS}
+
+
+def recipe_from_data(where: str, data: Any) -> Recipe:
+    """The recipe of a recipe file's entry (ValueError naming ``where`` and the field)."""
+    from cloth_envs.validation import check_keys
+
+    d = check_keys(where, data, _RECIPE_FIELDS)
+    for k in ("env", "dictionary", "params"):
+        if not isinstance(d.get(k, {}), Mapping):
+            raise ValueError(f"{where}.{k} must be a mapping, got {d[k]!r}")
+    return Recipe(**{k: (dict(v) if isinstance(v, Mapping) else v) for k, v in d.items()})
+
+
+def load_recipes(path: str | Path) -> dict[str, Recipe]:
+    """The recipes of a recipe file (YAML: ``format``, ``tasks: {task id: entry}``, optional ``provenance``),
+    e.g. the one :func:`cloth_eval.fit.fit_recipe` writes."""
+    import yaml
+
+    from cloth_envs.validation import check_keys
+
+    path = Path(path)
+    data = check_keys(str(path), yaml.safe_load(path.read_text()), ("format", "tasks", "provenance"))
+    if data.get("format") != RECIPE_FORMAT:
+        raise ValueError(f"{path}: format must be {RECIPE_FORMAT!r}, got {data.get('format')!r}")
+    tasks = data.get("tasks")
+    if not isinstance(tasks, Mapping) or not tasks:
+        raise ValueError(f"{path}: tasks must map task ids to recipes, got {tasks!r}")
+    return {t: recipe_from_data(f"{path}: tasks.{t}", entry) for t, entry in tasks.items()}
+
+
 def recipe(name: str, task: str) -> Recipe:
-    """The recipe ``name`` of ``task`` (an id such as ``"ClothPlace-v0"``); ValueError naming what exists."""
+    """The recipe ``name`` of ``task`` (an id such as ``"ClothPlace-v0"``): a name of :data:`RECIPES` or
+    the path of a recipe file (:func:`load_recipes`); ValueError naming what exists."""
     task = task.split(":")[-1]
+    if isinstance(name, (str, Path)) and str(name).endswith((".yml", ".yaml")):
+        chosen = load_recipes(name)
+        if task not in chosen:
+            raise ValueError(f"recipe file {name} has no recipe for {task}; it has {sorted(chosen)}")
+        return chosen[task]
     if name not in RECIPES:
-        raise ValueError(f"recipe must be one of {sorted(RECIPES)}, got {name!r}")
+        raise ValueError(f"recipe must be one of {sorted(RECIPES)} or a recipe file (.yml), got {name!r}")
     if task not in RECIPES[name]:
         raise ValueError(f"recipe {name!r} has no configuration for {task}; it has {sorted(RECIPES[name])}")
     return RECIPES[name][task]
@@ -140,7 +185,7 @@ def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
     keys = sorted({k for r in chosen.values() for k in r.params} | set(params or {}))
     entry = {
         "method": methods.pop(),
-        "name": label or name,
+        "name": label or (Path(name).stem if str(name).endswith((".yml", ".yaml")) else name),
         "goal_mode": {t: r.goal_mode for t, r in chosen.items()},
         "camera": {t: camera or r.camera for t, r in chosen.items()},
         "env": {t: {**r.env, **variant} for t, r in chosen.items()},

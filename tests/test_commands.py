@@ -22,6 +22,8 @@ MISTAKES = {
                     "error: [Errno 2] No such file or directory: 'no-such-hyperparams.yml'"),
     "cloth-eval": (["--method", "how", "--seeds", "2000"], "error: method 'how' needs ['dictionary']"),
     "cloth-demos": (["--seeds", "abc"], "error: seeds: bad range 'abc'"),
+    "cloth-fit": (["--env", "ClothFold-v0", "--out", "fit", "--dictionary-seeds", "0"],
+                  "error: dictionary_seeds must name at least two seeds"),
 }
 
 

@@ -8,6 +8,7 @@ command            module (the command line)            from the repository
 ``cloth-train``    :mod:`cloth_eval.commands.train`     ``python -m scripts.train_rl``
 ``cloth-eval``     :mod:`cloth_eval.commands.evaluate`  ``python -m scripts.evaluate_servo``
 ``cloth-demos``    :mod:`cloth_eval.commands.demos`     ``python -m scripts.collect_demos``
+``cloth-fit``      :mod:`cloth_eval.commands.fit`       ``python -m scripts.fit_recipe``
 =================  ===================================  =====================================
 
 Each entry point runs its ``main`` through :func:`cloth_eval.cli.run_cli`: a user's mistake is one
@@ -19,7 +20,8 @@ from __future__ import annotations
 
 from cloth_eval.cli import run_cli
 
-COMMANDS = {"cloth-sweep": "sweep", "cloth-train": "train", "cloth-eval": "evaluate", "cloth-demos": "demos"}
+COMMANDS = {"cloth-sweep": "sweep", "cloth-train": "train", "cloth-eval": "evaluate", "cloth-demos": "demos",
+            "cloth-fit": "fit"}
 """Console command -> its module under ``cloth_eval.commands``; the entry point is ``<module>_main`` here."""
 
 
@@ -47,5 +49,12 @@ def evaluate_main() -> int:
 def demos_main() -> int:
     """``cloth-demos``: :func:`cloth_eval.commands.demos.main`."""
     from cloth_eval.commands import demos as command
+
+    return run_cli(command.main)
+
+
+def fit_main() -> int:
+    """``cloth-fit``: :func:`cloth_eval.commands.fit.main`."""
+    from cloth_eval.commands import fit as command
 
     return run_cli(command.main)

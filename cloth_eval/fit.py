@@ -1,0 +1,319 @@
+"""The recipe search: a task's servo recipe fitted by Optuna instead of by hand.
+
+    from cloth_eval.fit import fit_recipe
+    result = fit_recipe("ClothFlatten-v0", trials=40, out="outputs/fits/flatten")
+    policy, env_kwargs = servo_for("ClothFlatten-v0", recipe=result.recipe_file)
+
+Each trial is a recipe of the dictionary servo (``how``) drawn from :data:`SEARCH_SPACE` (the goal
+mode, the camera, the dictionary's construction and the servo's settings) by Optuna's TPE sampler.
+It is scored on validation seeds, pooled over ``dictionary_seeds`` (one dictionary per seed of the
+pairs' draw and the K-means) and over ``conditions`` (the task's own cloth unless given): the
+objective is the pooled success rate plus a hundredth of the pooled normalized performance (ties
+go to the closer cloth). The seeds run in batches; after each batch the trial reports its score so
+far and Optuna's median pruner stops trials that trail. Dictionaries and demonstrations go to the
+sweep's cache (keyed by content), episodes to ``<out>/episodes.jsonl`` (keyed by the sweep's
+config hash and seed), so a repeated trial runs nothing twice.
+
+The study lives in Optuna's SQLite storage (``<out>/study.db``) with a heartbeat: a fit that is
+killed continues where it stopped when run again (its running trial is retried from its
+parameters, :class:`optuna.storages.RetryHeartbeatStaleTrialCallback`), and a seeded fit draws the same
+trials. The result (:class:`FitResult`): the recipe file ``<out>/recipe.yml`` (the chosen recipe
+with its provenance: the search space, every trial, the seeds, the package version), a plot of the
+search (``<out>/search.png``) and, with ``held_out``, the chosen recipe's success on held-out seeds.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from cloth_eval.recipes import Recipe, recipe_to_data
+
+__all__ = ["SEARCH_SPACE", "Dimension", "FitResult", "fit_recipe", "trial_recipe"]
+
+KMEANS_DIMS = 64  # every trial's K-means runs on this many principal components (seconds per build)
+HEARTBEAT_S, GRACE_S = 30, 90  # a running trial's heartbeat; one silent this long was killed and is retried
+
+
+@dataclass(frozen=True)
+class Dimension:
+    """One dimension of the search: ``name`` (a recipe field's key), ``where`` (``"recipe"``: the goal
+    mode or camera; ``"dictionary"``: a build setting; ``"params"``: a servo setting), the choices or
+    the ``low``/``high`` range (``log``: sampled on a log scale), and ``when`` (the goal modes it
+    applies to; empty: all)."""
+
+    name: str
+    where: str
+    choices: tuple[Any, ...] = ()
+    low: float | None = None
+    high: float | None = None
+    log: bool = False
+    when: tuple[str, ...] = ()
+    meaning: str = ""
+
+
+SEARCH_SPACE: tuple[Dimension, ...] = (
+    Dimension("goal_mode", "recipe", ("single", "sequence"), meaning="the goal mode (the task's modes only)"),
+    Dimension("camera", "recipe", ("main", "wide"), meaning="the camera of the demonstrations and the servo"),
+    Dimension("demos", "dictionary", (20, 60), meaning="expert demonstrations (seeds 0..demos-1)"),
+    Dimension("pairs", "dictionary", ("random", "final", "next"), meaning="which frames make a word sample"),
+    Dimension("n_pairs", "dictionary", (5000, 15000), meaning="frame pairs sampled"),
+    Dimension("n_words", "dictionary", (100, 300, 500), meaning="words of the dictionary"),
+    Dimension("gain", "params", low=0.5, high=8.0, log=True, meaning="the servo's gain (1/s)"),
+    Dimension("stall_speed", "params", low=0.25, high=2.0, log=True, when=("sequence",),
+              meaning="the speed below which a sequence moves on to its next goal"),
+    Dimension("hold_converged", "params", (False, True), meaning="hold still once converged on the last goal"),
+)
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """A fit's outcome: the chosen ``recipe``, its file, its validation ``score``, the trials run,
+    the plot and (``held_out``) its success rate and normalized performance on held-out seeds."""
+
+    recipe: Recipe
+    recipe_file: Path
+    score: float
+    trials: int
+    plot: Path | None
+    held_out: dict[str, float] | None = None
+    seconds: float = 0.0
+    provenance: dict[str, Any] = field(default_factory=dict, repr=False)
+
+
+def trial_recipe(values: Mapping[str, Any]) -> Recipe:
+    """The recipe of a trial's parameter values (the :data:`SEARCH_SPACE` names)."""
+    dictionary = {"kmeans_dims": KMEANS_DIMS}
+    params: dict[str, Any] = {}
+    goal_mode = values.get("goal_mode")
+    for dim in SEARCH_SPACE:
+        if dim.name not in values or dim.where == "recipe":
+            continue
+        if dim.name == "demos":
+            dictionary["seeds"] = f"0-{int(values['demos']) - 1}"
+        elif dim.where == "dictionary":
+            dictionary[dim.name] = values[dim.name]
+        else:
+            params[dim.name] = values[dim.name]
+    if goal_mode == "single" and dictionary.get("pairs") == "next":
+        dictionary["pairs"] = "final"  # one goal: its frame is the last
+    return Recipe(goal_mode=goal_mode, camera=values.get("camera"), dictionary=dictionary, params=params)
+
+
+def _suggest(trial: Any, modes: Sequence[str]) -> dict[str, Any]:
+    values: dict[str, Any] = {}
+    for dim in SEARCH_SPACE:
+        choices = dim.choices
+        if dim.name == "goal_mode":
+            choices = tuple(m for m in choices if m in modes)
+        if dim.when and values.get("goal_mode") not in dim.when:
+            continue
+        if choices:
+            values[dim.name] = trial.suggest_categorical(dim.name, list(choices))
+        else:
+            values[dim.name] = trial.suggest_float(dim.name, dim.low, dim.high, log=dim.log)
+    return values
+
+
+class _Episodes:
+    """Episode outcomes by (config hash, seed), kept in a JSON-lines file."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.done: dict[tuple[str, int], dict[str, float]] = {}
+        if path.is_file():
+            for line in path.read_text().splitlines():
+                if line.strip():
+                    r = json.loads(line)
+                    self.done[(r["config_hash"], r["seed"])] = r
+
+    def run(self, cell: Any, seed: int) -> dict[str, Any]:
+        from cloth_eval.sweep import run_row
+
+        key = (cell.config_hash, int(seed))
+        if key not in self.done:
+            row = run_row({"cell": cell.job, "seed": int(seed)})
+            r = {"config_hash": cell.config_hash, "seed": int(seed), "is_success": bool(row.is_success),
+                 "normalized_performance": float(row.normalized_performance),
+                 "latency_median_ms": row.latency_median_ms}
+            with self.path.open("a") as fh:
+                fh.write(json.dumps(r) + "\n")
+            self.done[key] = r
+        return self.done[key]
+
+
+def _cells(task: str, rec: Recipe, dictionary_seeds: Sequence[int], conditions: Sequence[Mapping[str, Any]],
+           seeds: Sequence[int], cache: Path, task_env: Mapping[str, Any], max_steps: int | None) -> list[Any]:
+    """The sweep cells of one recipe on ``task``: one per dictionary seed and condition."""
+    from cloth_eval import sweep
+    from cloth_eval.recipes import condition_keys
+
+    demos = {k: v for k, v in task_env.items() if k != "camera"}  # the demonstrations' variant
+    own = {k: v for k, v in demos.items() if k in condition_keys()}  # a condition's keys (material, ...)
+    env = {k: v for k, v in demos.items() if k not in own}
+    entries = [{"method": rec.method, "name": f"dict{k}", "goal_mode": rec.goal_mode,
+                "camera": task_env.get("camera", rec.camera), "env": {**rec.env, **env},
+                "params": dict(rec.params),
+                "dictionary": {**rec.dictionary, "seed": int(k), **({"env": demos} if demos else {})}}
+               for k in dictionary_seeds]
+    config = sweep.parse_config({"name": f"fit-{task}", "tasks": [task], "seeds": list(seeds),
+                                 "seed_split": "validation" if min(seeds) >= 500 and max(seeds) < 2000 else "test",
+                                 "conditions": [{**own, **c} for c in conditions], "methods": entries,
+                                 "max_steps": max_steps})
+    plan = sweep.make_plan(config, cache, cache=cache)
+    for cell in plan.cells:
+        if cell.dictionary is not None:
+            sweep.build_dictionary_file(cell.dictionary.payload(), progress=False)
+    return list(plan.cells)
+
+
+def _score(outcomes: Sequence[Mapping[str, Any]]) -> float:
+    n = len(outcomes)
+    success = sum(o["is_success"] for o in outcomes) / n
+    return success + 0.01 * sum(o["normalized_performance"] for o in outcomes) / n
+
+
+def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, trials: int = 40,
+               timeout_s: float | None = None, out: str | os.PathLike = "outputs/fits/fit",
+               cache: str | os.PathLike | None = None, seed: int = 0, validation_seeds: str = "500-519",
+               batch: int = 5, dictionary_seeds: Sequence[int] = (0, 1),
+               conditions: Sequence[Mapping[str, Any]] = ({"name": "default"},),
+               starting_trials: Sequence[Mapping[str, Any]] = (), held_out: str | None = "2000-2019",
+               max_steps: int | None = None, progress: bool = True) -> FitResult:
+    """Fit a recipe of the dictionary servo to ``env_id`` (a variant with ``task_env``, as
+    :func:`cloth_eval.servo_for` takes): ``trials`` trials in all (the study's, counting those of an
+    earlier run of the same ``out``) or until ``timeout_s``; see the module doc.
+    ``starting_trials``: parameter values (:data:`SEARCH_SPACE` names) enqueued first; ``max_steps``: the
+    episodes' length (None: the task's)."""
+    import time
+
+    import optuna
+    from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
+
+    import cloth_envs
+    from cloth_eval.envs import task_name
+    from cloth_eval.preset import DEFAULT_CACHE
+    from cloth_eval.seeds import parse_seeds
+
+    task, task_env = task_name(env_id), dict(task_env or {})
+    out, cache = Path(out), Path(DEFAULT_CACHE if cache is None else cache)
+    seeds = parse_seeds(validation_seeds)
+    if len(dictionary_seeds) < 2:
+        raise ValueError(f"dictionary_seeds must name at least two seeds (a score pooled over dictionaries), "
+                         f"got {list(dictionary_seeds)}")
+    out.mkdir(parents=True, exist_ok=True)
+    modes = cloth_envs.TASKS[task].goal_modes
+    storage = RDBStorage(f"sqlite:///{out / 'study.db'}", heartbeat_interval=HEARTBEAT_S, grace_period=GRACE_S,
+                         heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=2))
+    study = optuna.create_study(study_name=f"fit-{task}", storage=storage, direction="maximize", load_if_exists=True,
+                                sampler=optuna.samplers.TPESampler(seed=seed),
+                                pruner=optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=0))
+    if not study.trials:
+        for values in starting_trials:
+            study.enqueue_trial(dict(values))
+    episodes = _Episodes(out / "episodes.jsonl")
+    t0 = time.perf_counter()
+
+    def objective(trial: optuna.Trial) -> float:
+        rec = trial_recipe(_suggest(trial, modes))
+        cells = _cells(task, rec, dictionary_seeds, conditions, seeds, cache, task_env, max_steps)
+        outcomes: list[Mapping[str, Any]] = []
+        for step, start in enumerate(range(0, len(seeds), batch)):
+            outcomes += [episodes.run(c, s) for s in seeds[start:start + batch] for c in cells]
+            trial.report(_score(outcomes), step)
+            if trial.should_prune():
+                raise optuna.TrialPruned()
+        trial.set_user_attr("latency_median_ms", _median([o["latency_median_ms"] for o in outcomes]))
+        return _score(outcomes)
+
+    finished = [t for t in study.trials if t.state in (optuna.trial.TrialState.COMPLETE,
+                                                         optuna.trial.TrialState.PRUNED)]
+    left = max(0, trials - len(finished))
+    if left:
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        study.optimize(objective, n_trials=left, timeout=timeout_s, show_progress_bar=progress,
+                       catch=(RuntimeError,))
+    best = study.best_trial
+    chosen = trial_recipe(best.params)
+    result_held = _held_out(task, chosen, task_env, held_out, cache, max_steps) if held_out else None
+    provenance = {"task": task, "task_env": task_env, "search_space": [d.__dict__ for d in SEARCH_SPACE],
+                  "kmeans_dims": KMEANS_DIMS, "validation_seeds": list(seeds),
+                  "dictionary_seeds": list(dictionary_seeds),
+                  "conditions": [dict(c) for c in conditions], "sampler_seed": seed,
+                  "trials": [{"number": t.number, "state": t.state.name, "params": t.params, "value": t.value}
+                             for t in study.trials],
+                  "chosen": {"number": best.number, "value": best.value, "params": best.params,
+                             "latency_median_ms": best.user_attrs.get("latency_median_ms")},
+                  "held_out": result_held, "package_version": _version()}
+    recipe_file = out / "recipe.yml"
+    _write_recipe(recipe_file, task, chosen, provenance)
+    plot = _plot(study, out / "search.png")
+    return FitResult(chosen, recipe_file, float(best.value), len(study.trials), plot, result_held,
+                     round(time.perf_counter() - t0, 1), provenance)
+
+
+def _median(values: Sequence[float | None]) -> float | None:
+    import numpy as np
+
+    kept = [v for v in values if v is not None]
+    return float(np.median(kept)) if kept else None
+
+
+def _held_out(task: str, rec: Recipe, task_env: Mapping[str, Any], seeds: str, cache: Path,
+              max_steps: int | None) -> dict[str, float]:
+    """The chosen recipe's success and normalized performance on held-out ``seeds`` (dictionary seed 0)."""
+    from cloth_eval.seeds import parse_seeds
+
+    held = parse_seeds(seeds)
+    cell = _cells(task, rec, (0,), ({"name": "default"},), held, cache, task_env, max_steps)[0]
+    episodes = _Episodes(cache / "held_out_episodes.jsonl")
+    outcomes = [episodes.run(cell, s) for s in held]
+    n = len(outcomes)
+    return {"seeds": seeds, "success_rate": sum(o["is_success"] for o in outcomes) / n,
+            "normalized_performance": sum(o["normalized_performance"] for o in outcomes) / n}
+
+
+def _version() -> str:
+    from importlib.metadata import version
+
+    return version("cloth-servo-suite")
+
+
+def _write_recipe(path: Path, task: str, rec: Recipe, provenance: Mapping[str, Any]) -> None:
+    import yaml
+
+    data = {"format": "cloth_servo_suite.recipe/1", "tasks": {task: recipe_to_data(rec)}, "provenance": provenance}
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(yaml.safe_dump(json.loads(json.dumps(data)), sort_keys=False))
+    os.replace(tmp, path)
+
+
+def _plot(study: Any, path: Path) -> Path | None:
+    """The search's history (each trial's score, the best so far) as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    done = [t for t in study.trials if t.value is not None]
+    if not done:
+        return None
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    xs = [t.number for t in done]
+    ys = [t.value for t in done]
+    best = [max(ys[: i + 1]) for i in range(len(ys))]
+    ax.scatter(xs, ys, s=14, label="trial (validation score)")
+    ax.step(xs, best, where="post", color="C1", label="best so far")
+    pruned = [t.number for t in study.trials if t.state.name == "PRUNED"]
+    if pruned:
+        ax.scatter(pruned, [0] * len(pruned), marker="x", color="grey", s=14, label="pruned")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("success + 0.01 x normalized performance")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,93 @@
+"""The recipe search (cloth_eval.fit) on a tiny space: it writes a recipe file that servo_for runs,
+repeats under its seed, and a fit killed mid-trial resumes with no trial lost."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import optuna
+import pytest
+import yaml
+
+from cloth_eval import fit, recipes, servo_for
+from cloth_eval.fit import Dimension
+
+TINY = (
+    Dimension("goal_mode", "recipe", ("sequence",)),
+    Dimension("demos", "dictionary", (2,)),
+    Dimension("n_pairs", "dictionary", (40,)),
+    Dimension("n_words", "dictionary", (8,)),
+    Dimension("gain", "params", low=1.0, high=4.0, log=True),
+)
+SETTINGS = {"validation_seeds": "500-501", "batch": 1, "dictionary_seeds": (0, 1), "held_out": None,
+            "max_steps": 4, "progress": False}
+
+
+def make_tiny(module) -> None:
+    """``module`` (cloth_eval.fit) searching :data:`TINY` with demonstrations of a few steps."""
+    make = module.trial_recipe
+
+    def short(values):
+        r = make(values)
+        return recipes.Recipe(goal_mode=r.goal_mode, camera=r.camera, params=r.params,
+                              dictionary={**r.dictionary, "max_steps": 6, "fit_frames": 6})
+
+    module.SEARCH_SPACE, module.KMEANS_DIMS, module.trial_recipe = TINY, 4, short
+    module.HEARTBEAT_S, module.GRACE_S = 1, 2
+
+
+@pytest.fixture
+def tiny(monkeypatch):
+    for name in ("SEARCH_SPACE", "KMEANS_DIMS", "trial_recipe", "HEARTBEAT_S", "GRACE_S"):
+        monkeypatch.setattr(fit, name, getattr(fit, name))
+    make_tiny(fit)
+
+
+def test_a_fit_writes_a_recipe_that_servo_for_runs_and_repeats_under_its_seed(tiny, tmp_path):
+    res = fit.fit_recipe("ClothFold-v0", trials=3, out=tmp_path / "a", cache=tmp_path / "cache", **SETTINGS)
+    assert res.trials == 3 and res.plot.is_file()
+    data = yaml.safe_load(res.recipe_file.read_text())
+    assert data["format"] == recipes.RECIPE_FORMAT and len(data["provenance"]["trials"]) == 3
+    assert data["tasks"]["ClothFold-v0"]["params"]["gain"] == res.recipe.params["gain"]
+    assert res.score == max(t["value"] for t in data["provenance"]["trials"])
+    policy, _ = servo_for("ClothFold-v0", recipe=str(res.recipe_file), cache=tmp_path / "cache")
+    assert policy.servo.gain == pytest.approx(res.recipe.params["gain"])
+    again = fit.fit_recipe("ClothFold-v0", trials=3, out=tmp_path / "b", cache=tmp_path / "cache", **SETTINGS)
+    assert [t["params"] for t in data["provenance"]["trials"]] == \
+        [t["params"] for t in again.provenance["trials"]]  # the same draws under the same seed
+
+
+def test_a_killed_fit_resumes_with_no_trial_lost(tmp_path):
+    script = textwrap.dedent(f"""
+        import os, sys
+        sys.path.insert(0, {str(Path(__file__).parent)!r})
+        from cloth_eval import fit
+        from test_fit import SETTINGS, make_tiny
+        make_tiny(fit)
+        calls, real = [0], fit._Episodes.run
+        def run(self, cell, seed):
+            calls[0] += 1
+            if calls[0] == int(os.environ.get("KILL_AT", 0)):
+                os._exit(9)  # killed in the middle of a trial
+            return real(self, cell, seed)
+        fit._Episodes.run = run
+        fit.fit_recipe("ClothFold-v0", trials=2, out={str(tmp_path / 'fit')!r}, cache={str(tmp_path / 'cache')!r},
+                       **SETTINGS)
+    """)
+    first = subprocess.run([sys.executable, "-c", script], env={**os.environ, "KILL_AT": "6"}, capture_output=True)
+    assert first.returncode == 9, first.stderr.decode()[-2000:]
+    storage = f"sqlite:///{tmp_path / 'fit' / 'study.db'}"
+    states = [t.state for t in optuna.load_study(study_name="fit-ClothFold-v0", storage=storage).trials]
+    assert states == [optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING]
+    time.sleep(3)  # past the heartbeat's grace period: the running trial was killed
+    second = subprocess.run([sys.executable, "-c", script], env=dict(os.environ), capture_output=True)
+    assert second.returncode == 0, second.stderr.decode()[-2000:]
+    trials = optuna.load_study(study_name="fit-ClothFold-v0", storage=storage).trials
+    done = [t for t in trials if t.state == optuna.trial.TrialState.COMPLETE]
+    assert len(done) == 2 and trials[1].state == optuna.trial.TrialState.FAIL
+    assert done[1].params == trials[1].params  # the killed trial ran again with its parameters
