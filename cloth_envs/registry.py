@@ -157,6 +157,18 @@ def task_ids(tag: str | None = None) -> list[str]:
     return [s.env_id for s in specs if tag is None or tag in s.tags]
 
 
+def env_keywords(env_id: str) -> frozenset[str]:
+    """The keyword arguments ``env_id``'s env class takes: its own and every base class's."""
+    import importlib
+    import inspect
+
+    module, name = TASKS[env_id.split(":")[-1]].entry_point.split(":")
+    cls = getattr(importlib.import_module(module), name)
+    return frozenset(p for k in cls.__mro__ if "__init__" in vars(k)
+                     for p, v in inspect.signature(vars(k)["__init__"]).parameters.items()
+                     if p != "self" and v.kind in (v.POSITIONAL_OR_KEYWORD, v.KEYWORD_ONLY))
+
+
 # The six tasks, in the paper's benchmark order.
 register_task(TaskSpec("ClothHumanFold-v0", "cloth_envs.tasks.human_fold:ClothHumanFoldEnv", 80, 1,
                        ("pair_distance", "corner_gap"),

@@ -41,9 +41,9 @@ HEARTBEAT_S, GRACE_S = 30, 90  # a running trial's heartbeat; one silent this lo
 @dataclass(frozen=True)
 class Dimension:
     """One dimension of the search: ``name`` (a recipe field's key), ``where`` (``"recipe"``: the goal
-    mode or camera; ``"dictionary"``: a build setting; ``"params"``: a servo setting), the choices or
-    the ``low``/``high`` range (``log``: sampled on a log scale), and ``when`` (the goal modes it
-    applies to; empty: all)."""
+    mode or camera; ``"dictionary"``: a build setting; ``"params"``: a servo setting; ``"env"``: a task
+    keyword, searched on the tasks that take it), the choices or the ``low``/``high`` range (``log``:
+    sampled on a log scale), and ``when`` (the goal modes it applies to; empty: all)."""
 
     name: str
     where: str
@@ -66,6 +66,10 @@ SEARCH_SPACE: tuple[Dimension, ...] = (
     Dimension("stall_speed", "params", low=0.25, high=2.0, log=True, when=("sequence",),
               meaning="the speed below which a sequence moves on to its next goal"),
     Dimension("hold_converged", "params", (False, True), meaning="hold still once converged on the last goal"),
+    Dimension("intermediate_goals", "env", ("carried", "lifted+carried"), when=("sequence",),
+              meaning="the lay-down's goals before the final one ('+' joins the stages)"),
+    Dimension("carried_overshoot", "env", low=0.8, high=1.6, when=("sequence",),
+              meaning="how far beyond the goal the carried goal holds the edge (cloth lengths)"),
 )
 
 
@@ -88,28 +92,32 @@ def trial_recipe(values: Mapping[str, Any]) -> Recipe:
     """The recipe of a trial's parameter values (the :data:`SEARCH_SPACE` names)."""
     dictionary = {"kmeans_dims": KMEANS_DIMS}
     params: dict[str, Any] = {}
+    env: dict[str, Any] = {}
     goal_mode = values.get("goal_mode")
     for dim in SEARCH_SPACE:
         if dim.name not in values or dim.where == "recipe":
             continue
         if dim.name == "demos":
             dictionary["seeds"] = f"0-{int(values['demos']) - 1}"
-        elif dim.where == "dictionary":
-            dictionary[dim.name] = values[dim.name]
+        elif dim.name == "intermediate_goals":
+            env[dim.name] = values[dim.name].split("+")
         else:
-            params[dim.name] = values[dim.name]
+            {"dictionary": dictionary, "params": params, "env": env}[dim.where][dim.name] = values[dim.name]
     if goal_mode == "single" and dictionary.get("pairs") == "next":
         dictionary["pairs"] = "final"  # one goal: its frame is the last
-    return Recipe(goal_mode=goal_mode, camera=values.get("camera"), dictionary=dictionary, params=params)
+    return Recipe(goal_mode=goal_mode, camera=values.get("camera"), env=env, dictionary=dictionary, params=params)
 
 
-def _suggest(trial: Any, modes: Sequence[str]) -> dict[str, Any]:
+def _suggest(trial: Any, task: str, modes: Sequence[str]) -> dict[str, Any]:
+    from cloth_envs.registry import env_keywords
+
     values: dict[str, Any] = {}
     for dim in SEARCH_SPACE:
         choices = dim.choices
         if dim.name == "goal_mode":
             choices = tuple(m for m in choices if m in modes)
-        if dim.when and values.get("goal_mode") not in dim.when:
+        off_mode = dim.when and values.get("goal_mode") not in dim.when
+        if off_mode or (dim.where == "env" and dim.name not in env_keywords(task)):
             continue
         if choices:
             values[dim.name] = trial.suggest_categorical(dim.name, list(choices))
@@ -218,7 +226,7 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, trials
     t0 = time.perf_counter()
 
     def objective(trial: optuna.Trial) -> float:
-        rec = trial_recipe(_suggest(trial, modes))
+        rec = trial_recipe(_suggest(trial, task, modes))
         cells = _cells(task, rec, dictionary_seeds, conditions, seeds, cache, task_env, max_steps)
         outcomes: list[Mapping[str, Any]] = []
         for step, start in enumerate(range(0, len(seeds), batch)):

@@ -174,21 +174,23 @@ def test_goal_images_of_held_goals_are_settled_and_resting_goals_are_not() -> No
     assert gym.make("ClothHumanFold-v0").unwrapped.goal_settle == 0.0
 
 
-def test_place_intermediate_goals_choose_the_stages_of_its_sequence() -> None:
+@pytest.mark.parametrize("env_id,final,default", [("ClothPlace-v0", "placed", ("lifted", "carried")),
+                                                   ("ClothFlatten-v0", "flat", ("carried",))])
+def test_intermediate_goals_choose_the_stages_of_a_lay_down_sequence(env_id, final, default) -> None:
     names, finals = {}, {}
     for stages in (("lifted", "carried"), ("carried",), ()):
-        env = gym.make("ClothPlace-v0", goal_mode="sequence", intermediate_goals=stages)
+        env = gym.make(env_id, goal_mode="sequence", intermediate_goals=stages)
         _, info = env.reset(seed=3)
         names[stages] = [g.name for g in info["goals"]]
         finals[stages] = info["goals"][-1]
         env.close()
-        assert names[stages] == [*stages, "placed"]
+        assert names[stages] == [*stages, final]
     # the final goal is drawn the same whichever stages come before it
     assert np.array_equal(finals[("carried",)].particles, finals[("lifted", "carried")].particles)
-    assert gym.make("ClothPlace-v0").unwrapped.intermediate_goals == ("lifted", "carried")
+    assert gym.make(env_id).unwrapped.intermediate_goals == default
     for bad in ("carried", ("carried", "lifted"), ("lifted", "lifted"), ("folded",)):
         with pytest.raises(ValueError, match="intermediate_goals must"):
-            gym.make("ClothPlace-v0", intermediate_goals=bad)
+            gym.make(env_id, intermediate_goals=bad)
 
 
 def test_place_carried_overshoot_sets_how_far_beyond_the_target_the_carried_goal_holds_the_edge() -> None:

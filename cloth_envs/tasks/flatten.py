@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium.utils import EzPickle
 
 from cloth_envs.env import ClothEnv
-from cloth_envs.experts import lay_down_goals, lay_down_to_goal
+from cloth_envs.experts import LAY_DOWN_OVERSHOOT, check_lay_down_stages, lay_down_goals, lay_down_to_goal
 from cloth_envs.goals import Goal
 from cloth_envs.metrics import covered_area
 from cloth_envs.validation import check_interval, check_nonnegative, check_range
@@ -44,8 +44,9 @@ class ClothFlattenEnv(ClothEnv):
       ``truncated=True`` and ``info["sim_unstable"]``, when the simulation goes unstable.
     - Goal: ``goal_image``, ``goal_particles`` (the flat cloth) and ``goal_gripper_positions`` r*;
       ``goal_mode="sequence"`` adds ``carried`` (hanging from the held corners above the start of
-      the lay-down, beyond the goal; there is no ``lifted`` goal, since the crumpled cloth is
-      lifted with its corners together).
+      the lay-down, beyond the goal) and, with ``intermediate_goals=("lifted", "carried")``, first
+      ``lifted`` (hanging straight down from where it is held, the corners as far apart as when flat):
+      the expert's lift, carry and lay-down as goals.
 
     Version history (changes made under ``v0``; the rule for new ids: "Versioning" in
     ``docs/environments.md``):
@@ -54,12 +55,18 @@ class ClothFlattenEnv(ClothEnv):
     - v0, expert revision 1 (0.3.0): the scripted expert starts its lay-down 1.6 cloth lengths beyond the
       goal (was 1.3, where the ``carried`` goal stays); the task's own episodes are unchanged, the
       expert's and its demonstrations differ.
+    - 0.4.0: the keywords ``intermediate_goals`` and ``carried_overshoot`` (as ClothPlace-v0's); their
+      defaults keep v0's episodes.
 
     Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
 
     :param success_threshold: coverage counted as success.
     :param crumple_height: (low, high) height range the corners are lifted to while crumpling, m.
     :param yaw_noise: half-range of the random rotation of the cloth before the crumple, radians.
+    :param intermediate_goals: the goals of ``goal_mode="sequence"`` before the flat one, from
+        ``("lifted", "carried")`` in that order (default ``("carried",)``).
+    :param carried_overshoot: how far beyond the goal the ``carried`` goal holds the edge, in cloth
+        lengths, from 0.5 to 2 (the scripted expert's own waypoints keep 1.6 whatever it is).
     """
 
     default_material = "stretchable"
@@ -67,13 +74,19 @@ class ClothFlattenEnv(ClothEnv):
 
     def __init__(self, success_threshold: float = 0.95,
                  crumple_height: tuple[float, float] = (0.08, 0.25), yaw_noise: float = 0.15,
+                 intermediate_goals: tuple[str, ...] = ("carried",), carried_overshoot: float = LAY_DOWN_OVERSHOOT,
                  **kwargs: Any) -> None:
         success_threshold = check_interval("success_threshold", success_threshold, 0.0, 1.0, low_open=True)
         crumple_height = check_range("crumple_height", crumple_height)
         yaw_noise = check_nonnegative("yaw_noise", yaw_noise)
+        intermediate_goals = check_lay_down_stages("intermediate_goals", intermediate_goals)
+        carried_overshoot = check_interval("carried_overshoot", carried_overshoot, 0.5, 2.0)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, crumple_height=crumple_height,
-                          yaw_noise=yaw_noise, **kwargs)
+                          yaw_noise=yaw_noise, intermediate_goals=intermediate_goals,
+                          carried_overshoot=carried_overshoot, **kwargs)
+        self.intermediate_goals = intermediate_goals
+        self.carried_overshoot = carried_overshoot
         self.success_threshold = success_threshold
         self.crumple_height = crumple_height
         self.yaw_noise = yaw_noise
@@ -104,7 +117,8 @@ class ClothFlattenEnv(ClothEnv):
         final = Goal("flat", self._flat, self._flat[[self.sim.mesh.keypoints[k] for k in HELD]],
                      tolerance=GOAL_TOLERANCE, at_rest=True)
         return [final] if mode == "single" else lay_down_goals(self, HELD, FAR, final, LIFT_TOLERANCE,
-                                                                        stages=("carried",))
+                                                                        stages=self.intermediate_goals,
+                                                                        overshoot=self.carried_overshoot)
 
     def _performance(self) -> tuple[float, dict[str, float]]:
         coverage = covered_area(self.sim.particle_positions(), self.sim.mesh.faces) / self._flat_area

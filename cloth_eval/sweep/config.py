@@ -6,7 +6,6 @@ and what is allowed). The dictionary builds and the conditions are the settings 
 from __future__ import annotations
 
 import difflib
-import inspect
 import os
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -122,16 +121,13 @@ def check_tasks(where: str, value: Any) -> tuple[str, ...]:
 def _env_section(where: str, kw: Any, task: str) -> dict[str, Any]:
     """A method's env keyword arguments on ``task``: those the task's env class takes, none that the
     sweep sets elsewhere (``obs_mode``, ``camera``, ``goal_mode``, the conditions' settings)."""
-    import cloth_envs
-    from cloth_envs.env import ClothEnv
+    from cloth_envs.registry import env_keywords
 
     if kw is None:
         return {}
     if not isinstance(kw, Mapping):
         raise ValueError(f"{where} must be a mapping of env keyword arguments, got {kw!r}")
-    module, name = cloth_envs.TASKS[task].entry_point.split(":")
-    cls = getattr(__import__(module, fromlist=[name]), name)
-    takes = {p for c in (cls, ClothEnv) for p in inspect.signature(c.__init__).parameters} - {"self", "kwargs"}
+    takes = env_keywords(task)
     for k in kw:
         if k in ("obs_mode", "camera", "goal_mode") or k in {f.name for f in declarations(Condition)}:
             raise ValueError(f"{where}.{k}: {k!r} is set by the sweep (the method's obs mode, its 'camera' or "
