@@ -54,6 +54,7 @@ nav:
       - Dictionaries: dictionaries.md
       - Evaluation and RL: evaluation.md
       - Add a task: add_task.md
+      - Fit a servo: fit.md
   - Results:
       - Results: results.md
       - Benchmarks: benchmarks.md

@@ -32,7 +32,7 @@ from typing import Any, Mapping, Sequence
 
 from cloth_eval.recipes import Recipe, recipe_to_data
 
-__all__ = ["SEARCH_SPACE", "Dimension", "FitResult", "fit_recipe", "trial_recipe"]
+__all__ = ["SEARCH_SPACE", "Dimension", "FitResult", "fit_recipe", "search_space_table", "trial_recipe"]
 
 KMEANS_DIMS = 64  # every trial's K-means runs on this many principal components (seconds per build)
 HEARTBEAT_S, GRACE_S = 30, 90  # a running trial's heartbeat; one silent this long was killed and is retried
@@ -71,6 +71,16 @@ SEARCH_SPACE: tuple[Dimension, ...] = (
     Dimension("carried_overshoot", "env", low=0.8, high=1.6, when=("sequence",),
               meaning="how far beyond the goal the carried goal holds the edge (cloth lengths)"),
 )
+
+
+def search_space_table() -> str:
+    """:data:`SEARCH_SPACE` as a Markdown table (the docs' settings reference shows it)."""
+    rows = ["| dimension | where | values | goal modes | meaning |", "| --- | --- | --- | --- | --- |"]
+    for d in SEARCH_SPACE:
+        values = ", ".join(f"`{c}`" for c in d.choices) if d.choices else \
+            f"{d.low:g} to {d.high:g}" + (" (log scale)" if d.log else "")
+        rows.append(f"| `{d.name}` | {d.where} | {values} | {', '.join(d.when) or 'all'} | {d.meaning} |")
+    return "\n".join(rows) + "\n"
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """MkDocs hook: the settings reference, ``reference/settings.md``, generated from ``how_policy.settings``
 (every servo setting, its group, each servo's default, the values it allows and its meaning) and
-``cloth_eval.settings`` (the sweep's dictionary builds and conditions)."""
+``cloth_eval.settings`` (the sweep's dictionary builds and conditions) and ``cloth_eval.fit`` (the recipe
+search's space)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ def settings_reference_markdown() -> str:
     :func:`cloth_eval.settings.reference_table` of the dictionary builds and the conditions."""
     from how_policy.settings import MeetingSettings, settings_table
 
+    from cloth_eval.fit import KMEANS_DIMS, search_space_table
     from cloth_eval.settings import Condition, DictionarySettings, reference_table
 
     return ("# Settings reference\n\n"
@@ -24,7 +26,11 @@ def settings_reference_markdown() -> str:
               "the `build` ones also the flags of `scripts.build_dictionary` (`--n-words`, ...).\n\n"
             + reference_table(DictionarySettings)
             + "\n## Conditions\n\nThe keys of an entry of a sweep config's `conditions` (besides its `name`); "
-              "`human_*` apply to the human-in-the-loop tasks only.\n\n" + reference_table(Condition))
+              "`human_*` apply to the human-in-the-loop tasks only.\n\n" + reference_table(Condition)
+            + "\n## The recipe search\n\nThe dimensions of `cloth_eval.fit.SEARCH_SPACE` ([Fit a servo](../fit.md)); "
+              f"every trial's dictionary clusters on {KMEANS_DIMS} principal components (`kmeans_dims`), and a "
+              "dimension of `where: env` is searched on the tasks whose env takes that keyword.\n\n"
+            + search_space_table())
 
 
 def on_files(files, config):
