@@ -2,7 +2,9 @@
 
 A :class:`Recipe` holds what a sweep's method entry holds for one task: the goal mode, the camera,
 the env arguments, how the dictionary is built (the demonstrations and the construction) and the
-servo's settings. :data:`RECIPES` names them per task:
+servo's settings. The recipes are data: each is a recipe file (YAML, ``cloth_servo_suite.recipe/1``:
+``tasks: {task id: recipe}``), checked on load against the registry, the settings dataclasses and
+the task's keywords. :data:`RECIPES` holds the package's, ``cloth_eval/recipe_files/<name>.yml``:
 
 * ``"best"``: on the robot-only tasks the lead configuration of the servo profile
   (``benchmarks/configs/servo.yml``, row ``how-sequence-chosen-dict0``), the goal sequence with each
@@ -12,7 +14,10 @@ servo's settings. :data:`RECIPES` names them per task:
   fold the hand-meeting servo (``"meet"``, :class:`how_policy.meeting.HandMeetingServo`: the
   robot's corners to the person's hands, located in two calibrated views);
 * ``"paper"``: the paper's construction, Algorithm 2's random pairs from 20 demonstrations (5,000
-  pairs, 300 words) and one goal image, with the gains of the full profile.
+  pairs, 300 words) and one goal image, with the gains of the full profile;
+
+and a recipe search (:mod:`cloth_eval.fit`) writes a recipe file of the same format, which
+``servo_for`` and a sweep run by its path.
 
 :func:`cloth_eval.preset.servo_for` turns a recipe into a policy; a sweep method entry
 ``{recipe: best}`` (:func:`method_entry`) runs the same configuration, and ``{recipe: best,
@@ -58,39 +63,6 @@ class Recipe:
     params: Mapping[str, Any] = field(default_factory=dict)
 
 
-_SEQUENCE = {"gain": 4.0, "stall_speed": 1.0}
-_BEST_DICTIONARY = {"n_pairs": 15000, "n_words": 500, "seed": 0}
-_FULL_DICTIONARY = {"seeds": "0-19", "n_pairs": 5000, "n_words": 300, "seed": 0}  # benchmarks/configs/full.yml's
-
-RECIPES: dict[str, dict[str, Recipe]] = {
-    "best": {
-        "ClothFlatten-v0": Recipe(
-            goal_mode="sequence", camera="wide",
-            dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "final"},
-            params=dict(_SEQUENCE)),
-        "ClothPlace-v0": Recipe(
-            goal_mode="sequence", camera="wide", env={"intermediate_goals": ["carried"], "carried_overshoot": 1.1},
-            dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "final", "local_stride": 3},
-            params={**_SEQUENCE, "stall_speed": 0.5, "approach_error": 0.6, "local_demos": 10, "approach_speed": 0.4,
-                    "keep_separation": True, "stall_drop": 0.2, "pose_words": 80}),
-        "ClothFold-v0": Recipe(
-            goal_mode="sequence",
-            dictionary={**_BEST_DICTIONARY, "seeds": "0-99", "pairs": "next", "randomize_visuals": True},
-            params={**_SEQUENCE, "hold_converged": True}),
-        "ClothHumanFold-v0": Recipe(method="meet"),
-        "ClothHumanShirt-v0": Recipe(goal_mode="sequence", dictionary=dict(_FULL_DICTIONARY), params={"gain": 1.0}),
-        "ClothHumanStretch-v0": Recipe(
-            goal_mode="set", dictionary={**_BEST_DICTIONARY, "seeds": "0-59", "pairs": "next"},
-            params={"gain": 8.0, "set_choice_rows": 0.2}),
-    },
-    "paper": {
-        "ClothFlatten-v0": Recipe(goal_mode="single", params={"gain": 4.0}),
-        "ClothPlace-v0": Recipe(goal_mode="single", params={"gain": 0.5}),
-        "ClothFold-v0": Recipe(goal_mode="single", params={"gain": 2.0}),
-    },
-}
-
-
 RECIPE_FORMAT = "cloth_servo_suite.recipe/1"
 _RECIPE_FIELDS = ("method", "goal_mode", "camera", "env", "dictionary", "params")
 
@@ -101,15 +73,32 @@ def recipe_to_data(rec: Recipe) -> dict[str, Any]:
             for k in _RECIPE_FIELDS}
 
 
-def recipe_from_data(where: str, data: Any) -> Recipe:
-    """The recipe of a recipe file's entry (ValueError naming ``where`` and the field)."""
+def recipe_from_data(where: str, data: Any, task: str | None = None) -> Recipe:
+    """The recipe of a recipe file's entry, checked: its method is a registry method, its ``params``
+    that method's settings (:class:`cloth_eval.policies.PolicySpec`), its ``dictionary`` build settings
+    (:class:`cloth_eval.settings.DictionarySettings`) and its ``env`` keywords ``task``'s; ValueError
+    naming ``where`` and the field."""
+    from cloth_envs.registry import env_keywords
     from cloth_envs.validation import check_keys
+
+    from cloth_eval.policies import get_spec
+    from cloth_eval.settings import DictionarySettings, from_mapping
 
     d = check_keys(where, data, _RECIPE_FIELDS)
     for k in ("env", "dictionary", "params"):
         if not isinstance(d.get(k, {}), Mapping):
             raise ValueError(f"{where}.{k} must be a mapping, got {d[k]!r}")
-    return Recipe(**{k: (dict(v) if isinstance(v, Mapping) else v) for k, v in d.items()})
+    rec = Recipe(**{k: (dict(v) if isinstance(v, Mapping) else v) for k, v in d.items()})
+    try:
+        get_spec(rec.method).check_params(rec.params)
+    except ValueError as exc:
+        raise ValueError(f"{where}.params: {exc}") from None
+    from_mapping(DictionarySettings, f"{where}.dictionary", rec.dictionary)
+    if task is not None:
+        unknown = sorted(set(rec.env) - env_keywords(task))
+        if unknown:
+            raise ValueError(f"{where}.env: {task} takes no env argument {unknown}")
+    return rec
 
 
 def load_recipes(path: str | Path) -> dict[str, Recipe]:
@@ -126,7 +115,12 @@ def load_recipes(path: str | Path) -> dict[str, Recipe]:
     tasks = data.get("tasks")
     if not isinstance(tasks, Mapping) or not tasks:
         raise ValueError(f"{path}: tasks must map task ids to recipes, got {tasks!r}")
-    return {t: recipe_from_data(f"{path}: tasks.{t}", entry) for t, entry in tasks.items()}
+    return {t: recipe_from_data(f"{path}: tasks.{t}", entry, t) for t, entry in tasks.items()}
+
+
+RECIPE_FILES = Path(__file__).resolve().parent / "recipe_files"
+RECIPES: dict[str, dict[str, Recipe]] = {p.stem: load_recipes(p) for p in sorted(RECIPE_FILES.glob("*.yml"))}
+"""The named recipes: ``cloth_eval/recipe_files/<name>.yml``, one recipe per task."""
 
 
 def recipe(name: str, task: str) -> Recipe:

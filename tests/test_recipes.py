@@ -69,7 +69,8 @@ def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_p
     with pytest.raises(ValueError, match=r"recipe 'best' uses different methods on \['ClothHumanFold-v0', "
                                          r"'ClothFold-v0'\]: \['how', 'meet'\]"):
         recipes.method_entry("best", ["ClothHumanFold-v0", "ClothFold-v0"])
-    with pytest.raises(ValueError, match=r"recipe must be one of \['best', 'paper'\], got 'fastest'"):
+    with pytest.raises(ValueError,
+                       match=r"recipe must be one of \['best', 'paper'\] or a recipe file \(\.yml\), got 'fastest'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": [{"recipe": "fastest"}]})
     with pytest.raises(ValueError, match=r"methods\[0\]: unknown key 'env' \(allowed: \['recipe'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
@@ -221,3 +222,25 @@ def test_servo_for_a_variant_of_the_task_records_and_runs_under_its_env_argument
         servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, obs_mode="rgb")
     with pytest.raises(ValueError, match=r"cloth_sise.*did you mean 'cloth_size'"):
         servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, cloth_sise=0.3)
+
+
+def test_the_recipes_are_files_checked_on_load(tmp_path):
+    assert sorted(recipes.RECIPES) == sorted(p.stem for p in recipes.RECIPE_FILES.glob("*.yml"))
+    good = {"format": recipes.RECIPE_FORMAT, "tasks": {"ClothFold-v0": {"goal_mode": "sequence",
+                                                                         "params": {"gain": 2.0}}}}
+    path = tmp_path / "mine.yml"
+    path.write_text(yaml.safe_dump(good))
+    assert recipes.recipe(str(path), "ClothFold-v0").params == {"gain": 2.0}
+    bad = [({"params": {"gian": 2.0}}, r"tasks\.ClothFold-v0\.params: .*gian"),
+           ({"dictionary": {"n_word": 8}}, r"tasks\.ClothFold-v0\.dictionary.*did you mean 'n_words'"),
+           ({"env": {"intermediate_goals": ["carried"]}},
+            r"ClothFold-v0 takes no env argument \['intermediate_goals'\]"),
+           ({"method": "nope"}, r"unknown method 'nope'"),
+           ({"gaol_mode": "set"}, r"did you mean 'goal_mode'")]
+    for entry, message in bad:
+        path.write_text(yaml.safe_dump({**good, "tasks": {"ClothFold-v0": entry}}))
+        with pytest.raises(ValueError, match=message):
+            recipes.recipe(str(path), "ClothFold-v0")
+    with pytest.raises(ValueError, match="has no recipe for ClothPlace-v0"):
+        path.write_text(yaml.safe_dump(good))
+        recipes.recipe(str(path), "ClothPlace-v0")
