@@ -24,6 +24,7 @@ search (``<out>/search.png``) and, with ``held_out``, the chosen recipe's succes
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from dataclasses import dataclass, field
@@ -31,6 +32,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from cloth_eval.recipes import Recipe, recipe_to_data
+from cloth_eval.settings import FitSettings, from_mapping
 
 __all__ = ["SEARCH_SPACE", "Dimension", "FitResult", "fit_recipe", "search_space_table", "trial_recipe"]
 
@@ -194,18 +196,17 @@ def _score(outcomes: Sequence[Mapping[str, Any]]) -> float:
     return success + 0.01 * sum(o["normalized_performance"] for o in outcomes) / n
 
 
-def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, trials: int = 40,
-               timeout_s: float | None = None, out: str | os.PathLike = "outputs/fits/fit",
-               cache: str | os.PathLike | None = None, seed: int = 0, validation_seeds: str = "500-519",
-               batch: int = 5, dictionary_seeds: Sequence[int] = (0, 1),
+def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settings: FitSettings | None = None,
+               out: str | os.PathLike = "outputs/fits/fit", cache: str | os.PathLike | None = None,
                conditions: Sequence[Mapping[str, Any]] = ({"name": "default"},),
-               starting_trials: Sequence[Mapping[str, Any]] = (), held_out: str | None = "2000-2019",
-               max_steps: int | None = None, progress: bool = True) -> FitResult:
+               starting_trials: Sequence[Mapping[str, Any]] = (), progress: bool = True, **values: Any) -> FitResult:
     """Fit a recipe of the dictionary servo to ``env_id`` (a variant with ``task_env``, as
-    :func:`cloth_eval.servo_for` takes): ``trials`` trials in all (the study's, counting those of an
-    earlier run of the same ``out``) or until ``timeout_s``; see the module doc.
-    ``starting_trials``: parameter values (:data:`SEARCH_SPACE` names) enqueued first; ``max_steps``: the
-    episodes' length (None: the task's)."""
+    :func:`cloth_eval.servo_for` takes), see the module doc. ``settings``: a
+    :class:`cloth_eval.settings.FitSettings` (the trials, seeds, batches, dictionary seeds, held-out
+    seeds, episode length), or the same settings by name (``trials=20``) over it; ``out``: the fit's
+    folder; ``cache``: the demonstrations and dictionaries (default ``outputs/cache``); ``conditions``: the
+    sweep conditions a trial's score is pooled over; ``starting_trials``: parameter values
+    (:data:`SEARCH_SPACE` names) enqueued first."""
     import time
 
     import optuna
@@ -214,20 +215,17 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, trials
     import cloth_envs
     from cloth_eval.envs import task_name
     from cloth_eval.preset import DEFAULT_CACHE
-    from cloth_eval.seeds import parse_seeds
 
+    s = from_mapping(FitSettings, "fit_recipe", values, settings)
     task, task_env = task_name(env_id), dict(task_env or {})
     out, cache = Path(out), Path(DEFAULT_CACHE if cache is None else cache)
-    seeds = parse_seeds(validation_seeds)
-    if len(dictionary_seeds) < 2:
-        raise ValueError(f"dictionary_seeds must name at least two seeds (a score pooled over dictionaries), "
-                         f"got {list(dictionary_seeds)}")
+    seeds, dictionary_seeds, batch, max_steps = list(s.validation_seeds), s.dictionary_seeds, s.batch, s.max_steps
     out.mkdir(parents=True, exist_ok=True)
     modes = cloth_envs.TASKS[task].goal_modes
     storage = RDBStorage(f"sqlite:///{out / 'study.db'}", heartbeat_interval=HEARTBEAT_S, grace_period=GRACE_S,
                          heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=2))
     study = optuna.create_study(study_name=f"fit-{task}", storage=storage, direction="maximize", load_if_exists=True,
-                                sampler=optuna.samplers.TPESampler(seed=seed),
+                                sampler=optuna.samplers.TPESampler(seed=s.seed),
                                 pruner=optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=0))
     if not study.trials:
         for values in starting_trials:
@@ -249,18 +247,19 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, trials
 
     finished = [t for t in study.trials if t.state in (optuna.trial.TrialState.COMPLETE,
                                                          optuna.trial.TrialState.PRUNED)]
-    left = max(0, trials - len(finished))
+    left = max(0, s.trials - len(finished))
     if left:
         optuna.logging.set_verbosity(optuna.logging.WARNING)
-        study.optimize(objective, n_trials=left, timeout=timeout_s, show_progress_bar=progress,
-                       catch=(RuntimeError,))
+        study.optimize(objective, n_trials=left, timeout=None if s.timeout_min is None else 60 * s.timeout_min,
+                       show_progress_bar=progress, catch=(RuntimeError,))
     best = study.best_trial
     chosen = trial_recipe(best.params)
-    result_held = _held_out(task, chosen, task_env, held_out, cache, max_steps) if held_out else None
+    result_held = None if s.held_out is None else _held_out(task, chosen, task_env, s.held_out, cache, max_steps,
+                                                             episodes)
     provenance = {"task": task, "task_env": task_env, "search_space": [d.__dict__ for d in SEARCH_SPACE],
                   "kmeans_dims": KMEANS_DIMS, "validation_seeds": list(seeds),
                   "dictionary_seeds": list(dictionary_seeds),
-                  "conditions": [dict(c) for c in conditions], "sampler_seed": seed,
+                  "conditions": [dict(c) for c in conditions], "settings": dataclasses.asdict(s),
                   "trials": [{"number": t.number, "state": t.state.name, "params": t.params, "value": t.value}
                              for t in study.trials],
                   "chosen": {"number": best.number, "value": best.value, "params": best.params,
@@ -280,17 +279,14 @@ def _median(values: Sequence[float | None]) -> float | None:
     return float(np.median(kept)) if kept else None
 
 
-def _held_out(task: str, rec: Recipe, task_env: Mapping[str, Any], seeds: str, cache: Path,
-              max_steps: int | None) -> dict[str, float]:
-    """The chosen recipe's success and normalized performance on held-out ``seeds`` (dictionary seed 0)."""
-    from cloth_eval.seeds import parse_seeds
-
-    held = parse_seeds(seeds)
+def _held_out(task: str, rec: Recipe, task_env: Mapping[str, Any], held: Sequence[int], cache: Path,
+              max_steps: int | None, episodes: _Episodes) -> dict[str, Any]:
+    """The chosen recipe's success and normalized performance on the seeds ``held`` (dictionary seed 0)."""
     cell = _cells(task, rec, (0,), ({"name": "default"},), held, cache, task_env, max_steps)[0]
-    episodes = _Episodes(cache / "held_out_episodes.jsonl")
     outcomes = [episodes.run(cell, s) for s in held]
     n = len(outcomes)
-    return {"seeds": seeds, "success_rate": sum(o["is_success"] for o in outcomes) / n,
+    return {"seeds": f"{held[0]}-{held[-1]}" if list(held) == list(range(held[0], held[-1] + 1)) else list(held),
+            "success_rate": sum(o["is_success"] for o in outcomes) / n,
             "normalized_performance": sum(o["normalized_performance"] for o in outcomes) / n}
 
 

@@ -264,6 +264,47 @@ class Condition(_Checked):
         return all(getattr(self, k) is None for k in human) or cloth_envs.TASKS[task].human
 
 
+def _split_seeds(split: str) -> Rule:
+    """Seeds of the seed split ``split`` (:data:`cloth_eval.seeds.SPLITS`), given as ``"a-b,c"`` or a list."""
+    from cloth_eval.seeds import SPLITS, check_split_seeds
+
+    seeds = SPLITS[split]
+    return Rule(f"seeds of the {split} split {seeds.start}-{seeds.stop - 1}",
+                lambda name, v: check_split_seeds(name, v, split), str)
+
+
+def _check_dictionary_seeds(name: str, value: Any) -> tuple[int, ...]:
+    if isinstance(value, str):
+        value = [v for v in value.replace(",", " ").split()]
+    if isinstance(value, int) or not isinstance(value, Iterable):
+        raise TypeError(f"{name} must list two or more dictionary seeds, got {value!r}")
+    seeds = tuple(check_int(f"{name}[{i}]", int(v) if isinstance(v, str) and v.isdigit() else v, minimum=0)
+                  for i, v in enumerate(value))
+    if len(set(seeds)) < 2 or len(set(seeds)) != len(seeds):
+        raise ValueError(f"{name} must name at least two distinct seeds (a score pooled over dictionaries), "
+                         f"got {list(value)!r}")
+    return seeds
+
+
+@dataclass(frozen=True)
+class FitSettings(_Checked):
+    """The settings of a recipe search (:func:`cloth_eval.fit.fit_recipe`, ``cloth-fit``'s flags)."""
+
+    trials: int = setting(40, "trials in the study (an earlier run's of the same folder count)", _integer(1))
+    timeout_min: float | None = setting(None, "stop starting trials after this many minutes (null: none)",
+                                        _optional(_POSITIVE))
+    seed: int = setting(0, "the TPE sampler's seed (a seeded fit draws the same trials)", _integer(0))
+    validation_seeds: tuple[int, ...] = setting(tuple(range(500, 520)), "the seeds every trial is scored on",
+                                                _split_seeds("validation"))
+    batch: int = setting(5, "seeds per batch; a trial reports its score after each and may be pruned", _integer(1))
+    dictionary_seeds: tuple[int, ...] = setting((0, 1), "the dictionaries' seeds a trial's score is pooled over",
+                                                Rule("two or more distinct integers >= 0", _check_dictionary_seeds,
+                                                     str))
+    held_out: tuple[int, ...] | None = setting(tuple(range(2000, 2020)), "held-out seeds the chosen recipe "
+                                               "is run on (null: none)", _optional(_split_seeds("test")))
+    max_steps: int | None = setting(None, "the episodes' length (null: the task's)", _optional(_integer(1)))
+
+
 def declarations(cls: type) -> tuple[dataclasses.Field, ...]:
     """The fields of ``cls`` that are settings (those with a rule), in declaration order."""
     return tuple(f for f in dataclasses.fields(cls) if "rule" in f.metadata)

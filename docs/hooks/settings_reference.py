@@ -14,7 +14,7 @@ def settings_reference_markdown() -> str:
     from how_policy.settings import MeetingSettings, settings_table
 
     from cloth_eval.fit import KMEANS_DIMS, search_space_table
-    from cloth_eval.settings import Condition, DictionarySettings, reference_table
+    from cloth_eval.settings import Condition, DictionarySettings, FitSettings, reference_table
 
     return ("# Settings reference\n\n"
             "Generated from the settings dataclasses of `how_policy/settings.py` (the servos) and "
@@ -30,7 +30,9 @@ def settings_reference_markdown() -> str:
             + "\n## The recipe search\n\nThe dimensions of `cloth_eval.fit.SEARCH_SPACE` ([Fit a servo](../fit.md)); "
               f"every trial's dictionary clusters on {KMEANS_DIMS} principal components (`kmeans_dims`), and a "
               "dimension of `where: env` is searched on the tasks whose env takes that keyword.\n\n"
-            + search_space_table())
+            + search_space_table()
+            + "\nThe search's own settings (`cloth_eval.settings.FitSettings`: `fit_recipe`'s keywords and "
+              "`cloth-fit`'s flags):\n\n" + reference_table(FitSettings))
 
 
 def on_files(files, config):
