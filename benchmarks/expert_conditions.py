@@ -19,6 +19,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Sequence
 
+import cloth_envs
 from cloth_envs.materials import MATERIALS
 from cloth_eval.cli import run_cli
 from cloth_eval.episodes import evaluate
@@ -26,7 +27,7 @@ from cloth_eval.reports import write_json
 from cloth_eval.seeds import parse_seeds
 
 FORMAT = "cloth_servo_suite.expert_conditions/1"
-TASKS = ("ClothFlatten-v0", "ClothPlace-v0", "ClothFold-v0")
+TASKS = tuple(cloth_envs.task_ids("robot"))
 CONDITIONS: dict[str, dict[str, Any]] = {"default": {}, **{name: {"material": name} for name in MATERIALS},
                                          "randomize_physics": {"randomize_physics": True}}
 TARGET = 0.95

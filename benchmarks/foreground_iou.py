@@ -38,10 +38,11 @@ from typing import Any, Sequence
 
 import numpy as np
 
+import cloth_envs
 from cloth_eval.cli import run_cli
 from cloth_eval.reports import write_json
 
-ROBOT_TASKS = ("ClothFlatten-v0", "ClothPlace-v0", "ClothFold-v0")
+ROBOT_TASKS = tuple(cloth_envs.task_ids("robot"))
 TARGET_IOU = 0.95
 
 

@@ -49,6 +49,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+import cloth_envs
 from cloth_eval.cli import run_cli
 from cloth_eval.datasets import DEFAULT_OUTPUTS, Trajectory, load_dataset, load_trajectories
 from cloth_eval.dictionaries import (
@@ -72,7 +73,7 @@ PAPER = {  # percent, Jia et al. 2018, Table "Comparison between Deformable Feat
     "how": {"ClothFlatten-v0": 92.21, "ClothPlace-v0": 71.97, "ClothFold-v0": 85.57},
     "how+hog": {"ClothFlatten-v0": 94.53, "ClothPlace-v0": 84.08, "ClothFold-v0": 95.08},
 }
-BENCHMARK = {"ClothFlatten-v0": 4, "ClothPlace-v0": 5, "ClothFold-v0": 6}
+BENCHMARK = {t: cloth_envs.TASKS[t].benchmark for t in cloth_envs.task_ids("robot")}  # the paper's numbering
 DEFAULT_FEATURES = ("hog", "color", "how", "how+hog")
 MIN_DISTANCE = 1e-6
 """Queries with ``|d|`` at or below this (metres) are skipped: no direction to point at."""

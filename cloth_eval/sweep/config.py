@@ -111,6 +111,7 @@ def check_tasks(where: str, value: Any) -> tuple[str, ...]:
         value = [value]
     if not isinstance(value, Sequence) or not value:
         raise ValueError(f"{where} must be 'all', {{tag: ...}} or a non-empty list of {known}, got {value!r}")
+    value = [t.split(":")[-1] if isinstance(t, str) else t for t in value]  # "cloth_envs:ClothFold-v0" too
     for i, t in enumerate(value):
         check_choice(f"{where}[{i}]", t, known)
     if len(set(value)) != len(value):
