@@ -5,45 +5,25 @@
     policy, env_kwargs = servo_for("ClothPlace-v0", recipe="best")   # demos and dictionary, cached
     evaluate("ClothPlace-v0", policy=policy, env_kwargs=env_kwargs, seeds="2000-2019")
 
-:func:`servo_for` runs the recipe (:mod:`cloth_eval.recipes`) through the sweep's own plan. It records
-the expert demonstrations or reuses them, builds the dictionary or loads it (both cached under
-``cache``, keyed by their content like a sweep's; ``make demo`` shares the same cache; the robot-only
-tasks' ``best`` dictionaries ship with the package, :mod:`cloth_eval.shipped`), and makes the policy
-the sweep would run, so ``evaluate`` with it gives the rows of a sweep entry ``{recipe: best}``
-on the same seeds.
+:func:`servo_for` resolves the recipe on the task (:meth:`cloth_eval.recipes.Recipe.resolve`, which a
+sweep's ``{recipe: best}`` entry resolves too). It records the expert demonstrations or reuses them,
+builds the dictionary or loads it (:mod:`cloth_eval.builds`: both cached under ``cache``, keyed by their
+content; ``make demo`` and sweeps share the same cache; the robot-only tasks' ``best`` dictionaries ship
+with the package, :mod:`cloth_eval.shipped`), and makes the policy a sweep cell of the recipe runs, so
+``evaluate`` with it gives the rows of a sweep entry ``{recipe: best}`` on the same seeds.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from cloth_eval.shipped import SHIPPED_TASKS
 
 DEFAULT_CACHE = Path("outputs") / "cache"
 """The demonstrations and dictionaries shared by ``servo_for``, ``make demo`` and sweeps run with
 ``--cache outputs/cache`` (named by their content keys)."""
-
-
-def recipe_cell(env_id: str, recipe: str = "best", cache: str | os.PathLike = DEFAULT_CACHE,
-                task_env: Mapping[str, Any] | None = None) -> Any:
-    """The sweep cell (:class:`cloth_eval.sweep.Cell`) that runs ``recipe`` on ``env_id`` (with the env
-    arguments ``task_env`` of a variant of the task), its dictionary (if any) under ``cache``."""
-    from cloth_eval import sweep
-    from cloth_eval.envs import task_name
-    from cloth_eval.policies import DICTIONARY_METHODS
-    from cloth_eval.recipes import condition_keys
-    from cloth_eval.recipes import recipe as recipe_of
-
-    task, variant = task_name(env_id), dict(task_env or {})
-    condition = {k: variant.pop(k) for k in list(variant) if k in condition_keys()}  # material, randomize_*
-    entry: dict[str, Any] = {"recipe": recipe, **({"task_env": variant} if variant else {})}
-    if condition and recipe_of(recipe, task).method in DICTIONARY_METHODS:  # demonstrations under all of them
-        entry["dictionary"] = {"env": {k: v for k, v in {**variant, **condition}.items() if k != "camera"}}
-    config = sweep.parse_config({"name": f"recipe-{recipe}", "tasks": [task], "seeds": "2000",
-                                 "conditions": [{"name": "default", **condition}], "methods": [entry]})
-    return sweep.make_plan(config, Path(cache), cache=cache).cells[0]
 
 
 def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = DEFAULT_CACHE,
@@ -59,18 +39,21 @@ def servo_for(env_id: str, recipe: str = "best", *, cache: str | os.PathLike = D
     calls with the same recipe load them from ``cache``. The policy holds no env: it runs from the
     observations of ``gym.make(env_id, **env_kwargs)``, which carry the episode context
     (``episode_context=True``), under ``run_episode``, ``evaluate`` or SB3's ``evaluate_policy``."""
-    from cloth_eval import sweep
-    from cloth_eval.envs import make_env
+    from cloth_eval.builds import build_dictionary_file
+    from cloth_eval.envs import make_env, task_name
     from cloth_eval.policies import make_policy
+    from cloth_eval.recipes import recipe as recipe_of
 
-    cell = recipe_cell(env_id, recipe, cache, task_env)
-    job = cell.job
-    if cell.dictionary is not None:
-        sweep.build_dictionary_file(cell.dictionary.payload(), progress=True)
-    env_kwargs = {**job["env_kwargs"], "goal_mode": job["goal_mode"]}
-    env = make_env(job["task"], **env_kwargs)
+    task = task_name(env_id)
+    resolved = recipe_of(recipe, task).resolve(task, **task_env)
+    job = resolved.dictionary_job(cache)
+    if job is not None:
+        build_dictionary_file(job.payload(), progress=True)
+    params = resolved.policy_params(None if job is None else job.path)
+    env_kwargs = {**resolved.env_kwargs(params), "goal_mode": resolved.goal_mode}
+    env = make_env(task, **env_kwargs)
     try:
-        policy = make_policy(job["method"], env, **job["params"])
+        policy = make_policy(resolved.method, env, **params)
     finally:
         env.close()
     return policy, env_kwargs
@@ -85,14 +68,15 @@ def ship_dictionaries(tasks: tuple[str, ...] = SHIPPED_TASKS, cache: str | os.Pa
 
     from how_policy.dictionary import VisualFeedbackDictionary
 
+    from cloth_eval.builds import build_dictionary_file
+    from cloth_eval.recipes import recipe
     from cloth_eval.shipped import MAX_SHIPPED_BYTES, SHIPPED
-    from cloth_eval.sweep import build_dictionary_file
 
     cache = Path(DEFAULT_CACHE if cache is None else cache)
     SHIPPED.mkdir(exist_ok=True)
     out = []
     for task in tasks:
-        job = recipe_cell(task, "best", cache).dictionary
+        job = recipe("best", task).resolve(task).dictionary_job(cache)
         built = Path(job.path)
         if built.parent == SHIPPED:  # shipped already, for these versions
             out.append(built)

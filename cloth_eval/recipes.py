@@ -19,20 +19,21 @@ the task's keywords. :data:`RECIPES` holds the package's, ``cloth_eval/recipe_fi
 and a recipe search (:mod:`cloth_eval.fit`) writes a recipe file of the same format, which
 ``servo_for`` and a sweep run by its path.
 
-:func:`cloth_eval.preset.servo_for` turns a recipe into a policy; a sweep method entry
-``{recipe: best}`` (:func:`method_entry`) runs the same configuration, and ``{recipe: best,
-dictionary: {materials: [...]}}`` the same with those build settings replaced (``params``: the same with
-those servo settings replaced).
+:meth:`Recipe.resolve` gives a recipe on one task with every value resolved and checked
+(:class:`ResolvedRecipe`: the method, the goal mode, the env arguments, the servo's typed settings and
+the dictionary's build). :func:`cloth_eval.preset.servo_for` turns that into a policy; a sweep method
+entry ``{recipe: best}`` resolves the same on each of its tasks, ``{recipe: best, dictionary: {materials:
+[...]}}`` the same with those build settings replaced (``params``: those servo settings replaced).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 from cloth_eval.policies import DICTIONARY_METHODS
-from cloth_eval.settings import declarations, Condition
+from cloth_eval.settings import Condition, DictionarySettings, declarations, from_mapping
 
 
 def condition_keys() -> tuple[str, ...]:
@@ -62,6 +63,84 @@ class Recipe:
     dictionary: Mapping[str, Any] = field(default_factory=dict)
     params: Mapping[str, Any] = field(default_factory=dict)
 
+    def resolve(self, task: str, *, dictionary: Mapping[str, Any] | None = None,
+                params: Mapping[str, Any] | None = None, base: DictionarySettings | None = None,
+                where: str = "recipe", **task_env: Any) -> "ResolvedRecipe":
+        """The recipe on ``task`` with every value resolved and checked (ValueError naming ``where``).
+
+        ``task_env``: env arguments of a variant of the task (``cloth_size=0.3``, ``camera="wide"``,
+        ``material="towel"``, ...): they go into the servo's env and into the demonstrations of its
+        dictionary (``camera`` replaces the recipe's; a condition's keys, such as ``material``, become
+        :attr:`ResolvedRecipe.condition`). ``dictionary``: build settings over the recipe's own (a method
+        that builds no dictionary takes none); ``params``: the method's settings over the recipe's own;
+        ``base``: the build settings the recipe's own replace (default: the settings' defaults)."""
+        return _resolve(self, task, dictionary, params, base, where, task_env)
+
+
+@dataclass(frozen=True)
+class ResolvedRecipe:
+    """A recipe on one task, every value resolved: what ``servo_for`` runs and what a sweep cell of the
+    recipe runs.
+
+    :param task: the task id.
+    :param method: the registry method.
+    :param goal_mode: the env's and the servo's goal mode.
+    :param camera: the camera of the servo's env and of the demonstrations (None: the env's default).
+    :param env: further env arguments of the servo's env (the recipe's and the variant's).
+    :param condition: the variant's condition settings (material, randomized physics or visuals).
+    :param params: the method's parameters (None: the method's default), without the dictionary file.
+    :param dictionary: how the dictionary is built (None: the method builds none).
+    """
+
+    task: str
+    method: str
+    goal_mode: str
+    camera: str | None = None
+    env: Mapping[str, Any] = field(default_factory=dict)
+    condition: Condition = field(default_factory=Condition)
+    params: Mapping[str, Any] = field(default_factory=dict)
+    dictionary: DictionarySettings | None = None
+
+    def servo_settings(self) -> Any:
+        """The servo's settings (an instance of the method's settings class of :mod:`how_policy.settings`:
+        the recipe's values, the others at their defaults), or None for a method without one."""
+        from cloth_eval.policies import get_spec
+
+        spec = get_spec(self.method)
+        if spec.settings is None:
+            return None
+        names = set(spec.settings.names())
+        return spec.settings.from_values({k: v for k, v in self.params.items() if k in names and v is not None})
+
+    def dictionary_job(self, cache: str | Path, versions: Mapping[str, Any] | None = None) -> Any:
+        """Where the dictionary is cached under ``cache`` (:class:`cloth_eval.builds.DictionaryJob`; a shipped
+        one where the cache lacks its key), or None without a dictionary."""
+        from cloth_eval.builds import dictionary_job
+
+        return None if self.dictionary is None else dictionary_job(self.task, self.dictionary, Path(cache), versions)
+
+    def policy_params(self, dictionary_file: str | Path | None = None) -> dict[str, Any]:
+        """The keyword arguments of ``make_policy(method, env, ...)``: the set parameters and the dictionary
+        file (required when the recipe builds a dictionary)."""
+        params = {k: v for k, v in self.params.items() if v is not None}
+        if self.dictionary is not None:
+            if dictionary_file is None:
+                raise ValueError(f"the {self.method!r} servo on {self.task} needs its dictionary file: "
+                                 "give dictionary_file=job.path (dictionary_job(cache))")
+            params["dictionary"] = str(dictionary_file)
+        return params
+
+    def env_kwargs(self, params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """The servo env's arguments without the goal mode: the method's (observation mode, episode
+        context; ``params``: :meth:`policy_params`), the recipe's and the variant's, the camera and the
+        condition's."""
+        from cloth_eval.policies import get_spec
+
+        if params is None:
+            params = {k: v for k, v in self.params.items() if v is not None}
+        return {**get_spec(self.method).env_kwargs(params),
+                **self.env, **({"camera": self.camera} if self.camera else {}), **self.condition.env_kwargs()}
+
 
 RECIPE_FORMAT = "cloth_servo_suite.recipe/1"
 _RECIPE_FIELDS = ("method", "goal_mode", "camera", "env", "dictionary", "params")
@@ -82,7 +161,6 @@ def recipe_from_data(where: str, data: Any, task: str | None = None) -> Recipe:
     from cloth_envs.validation import check_keys
 
     from cloth_eval.policies import get_spec
-    from cloth_eval.settings import DictionarySettings, from_mapping
 
     d = check_keys(where, data, _RECIPE_FIELDS)
     for k in ("env", "dictionary", "params"):
@@ -139,53 +217,77 @@ def recipe(name: str, task: str) -> Recipe:
     return RECIPES[name][task]
 
 
-def _setting(own: Mapping[str, Any], override: Mapping[str, Any], key: str, task: str) -> Any:
-    """Setting ``key`` on ``task``: the override's (one value, or per task with an optional ``default``),
-    else the recipe's own (None: the method's default)."""
-    if key not in override:
-        return own.get(key)
-    value = override[key]
-    if not isinstance(value, Mapping):
-        return value
-    return value.get(task, value.get("default", own.get(key)))
+SERVO_ENV_KEYS = ("obs_mode", "camera", "goal_mode")
+"""Env arguments a recipe's ``env`` may not set: the method's observation mode, and the recipe's camera and
+goal mode (their own fields)."""
 
 
-def method_entry(name: str, tasks: Sequence[str], label: str | None = None,
-                 dictionary: Mapping[str, Any] | None = None,
-                 params: Mapping[str, Any] | None = None,
-                 task_env: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """A sweep method entry that runs recipe ``name`` on each of ``tasks`` (per-task values);
-    ``dictionary``: build settings that replace the recipe's own on every task (e.g. ``materials``);
-    ``params``: settings of the method that replace the recipe's own (a value, or one per task as in a
-    sweep entry's params); ``task_env``: env arguments of a variant of the task (``cloth_size``,
-    ``material``, ``camera``, ...), for the servo's env and its demonstrations alike (``camera``
-    replaces the recipe's)."""
-    if dictionary is not None and not isinstance(dictionary, Mapping):
-        raise ValueError(f"dictionary must be a mapping of build settings, got {dictionary!r}")
-    if params is not None and not isinstance(params, Mapping):
-        raise ValueError(f"params must be a mapping of the method's settings, got {params!r}")
-    if task_env is not None and not isinstance(task_env, Mapping):
-        raise ValueError(f"task_env must be a mapping of env arguments, got {task_env!r}")
-    variant = dict(task_env or {})
-    conditions = sorted(set(variant) & set(condition_keys()))
-    if conditions:
-        raise ValueError(f"task_env may not set {conditions}: a sweep's conditions set them (conditions: "
-                         f"[{{{conditions[0]}: ...}}])")
-    camera = variant.pop("camera", None)
-    chosen = {t: recipe(name, t) for t in tasks}
-    methods = {r.method for r in chosen.values()}
-    if len(methods) != 1:
-        raise ValueError(f"recipe {name!r} uses different methods on {list(tasks)}: {sorted(methods)}")
-    keys = sorted({k for r in chosen.values() for k in r.params} | set(params or {}))
-    entry = {
-        "method": methods.pop(),
-        "name": label or (Path(name).stem if str(name).endswith((".yml", ".yaml")) else name),
-        "goal_mode": {t: r.goal_mode for t, r in chosen.items()},
-        "camera": {t: camera or r.camera for t, r in chosen.items()},
-        "env": {t: {**r.env, **variant} for t, r in chosen.items()},
-        "params": {k: {t: _setting(r.params, params or {}, k, t) for t, r in chosen.items()} for k in keys},
-    }
-    if entry["method"] in DICTIONARY_METHODS or dictionary is not None:  # the others build no dictionary
-        demos = {"env": variant} if variant else {}
-        entry["dictionary"] = {t: {**r.dictionary, **demos, **(dictionary or {})} for t, r in chosen.items()}
-    return entry
+def check_env_section(where: str, kw: Any, task: str) -> dict[str, Any]:
+    """A servo env's further keyword arguments on ``task``: those the task's env class takes, none of
+    :data:`SERVO_ENV_KEYS` and no condition's setting (ValueError naming ``where`` and the key)."""
+    import difflib
+
+    from cloth_envs.registry import env_keywords
+
+    if kw is None:
+        return {}
+    if not isinstance(kw, Mapping):
+        raise ValueError(f"{where} must be a mapping of env keyword arguments, got {kw!r}")
+    takes = env_keywords(task)
+    for k in kw:
+        if k in SERVO_ENV_KEYS or k in condition_keys():
+            raise ValueError(f"{where}.{k}: {k!r} is set by the sweep (the method's obs mode, its 'camera' or "
+                             "'goal_mode' key, or a condition), not by a method's env section")
+        if k not in takes:
+            near = difflib.get_close_matches(str(k), sorted(takes), n=1)
+            raise ValueError(f"{where}.{k}: {task} takes no env argument {k!r}"
+                             + (f"; did you mean {near[0]!r}?" if near else "") + f" (it takes {sorted(takes)})")
+    return dict(kw)
+
+
+def _resolve(rec: Recipe, task: str, dictionary: Mapping[str, Any] | None, params: Mapping[str, Any] | None,
+             base: DictionarySettings | None, where: str, task_env: Mapping[str, Any]) -> ResolvedRecipe:
+    """:meth:`Recipe.resolve`."""
+    from dataclasses import replace
+
+    import cloth_envs
+    from cloth_envs.scene import CAMERAS
+    from cloth_envs.validation import check_choice
+
+    from cloth_eval.envs import task_name
+    from cloth_eval.policies import get_spec
+    from cloth_eval.settings import check_task_env
+
+    task = task_name(task)
+    for name, value in (("dictionary", dictionary), ("params", params)):
+        if value is not None and not isinstance(value, Mapping):
+            what = "build settings" if name == "dictionary" else "the method's settings"
+            raise ValueError(f"{name} must be a mapping of {what}, got {value!r}")
+    check_task_env(f"{where} task_env", {k: v for k, v in task_env.items() if k != "camera"})
+    variant = dict(task_env)
+    camera = variant.pop("camera", None) or rec.camera
+    if camera is not None:
+        check_choice(f"{where} camera", camera, CAMERAS)
+    own = {k: variant.pop(k) for k in list(variant) if k in condition_keys()}  # material, randomize_*
+    condition = from_mapping(Condition, f"{where} task_env", own)
+    env = check_env_section(f"{where} env", {**rec.env, **variant}, task)
+    spec = get_spec(rec.method)
+    merged = {**rec.params, **(params or {})}
+    spec.check_params(merged)
+    dictionary_method = rec.method in DICTIONARY_METHODS
+    missing = [k for k in spec.required if merged.get(k) is None and not (k == "dictionary" and dictionary_method)]
+    if missing:
+        raise ValueError(f"{where} params: method {rec.method!r} needs {missing}")
+    goal_mode = rec.goal_mode or cloth_envs.TASKS[task].goal_mode
+    check_choice(f"{where} goal_mode ({task})", goal_mode, cloth_envs.TASKS[task].goal_modes)
+    if dictionary is not None and not dictionary_method:
+        raise ValueError(f"{where} dictionary: only the methods {list(DICTIONARY_METHODS)} build a dictionary, "
+                         f"not {rec.method!r}")
+    build = None
+    if dictionary_method and merged.get("dictionary") is None:
+        demos = {**variant, **condition.env_kwargs()}  # the demonstrations' variant of the task
+        build = from_mapping(DictionarySettings, f"{where} dictionary",
+                             {**rec.dictionary, **({"env": demos} if demos else {}), **(dictionary or {})}, base)
+        build = build if camera is None else replace(build, camera=camera)
+    return ResolvedRecipe(task=task, method=rec.method, goal_mode=goal_mode, camera=camera, env=env,
+                          condition=condition, params=merged, dictionary=build)

@@ -20,8 +20,8 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 from cloth_envs.validation import (check_bool, check_choice, check_int, check_interval, check_keys, check_nonnegative,
                                   check_positive)
 
-__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_per_task", "declarations",
-           "from_arguments", "from_mapping", "is_per_task", "per_task", "reference_table", "setting"]
+__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_per_task", "check_task_env",
+           "declarations", "from_arguments", "from_mapping", "is_per_task", "per_task", "reference_table", "setting"]
 
 
 @dataclass(frozen=True)
@@ -114,7 +114,7 @@ RECIPE_ENV_KEYS = ("obs_mode", "episode_context", "goal_mode", "cameras", "camer
 goal mode, cameras; ``camera`` has its own setting) or viewing only."""
 
 
-def _check_env(name: str, value: Any) -> dict[str, Any]:
+def check_task_env(name: str, value: Any) -> dict[str, Any]:
     """A mapping of a task's env arguments (JSON values) outside :data:`RECIPE_ENV_KEYS`."""
     import json
     from collections.abc import Mapping
@@ -193,7 +193,7 @@ class DictionarySettings(_Checked):
                                  config=False)
     env: dict[str, Any] | None = setting(None, "further env arguments of the demonstrations, a variant of the task "
                                          "({cloth_size: 0.3, material: towel}; null: the task's own); servo_for's "
-                                         "env arguments", _optional(Rule("a mapping of env arguments", _check_env)),
+                                         "env arguments", _optional(Rule("a mapping of env arguments", check_task_env)),
                                          stage="demonstrations")
     feature: str = setting("how+hog", "the how_policy feature", Rule("a how_policy feature name", _check_feature),
                            stage="build")

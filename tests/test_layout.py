@@ -126,3 +126,23 @@ def test_one_checker_vocabulary() -> None:
              for node in ast.walk(ast.parse(path.read_text()))
              if isinstance(node, ast.FunctionDef) and old.match(node.name)]
     assert not found, found
+
+
+def _reached(start: str) -> set[str]:
+    """The project modules ``start`` imports, directly or through others (function-level imports too)."""
+    seen, todo = set(), [start]
+    while todo:
+        for target in GRAPH[todo.pop()] - seen:
+            seen.add(target)
+            todo.append(target)
+    return seen
+
+
+def test_the_recipe_path_imports_no_sweep() -> None:
+    # servo_for resolves a recipe itself (cloth_eval.recipes, cloth_eval.builds): not through the sweep's
+    # config parser and planner, which consume the same resolution.
+    assert {"cloth_eval.recipes", "cloth_eval.builds"} <= _reached("cloth_eval.preset")
+    for start in ("cloth_eval.preset", "cloth_eval.recipes", "cloth_eval.builds"):
+        wrong = sorted(m for m in _reached(start) if m.startswith("cloth_eval.sweep"))
+        assert not wrong, f"{start} reaches {wrong}"
+    assert "cloth_eval.recipes" in GRAPH["cloth_eval.sweep.config"]

@@ -66,15 +66,49 @@ def test_a_recipe_entry_expands_per_task_and_refuses_what_it_does_not_have(tmp_p
     with pytest.raises(ValueError, match=r"methods\[0\]\.recipe: recipe 'paper' has no configuration for "
                                          r"ClothHumanFold-v0"):
         sweep.parse_config({"tasks": ["ClothHumanFold-v0"], "seeds": "2000", "methods": [{"recipe": "paper"}]})
-    with pytest.raises(ValueError, match=r"recipe 'best' uses different methods on \['ClothHumanFold-v0', "
-                                         r"'ClothFold-v0'\]: \['how', 'meet'\]"):
-        recipes.method_entry("best", ["ClothHumanFold-v0", "ClothFold-v0"])
     with pytest.raises(ValueError,
                        match=r"recipe must be one of \['best', 'paper'\] or a recipe file \(\.yml\), got 'fastest'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000", "methods": [{"recipe": "fastest"}]})
     with pytest.raises(ValueError, match=r"methods\[0\]: unknown key 'env' \(allowed: \['recipe'"):
         sweep.parse_config({"tasks": ["ClothFold-v0"], "seeds": "2000",
                             "methods": [{"recipe": "best", "env": {"camera": "top"}}]})
+
+
+def test_a_recipe_resolves_on_a_task_to_what_servo_for_and_a_sweep_cell_run(tmp_path):
+    from how_policy.settings import HowSettings
+
+    from cloth_eval.settings import DictionarySettings
+
+    own = recipes.recipe("best", "ClothPlace-v0")
+    r = own.resolve("cloth_envs:ClothPlace-v0")
+    assert (r.task, r.method, r.goal_mode, r.camera) == ("ClothPlace-v0", "how", own.goal_mode, own.camera)
+    assert isinstance(r.dictionary, DictionarySettings) and r.dictionary.camera == own.camera
+    typed = r.servo_settings()
+    assert isinstance(typed, HowSettings) and typed.values()["gain"] == own.params["gain"]
+    job = r.dictionary_job(tmp_path)
+    params = r.policy_params(job.path)
+    cell = _cells({"tasks": ["ClothPlace-v0"], "seeds": "2000", "methods": [{"recipe": "best"}]},
+                  tmp_path)[("ClothPlace-v0", "best")]
+    assert cell.dictionary.key == job.key and cell.job["params"] == params
+    assert cell.job["env_kwargs"] == r.env_kwargs(params) and cell.job["goal_mode"] == r.goal_mode
+    # a variant: its env arguments in the servo's env and its demonstrations, a condition's keys apart
+    towel = own.resolve("ClothPlace-v0", cloth_size=0.3, material="towel", camera="wide", params={"gain": 2.0})
+    assert towel.env == {**own.env, "cloth_size": 0.3} and towel.condition.material == "towel"
+    assert towel.dictionary.env == {"cloth_size": 0.3, "material": "towel"} and towel.dictionary.camera == "wide"
+    assert towel.params["gain"] == 2.0 and towel.dictionary_job(tmp_path).key != job.key
+    assert towel.env_kwargs()["material"] == "towel" and towel.env_kwargs()["camera"] == "wide"
+    meet = recipes.recipe("best", "ClothHumanFold-v0").resolve("ClothHumanFold-v0")
+    assert meet.dictionary is None and meet.dictionary_job(tmp_path) is None and meet.policy_params() == {}
+    assert type(meet.servo_settings()).__name__ == "MeetingSettings"
+    for call, message in [(lambda: r.policy_params(), r"needs its dictionary file"),
+                          (lambda: own.resolve("ClothPlace-v0", camera="side"), r"camera.*'side'"),
+                          (lambda: own.resolve("ClothPlace-v0", params={"gian": 1.0}), r"gian"),
+                          (lambda: own.resolve("ClothPlace-v0", dictionary={"n_word": 8}), r"did you mean 'n_words'"),
+                          (lambda: recipes.recipe("best", "ClothHumanFold-v0").resolve(
+                              "ClothHumanFold-v0", dictionary={"n_words": 8}), r"only the methods"),
+                          (lambda: own.resolve("ClothPlace-v0", obs_mode="rgb"), r"may not set \['obs_mode'\]")]:
+        with pytest.raises(ValueError, match=message):
+            call()
 
 
 def test_a_recipe_entry_over_tasks_of_different_methods_runs_each_tasks_own(tmp_path):

@@ -5,13 +5,13 @@ and what is allowed). The dictionary builds and the conditions are the settings 
 
 from __future__ import annotations
 
-import difflib
 import os
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from cloth_envs.validation import check_choice, check_int, check_keys
+from cloth_eval.recipes import check_env_section, recipe
 from cloth_eval.seeds import check_split_seeds
 from cloth_eval.settings import (Condition, DictionarySettings, check_per_task, declarations,
                                  from_mapping, is_per_task, per_task)
@@ -119,45 +119,37 @@ def check_tasks(where: str, value: Any) -> tuple[str, ...]:
     return tuple(value)
 
 
-def _env_section(where: str, kw: Any, task: str) -> dict[str, Any]:
-    """A method's env keyword arguments on ``task``: those the task's env class takes, none that the
-    sweep sets elsewhere (``obs_mode``, ``camera``, ``goal_mode``, the conditions' settings)."""
-    from cloth_envs.registry import env_keywords
-
-    if kw is None:
-        return {}
-    if not isinstance(kw, Mapping):
-        raise ValueError(f"{where} must be a mapping of env keyword arguments, got {kw!r}")
-    takes = env_keywords(task)
-    for k in kw:
-        if k in ("obs_mode", "camera", "goal_mode") or k in {f.name for f in declarations(Condition)}:
-            raise ValueError(f"{where}.{k}: {k!r} is set by the sweep (the method's obs mode, its 'camera' or "
-                             "'goal_mode' key, or a condition), not by a method's env section")
-        if k not in takes:
-            near = difflib.get_close_matches(str(k), sorted(takes), n=1)
-            raise ValueError(f"{where}.{k}: {task} takes no env argument {k!r}"
-                             + (f"; did you mean {near[0]!r}?" if near else "") + f" (it takes {sorted(takes)})")
-    return dict(kw)
-
-
 def _method_entries(where: str, data: Any, tasks: Sequence[str], dictionary: DictionarySettings) \
         -> tuple[MethodEntry, ...]:
-    """The entries of one item of ``methods``: one, or for a recipe that uses several methods on
-    ``tasks`` one per method, on its tasks."""
+    """The entries of one item of ``methods``: one, or for a recipe (:meth:`cloth_eval.recipes.Recipe.resolve`
+    on each task) one per method the recipe uses on ``tasks``, each on its tasks."""
     if not (isinstance(data, Mapping) and "recipe" in data):
         return (_method_entry(where, data, tasks, dictionary),)
-    from cloth_eval.recipes import method_entry, recipe
-
-    check_keys(where, data, _RECIPE_KEYS)
-    groups: dict[str, list[str]] = {}
+    d = check_keys(where, data, _RECIPE_KEYS)
+    name = d["recipe"]
+    label = check_name(f"{where}.name", d.get("name") or (Path(name).stem if str(name).endswith((".yml", ".yaml"))
+                                                          else name))
+    groups: dict[str, dict[str, TaskEntry]] = {}
     try:
+        overrides = d.get("params") or {}
+        if not isinstance(overrides, Mapping):
+            raise ValueError(f"params must be a mapping of the method's settings, got {overrides!r}")
+        task_env = d.get("task_env") or {}
+        if not isinstance(task_env, Mapping):
+            raise ValueError(f"task_env must be a mapping of env arguments, got {task_env!r}")
+        conditions = sorted(set(task_env) & {f.name for f in declarations(Condition)})
+        if conditions:
+            raise ValueError(f"task_env may not set {conditions}: a sweep's conditions set them (conditions: "
+                             f"[{{{conditions[0]}: ...}}])")
         for t in tasks:
-            groups.setdefault(recipe(data["recipe"], t).method, []).append(t)
-        entries = [(group, method_entry(data["recipe"], group, data.get("name"), data.get("dictionary"),
-                                        data.get("params"), data.get("task_env"))) for group in groups.values()]
-    except ValueError as exc:
+            r = recipe(name, t).resolve(t, dictionary=d.get("dictionary"), base=dictionary, where=f"on {t}",
+                                        params={k: per_task(v, t) for k, v in overrides.items()
+                                                if not is_per_task(v) or t in v or "default" in v}, **task_env)
+            groups.setdefault(r.method, {})[t] = TaskEntry(params=r.params, goal_mode=r.goal_mode, camera=r.camera,
+                                                           env=r.env, dictionary=r.dictionary)
+    except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}.recipe: {exc}") from None
-    return tuple(_method_entry(where, entry, group, dictionary) for group, entry in entries)
+    return tuple(MethodEntry(label=label, method=method, on=on) for method, on in groups.items())
 
 
 def _method_entry(where: str, data: Any, tasks: Sequence[str], dictionary: DictionarySettings) -> MethodEntry:
@@ -204,8 +196,8 @@ def _method_entry(where: str, data: Any, tasks: Sequence[str], dictionary: Dicti
             build = from_mapping(DictionarySettings, name, at["dictionary"], dictionary)
             build = build if camera is None else replace(build, camera=camera)
         on[t] = TaskEntry(params=own, goal_mode=goal_mode, camera=camera, dictionary=build,
-                          env=_env_section(f"{where}.env" + (f".{t}" if is_per_task(d.get("env")) else ""),
-                                           at["env"], t))
+                          env=check_env_section(f"{where}.env" + (f".{t}" if is_per_task(d.get("env")) else ""),
+                                                at["env"], t))
     return MethodEntry(label=label, method=method, on=on)
 
 

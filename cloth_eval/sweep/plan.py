@@ -8,28 +8,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
+from cloth_eval.builds import DictionaryJob, dictionary_job
 from cloth_eval.reports import file_sha256
-from cloth_eval.settings import DictionarySettings
-from cloth_eval.shipped import shipped_file
 from cloth_eval.sweep.config import SweepConfig
-from cloth_eval.sweep.keys import CELL_FORMAT, dataset_key, dictionary_key, digest, package_versions
-
-
-@dataclass(frozen=True)
-class DictionaryJob:
-    """A dictionary the sweep builds: where it goes and what decides it."""
-
-    task: str
-    settings: DictionarySettings
-    key: str
-    path: str
-    dataset_root: str
-    dataset_id: str
-
-    def payload(self) -> dict[str, Any]:
-        from dataclasses import asdict
-
-        return {**asdict(self), "settings": asdict(self.settings)}
+from cloth_eval.sweep.keys import CELL_FORMAT, digest, package_versions
 
 
 @dataclass(frozen=True)
@@ -100,21 +82,6 @@ def _rl_model(params: Mapping[str, Any]) -> tuple[str | None, str]:
         return None, str(exc)
 
 
-def _dictionary_job(task: str, s: DictionarySettings, cache: Path, versions: Mapping[str, Any]) -> DictionaryJob:
-    """Where the sweep caches (under ``cache``) ``task``'s dictionary of build ``s`` and its demonstrations;
-    the dictionary is a shipped one (:mod:`cloth_eval.shipped`) where the cache has none of its key."""
-    from cloth_eval.datasets import default_dataset_id
-
-    key = dictionary_key(task, s, versions)
-    short = default_dataset_id(task, "expert", s.seeds).split("/")[1].split("-")[0]
-    path = cache / "dictionaries" / f"{task}-{s.feature}-{key[:16]}.npz"
-    if not path.is_file():  # a dictionary that ships with the package under the same key
-        path = shipped_file(path.name) or path
-    return DictionaryJob(task=task, settings=s, key=key, path=str(path),
-                         dataset_root=str(cache / "datasets"),
-                         dataset_id=f"sweep/{short}-expert-{dataset_key(task, s, versions)[:16]}-v0")
-
-
 def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str, Any] | None = None,
               cache: str | os.PathLike | None = None) -> Plan:
     """Resolve every cell's parameters, env kwargs and config hash (nothing is run or built). ``cache``:
@@ -145,7 +112,7 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                                          f"{str(p)!r} is not a file")
                     hashed["dictionary"] = {"sha256": file_sha256(p)}
                 else:
-                    job_dict = _dictionary_job(task, on.dictionary, cache, versions)
+                    job_dict = dictionary_job(task, on.dictionary, cache, versions)
                     params["dictionary"] = job_dict.path
                     hashed["dictionary"] = {"built": job_dict.key}
             if entry.method in RL_METHODS:
