@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from cloth_eval.recipes import Recipe, recipe_to_data
-from cloth_eval.settings import FitSettings, from_mapping
+from cloth_eval.settings import BackendSettings, FitSettings, from_mapping
 
 __all__ = ["SEARCH_SPACE", "Dimension", "FitResult", "fit_recipe", "search_space_table", "trial_recipe"]
 
@@ -150,25 +150,36 @@ class _Episodes:
                     r = json.loads(line)
                     self.done[(r["config_hash"], r["seed"])] = r
 
-    def run(self, cell: Any, seed: int) -> dict[str, Any]:
+    def record(self, cell: Any, seed: int, row: Any) -> dict[str, Any]:
+        """Keep the outcome of ``cell``'s episode on ``seed`` (a sweep row), in memory and in the file."""
+        r = {"config_hash": cell.config_hash, "seed": int(seed), "is_success": bool(row.is_success),
+             "normalized_performance": float(row.normalized_performance),
+             "latency_median_ms": row.latency_median_ms}
+        with self.path.open("a") as fh:
+            fh.write(json.dumps(r) + "\n")
+        self.done[(cell.config_hash, int(seed))] = r
+        return r
+
+    def run(self, episodes: Sequence[tuple[Any, int]], backend: Any) -> list[dict[str, Any]]:
+        """The outcomes of ``(cell, seed)`` episodes, those not kept yet run on ``backend`` (grouped by
+        cell, so that a worker keeps its env and servo)."""
         from cloth_eval.sweep import run_row
 
-        key = (cell.config_hash, int(seed))
-        if key not in self.done:
-            row = run_row({"cell": cell.job, "seed": int(seed)})
-            r = {"config_hash": cell.config_hash, "seed": int(seed), "is_success": bool(row.is_success),
-                 "normalized_performance": float(row.normalized_performance),
-                 "latency_median_ms": row.latency_median_ms}
-            with self.path.open("a") as fh:
-                fh.write(json.dumps(r) + "\n")
-            self.done[key] = r
-        return self.done[key]
+        todo = list({(c.config_hash, int(s)): (c, int(s)) for c, s in episodes
+                     if (c.config_hash, int(s)) not in self.done}.values())
+        for i, row, exc in backend.imap(run_row, [{"cell": c.job, "seed": s} for c, s in todo]):
+            if exc is not None:
+                raise RuntimeError(f"{todo[i][0].label} on seed {todo[i][1]} failed: {exc!r}") from exc
+            self.record(*todo[i], row)
+        return [self.done[(c.config_hash, int(s))] for c, s in episodes]
 
 
 def _cells(task: str, rec: Recipe, dictionary_seeds: Sequence[int], conditions: Sequence[Mapping[str, Any]],
-           seeds: Sequence[int], cache: Path, task_env: Mapping[str, Any], max_steps: int | None) -> list[Any]:
-    """The sweep cells of one recipe on ``task``: one per dictionary seed and condition."""
-    from cloth_eval import sweep
+           seeds: Sequence[int], cache: Path, task_env: Mapping[str, Any], max_steps: int | None,
+           backend: Any) -> list[Any]:
+    """The sweep cells of one recipe on ``task``: one per dictionary seed and condition, their
+    demonstrations recorded and dictionaries built on ``backend``."""
+    from cloth_eval import builds, sweep
     from cloth_eval.recipes import condition_keys
 
     demos = {k: v for k, v in task_env.items() if k != "camera"}  # the demonstrations' variant
@@ -184,9 +195,14 @@ def _cells(task: str, rec: Recipe, dictionary_seeds: Sequence[int], conditions: 
                                  "conditions": [{**own, **c} for c in conditions], "methods": entries,
                                  "max_steps": max_steps})
     plan = sweep.make_plan(config, cache, cache=cache)
-    for cell in plan.cells:
-        if cell.dictionary is not None:
-            sweep.build_dictionary_file(cell.dictionary.payload(), progress=False)
+    jobs = list({c.dictionary.key: c.dictionary for c in plan.cells if c.dictionary is not None}.values())
+    jobs = [j for j in jobs if not builds.dictionary_is_built(Path(j.path), j.key)]
+    units = list({u["dataset_id"]: u for j in jobs for u in builds.demonstration_units(j.payload())}.values())
+    for fn, payloads in ((builds.record_demonstrations, units),  # each dataset once, then the builds
+                         (builds.build_dictionary_file, [j.payload() for j in jobs])):
+        for _, _, exc in backend.imap(fn, payloads):
+            if exc is not None:
+                raise RuntimeError(f"a dictionary of {task} could not be built: {exc!r}") from exc
     return list(plan.cells)
 
 
@@ -199,14 +215,18 @@ def _score(outcomes: Sequence[Mapping[str, Any]]) -> float:
 def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settings: FitSettings | None = None,
                out: str | os.PathLike = "outputs/fits/fit", cache: str | os.PathLike | None = None,
                conditions: Sequence[Mapping[str, Any]] = ({"name": "default"},),
-               starting_trials: Sequence[Mapping[str, Any]] = (), progress: bool = True, **values: Any) -> FitResult:
+               starting_trials: Sequence[Mapping[str, Any]] = (), progress: bool = True,
+               backend: BackendSettings | None = None, ray_init: Mapping[str, Any] | None = None,
+               **values: Any) -> FitResult:
     """Fit a recipe of the dictionary servo to ``env_id`` (a variant with ``task_env``, as
     :func:`cloth_eval.servo_for` takes), see the module doc. ``settings``: a
     :class:`cloth_eval.settings.FitSettings` (the trials, seeds, batches, dictionary seeds, held-out
     seeds, episode length), or the same settings by name (``trials=20``) over it; ``out``: the fit's
     folder; ``cache``: the demonstrations and dictionaries (default ``outputs/cache``); ``conditions``: the
     sweep conditions a trial's score is pooled over; ``starting_trials``: parameter values
-    (:data:`SEARCH_SPACE` names) enqueued first."""
+    (:data:`SEARCH_SPACE` names) enqueued first; ``backend``: where a trial's demonstrations, dictionaries
+    and episodes run (:class:`cloth_eval.settings.BackendSettings`, default two local worker processes;
+    ``ray_init``: ``ray.init``'s arguments). The outcomes do not depend on it."""
     import time
 
     import optuna
@@ -215,6 +235,7 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
     import cloth_envs
     from cloth_eval.envs import task_name
     from cloth_eval.preset import DEFAULT_CACHE
+    from cloth_eval.sweep import make_backend
 
     s = from_mapping(FitSettings, "fit_recipe", values, settings)
     task, task_env = task_name(env_id), dict(task_env or {})
@@ -231,14 +252,15 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
         for values in starting_trials:
             study.enqueue_trial(dict(values))
     episodes = _Episodes(out / "episodes.jsonl")
+    on = backend or BackendSettings()
     t0 = time.perf_counter()
 
     def objective(trial: optuna.Trial) -> float:
         rec = trial_recipe(_suggest(trial, task, modes))
-        cells = _cells(task, rec, dictionary_seeds, conditions, seeds, cache, task_env, max_steps)
+        cells = _cells(task, rec, dictionary_seeds, conditions, seeds, cache, task_env, max_steps, runner)
         outcomes: list[Mapping[str, Any]] = []
         for step, start in enumerate(range(0, len(seeds), batch)):
-            outcomes += [episodes.run(c, s) for s in seeds[start:start + batch] for c in cells]
+            outcomes += episodes.run([(c, s) for c in cells for s in seeds[start:start + batch]], runner)
             trial.report(_score(outcomes), step)
             if trial.should_prune():
                 raise optuna.TrialPruned()
@@ -248,18 +270,20 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
     finished = [t for t in study.trials if t.state in (optuna.trial.TrialState.COMPLETE,
                                                          optuna.trial.TrialState.PRUNED)]
     left = max(0, s.trials - len(finished))
-    if left:
-        optuna.logging.set_verbosity(optuna.logging.WARNING)
-        study.optimize(objective, n_trials=left, timeout=None if s.timeout_min is None else 60 * s.timeout_min,
-                       show_progress_bar=progress, catch=(RuntimeError,))
-    best = study.best_trial
-    chosen = trial_recipe(best.params)
-    result_held = None if s.held_out is None else _held_out(task, chosen, task_env, s.held_out, cache, max_steps,
-                                                             episodes)
+    with make_backend(on.backend, on.workers, on.ray_address, ray_init) as runner:
+        if left:
+            optuna.logging.set_verbosity(optuna.logging.WARNING)
+            study.optimize(objective, n_trials=left, timeout=None if s.timeout_min is None else 60 * s.timeout_min,
+                           show_progress_bar=progress, catch=(RuntimeError,))
+        best = study.best_trial
+        chosen = trial_recipe(best.params)
+        result_held = None if s.held_out is None else _held_out(task, chosen, task_env, s.held_out, cache,
+                                                                 max_steps, episodes, runner)
     provenance = {"task": task, "task_env": task_env, "search_space": [d.__dict__ for d in SEARCH_SPACE],
                   "kmeans_dims": KMEANS_DIMS, "validation_seeds": list(seeds),
                   "dictionary_seeds": list(dictionary_seeds),
                   "conditions": [dict(c) for c in conditions], "settings": dataclasses.asdict(s),
+                  "backend": dataclasses.asdict(on),
                   "trials": [{"number": t.number, "state": t.state.name, "params": t.params, "value": t.value}
                              for t in study.trials],
                   "chosen": {"number": best.number, "value": best.value, "params": best.params,
@@ -280,10 +304,10 @@ def _median(values: Sequence[float | None]) -> float | None:
 
 
 def _held_out(task: str, rec: Recipe, task_env: Mapping[str, Any], held: Sequence[int], cache: Path,
-              max_steps: int | None, episodes: _Episodes) -> dict[str, Any]:
+              max_steps: int | None, episodes: _Episodes, backend: Any) -> dict[str, Any]:
     """The chosen recipe's success and normalized performance on the seeds ``held`` (dictionary seed 0)."""
-    cell = _cells(task, rec, (0,), ({"name": "default"},), held, cache, task_env, max_steps)[0]
-    outcomes = [episodes.run(cell, s) for s in held]
+    cell = _cells(task, rec, (0,), ({"name": "default"},), held, cache, task_env, max_steps, backend)[0]
+    outcomes = episodes.run([(cell, s) for s in held], backend)
     n = len(outcomes)
     return {"seeds": f"{held[0]}-{held[-1]}" if list(held) == list(range(held[0], held[-1] + 1)) else list(held),
             "success_rate": sum(o["is_success"] for o in outcomes) / n,

@@ -20,8 +20,9 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 from cloth_envs.validation import (check_bool, check_choice, check_int, check_interval, check_keys, check_nonnegative,
                                   check_positive)
 
-__all__ = ["Condition", "DictionarySettings", "Rule", "add_arguments", "check_per_task", "check_task_env",
-           "declarations", "from_arguments", "from_mapping", "is_per_task", "per_task", "reference_table", "setting"]
+__all__ = ["BACKENDS", "BackendSettings", "Condition", "DictionarySettings", "Rule", "add_arguments", "check_per_task",
+           "check_task_env", "declarations", "from_arguments", "from_mapping", "is_per_task", "per_task",
+           "reference_table", "setting"]
 
 
 @dataclass(frozen=True)
@@ -286,6 +287,34 @@ def _check_dictionary_seeds(name: str, value: Any) -> tuple[int, ...]:
     return seeds
 
 
+BACKENDS = ("local", "ray")
+"""Where the work runs (:mod:`cloth_eval.sweep.backends`: ``LocalBackend``, ``RayBackend``)."""
+
+
+def _check_address(name: str, value: Any) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise TypeError(f"{name} must be a Ray address such as 'auto' or 'ray://head:10001', got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class BackendSettings(_Checked):
+    """Where a sweep's or a recipe search's work runs (:mod:`cloth_eval.sweep.backends`): the
+    demonstrations, the dictionaries and the episodes."""
+
+    backend: str = setting("local", "'local': spawned worker processes; 'ray': Ray tasks of one CPU each",
+                           _choice(lambda: BACKENDS))
+    workers: int = setting(2, "worker processes, or the CPUs of a local Ray instance (0: in this process)",
+                           _integer(0))
+    ray_address: str | None = setting(None, "the Ray cluster to run on (null: a local instance)",
+                                      _optional(Rule("a Ray address such as 'auto'", _check_address)))
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.ray_address is not None and self.backend != "ray":
+            raise ValueError(f"ray_address={self.ray_address!r} needs backend='ray', not {self.backend!r}")
+
+
 @dataclass(frozen=True)
 class FitSettings(_Checked):
     """The settings of a recipe search (:func:`cloth_eval.fit.fit_recipe`, ``cloth-fit``'s flags)."""
@@ -337,8 +366,10 @@ def add_arguments(cls: type, parser: argparse.ArgumentParser, stage: str | None 
 
 
 def from_arguments(cls: type, args: argparse.Namespace, stage: str | None = None) -> Any:
-    """An instance of ``cls`` from the parsed flags of :func:`add_arguments` (each checked)."""
-    values = {f.name: getattr(args, f.name) for f in declarations(cls)
+    """An instance of ``cls`` from the parsed flags of :func:`add_arguments` (each checked, a message naming
+    the flag)."""
+    values = {f.name: f.metadata["rule"].check("--" + f.name.replace("_", "-"), getattr(args, f.name))
+              for f in declarations(cls)
               if (stage is None or f.metadata.get("stage") == stage) and hasattr(args, f.name)}
     return cls(**values)
 

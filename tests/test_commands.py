@@ -23,7 +23,7 @@ MISTAKES = {
     "cloth-eval": (["--method", "how", "--seeds", "2000"], "error: method 'how' needs ['dictionary']"),
     "cloth-demos": (["--seeds", "abc"], "error: seeds: bad range 'abc'"),
     "cloth-fit": (["--env", "ClothFold-v0", "--out", "fit", "--dictionary-seeds", "0"],
-                  "error: dictionary_seeds must name at least two distinct seeds"),
+                  "error: --dictionary-seeds must name at least two distinct seeds"),
 }
 
 

@@ -16,6 +16,7 @@ import yaml
 
 from cloth_eval import fit, recipes, servo_for
 from cloth_eval.fit import Dimension
+from cloth_eval.settings import BackendSettings
 
 TINY = (
     Dimension("goal_mode", "recipe", ("sequence",)),
@@ -49,7 +50,8 @@ def tiny(monkeypatch):
 
 
 def test_a_fit_writes_a_recipe_that_servo_for_runs_and_repeats_under_its_seed(tiny, tmp_path):
-    res = fit.fit_recipe("ClothFold-v0", trials=3, out=tmp_path / "a", cache=tmp_path / "cache", **SETTINGS)
+    res = fit.fit_recipe("ClothFold-v0", trials=3, out=tmp_path / "a", cache=tmp_path / "cache",
+                         backend=BackendSettings(workers=0), **SETTINGS)
     assert res.trials == 3 and res.plot.is_file()
     data = yaml.safe_load(res.recipe_file.read_text())
     assert data["format"] == recipes.RECIPE_FORMAT and len(data["provenance"]["trials"]) == 3
@@ -57,9 +59,26 @@ def test_a_fit_writes_a_recipe_that_servo_for_runs_and_repeats_under_its_seed(ti
     assert res.score == max(t["value"] for t in data["provenance"]["trials"])
     policy, _ = servo_for("ClothFold-v0", recipe=str(res.recipe_file), cache=tmp_path / "cache")
     assert policy.servo.gain == pytest.approx(res.recipe.params["gain"])
-    again = fit.fit_recipe("ClothFold-v0", trials=3, out=tmp_path / "b", cache=tmp_path / "cache", **SETTINGS)
-    assert [t["params"] for t in data["provenance"]["trials"]] == \
-        [t["params"] for t in again.provenance["trials"]]  # the same draws under the same seed
+    # the same draws under the same seed, and the same scores from two worker processes
+    again = fit.fit_recipe("ClothFold-v0", trials=3, out=tmp_path / "b", cache=tmp_path / "cache",
+                           backend=BackendSettings(workers=2), **SETTINGS)
+    assert again.provenance["backend"]["workers"] == 2
+    assert [(t["params"], t["value"]) for t in data["provenance"]["trials"]] == \
+        [(t["params"], t["value"]) for t in again.provenance["trials"]]
+
+
+def test_a_fit_on_ray_scores_its_trials_as_a_local_one(tiny, tmp_path, tmp_path_factory):
+    pytest.importorskip("ray", reason="the Ray backend needs ray (pip install 'cloth-servo-suite[ray]')")
+    settings = {**SETTINGS, "validation_seeds": "500", "trials": 2}
+    local = fit.fit_recipe("ClothFold-v0", out=tmp_path / "local", cache=tmp_path / "cache",
+                           backend=BackendSettings(workers=0), **settings)
+    ray = fit.fit_recipe("ClothFold-v0", out=tmp_path / "ray", cache=tmp_path / "cache",
+                         backend=BackendSettings(backend="ray", workers=2),
+                         ray_init={"_temp_dir": str(tmp_path_factory.mktemp("r")), "log_to_driver": False}, **settings)
+    assert [(t["params"], t["value"]) for t in local.provenance["trials"]] == \
+        [(t["params"], t["value"]) for t in ray.provenance["trials"]]
+    with pytest.raises(ValueError, match=r"ray_address='auto' needs backend='ray'"):
+        BackendSettings(ray_address="auto")
 
 
 def test_a_killed_fit_resumes_with_no_trial_lost(tmp_path):
@@ -67,17 +86,18 @@ def test_a_killed_fit_resumes_with_no_trial_lost(tmp_path):
         import os, sys
         sys.path.insert(0, {str(Path(__file__).parent)!r})
         from cloth_eval import fit
+        from cloth_eval.settings import BackendSettings
         from test_fit import SETTINGS, make_tiny
         make_tiny(fit)
-        calls, real = [0], fit._Episodes.run
-        def run(self, cell, seed):
+        calls, real = [0], fit._Episodes.record
+        def record(self, cell, seed, row):
             calls[0] += 1
             if calls[0] == int(os.environ.get("KILL_AT", 0)):
                 os._exit(9)  # killed in the middle of a trial
-            return real(self, cell, seed)
-        fit._Episodes.run = run
+            return real(self, cell, seed, row)
+        fit._Episodes.record = record
         fit.fit_recipe("ClothFold-v0", trials=2, out={str(tmp_path / 'fit')!r}, cache={str(tmp_path / 'cache')!r},
-                       **SETTINGS)
+                       backend=BackendSettings(workers=0), **SETTINGS)
     """)
     first = subprocess.run([sys.executable, "-c", script], env={**os.environ, "KILL_AT": "6"}, capture_output=True)
     assert first.returncode == 9, first.stderr.decode()[-2000:]

@@ -19,7 +19,7 @@ from cloth_eval.envs import parse_env_kwargs
 
 def main(argv: Sequence[str] | None = None) -> int:
     from cloth_eval.fit import fit_recipe
-    from cloth_eval.settings import FitSettings, add_arguments, from_arguments
+    from cloth_eval.settings import BackendSettings, FitSettings, add_arguments, from_arguments
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
@@ -28,9 +28,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="the fit's folder (study, episodes, recipe, plot)")
     p.add_argument("--cache", default=None, help="demonstrations and dictionaries (default outputs/cache)")
     add_arguments(FitSettings, p)
+    add_arguments(BackendSettings, p)  # --backend, --workers, --ray-address
     a = p.parse_args(argv)
     res = fit_recipe(a.env, parse_env_kwargs(a.task_env, "--task-env"), settings=from_arguments(FitSettings, a),
-                     out=a.out, cache=a.cache)
+                     backend=from_arguments(BackendSettings, a), out=a.out, cache=a.cache)
     held = "" if res.held_out is None else (f", held out {res.held_out['seeds']}: success "
                                             f"{100 * res.held_out['success_rate']:.0f}%")
     print(f"{a.env}: {res.trials} trials, chosen score {res.score:.3f}{held} -> {res.recipe_file}")

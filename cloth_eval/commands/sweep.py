@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -51,20 +50,18 @@ FULL = CONFIGS / "full.yml"
 def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
     """The command line (``prog``: the name its usage shows, default the program's)."""
     from cloth_eval import sweep
+    from cloth_eval.settings import BackendSettings, add_arguments, from_arguments
 
     p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     p.add_argument("config", nargs="?", type=Path, help="the sweep's YAML config")
     p.add_argument("--quick", action="store_true",
                    help=f"run the quick profile ({QUICK.relative_to(CONFIGS.parent.parent)})")
-    p.add_argument("--backend", choices=sweep.BACKENDS, default="local")
     p.add_argument("--out", type=Path, default=None, help="output folder (default outputs/sweeps/<config name>)")
     p.add_argument("--cache", type=Path, default=None,
                    help="the demonstrations' and dictionaries' folder, shareable between sweeps, servo_for and "
                         "make demo (outputs/cache; default <out>/cache)")
-    p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
-                   help="worker processes / Ray CPUs (default %(default)s; 0: local, in this process)")
-    p.add_argument("--ray-address", default=None, help="an existing Ray cluster (default: start a local one)")
+    add_arguments(BackendSettings, p)  # --backend, --workers, --ray-address
     p.add_argument("--dry-run", action="store_true", help="validate the config and print the plan; run nothing")
     p.add_argument("--summary-only", action="store_true", help="write the summary from rows.jsonl; run nothing")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bars")
@@ -80,10 +77,10 @@ def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
         p.error(f"give a CONFIG ({a.config}) or --quick ({QUICK}), not both")
     if not a.quick and a.config is None:
         p.error(f"give a CONFIG.yml, or --quick for {QUICK} (the full profile is {FULL})")
-    if a.workers < 0:
-        p.error(f"--workers must be >= 0, got {a.workers}")
-    if a.ray_address and a.backend != "ray":
-        p.error("--ray-address needs --backend ray")
+    try:
+        on = from_arguments(BackendSettings, a)
+    except (TypeError, ValueError) as exc:
+        p.error(str(exc))
     path = QUICK if a.quick else a.config
     # A bad config, plan or row file raises ValueError / FileNotFoundError: one line through
     # cloth_eval.cli.run_cli (exit status 2), the traceback with --debug.
@@ -107,7 +104,7 @@ def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
         if a.summary_only:
             print(f"wrote {sweep.write_summary(plan, rows, out)}")
         return 0
-    res = sweep.run_sweep(config, out, backend=a.backend, workers=a.workers, ray_address=a.ray_address,
+    res = sweep.run_sweep(config, out, backend=on.backend, workers=on.workers, ray_address=on.ray_address,
                           progress=not a.no_progress, rows_from=a.rows_from, cache=a.cache)
     print(f"{len(res.rows)} of {res.plan.rows_expected} episodes in {out / sweep.ROWS_FILE} "
           f"({res.ran} run now, {len(res.failures)} failed); summary: {res.summary}")

@@ -11,8 +11,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from cloth_envs.validation import check_choice
-
-BACKENDS = ("local", "ray")
+from cloth_eval.settings import BACKENDS
 
 
 def _watch_parent(parent: int) -> None:

@@ -14,7 +14,7 @@ def settings_reference_markdown() -> str:
     from how_policy.settings import MeetingSettings, settings_table
 
     from cloth_eval.fit import KMEANS_DIMS, search_space_table
-    from cloth_eval.settings import Condition, DictionarySettings, FitSettings, reference_table
+    from cloth_eval.settings import BackendSettings, Condition, DictionarySettings, FitSettings, reference_table
 
     return ("# Settings reference\n\n"
             "Generated from the settings dataclasses of `how_policy/settings.py` (the servos) and "
@@ -32,7 +32,10 @@ def settings_reference_markdown() -> str:
               "dimension of `where: env` is searched on the tasks whose env takes that keyword.\n\n"
             + search_space_table()
             + "\nThe search's own settings (`cloth_eval.settings.FitSettings`: `fit_recipe`'s keywords and "
-              "`cloth-fit`'s flags):\n\n" + reference_table(FitSettings))
+              "`cloth-fit`'s flags):\n\n" + reference_table(FitSettings)
+            + "\n## Where the work runs\n\n`cloth_eval.settings.BackendSettings`: the flags `--backend`, "
+              "`--workers` and `--ray-address` of the sweep (`cloth-sweep`) and of the recipe search (`cloth-fit`; "
+              "`fit_recipe(..., backend=BackendSettings(...))`).\n\n" + reference_table(BackendSettings))
 
 
 def on_files(files, config):
