@@ -4,8 +4,8 @@
                                            [--seeds 2000-2049] [--workers 2] [--out STEM]
 
 Per task and condition (each task's default material, every preset of ``cloth_envs.MATERIALS``, and
-``randomize_physics=True`` on the default material): the expert's success rate and mean normalized
-performance over the seeds, and each failed seed with its metric. Writes ``STEM.json`` (format
+``randomize_physics=True`` and ``randomize_visuals=True`` on the default material): the expert's success
+rate and mean normalized performance over the seeds, and each failed seed with its metric. Writes ``STEM.json`` (format
 ``cloth_servo_suite.expert_conditions/1``) and prints the markdown table; default stem
 ``outputs/expert_conditions``. The experts must reach 95% in every cell for the tasks to be reachable
 under the conditions the servos are evaluated in.
@@ -29,7 +29,8 @@ from cloth_eval.seeds import parse_seeds
 FORMAT = "cloth_servo_suite.expert_conditions/1"
 TASKS = tuple(cloth_envs.task_ids("robot"))
 CONDITIONS: dict[str, dict[str, Any]] = {"default": {}, **{name: {"material": name} for name in MATERIALS},
-                                         "randomize_physics": {"randomize_physics": True}}
+                                         "randomize_physics": {"randomize_physics": True},
+                                         "randomize_visuals": {"randomize_visuals": True}}
 TARGET = 0.95
 METRIC_KEYS = ("coverage", "placement_distance", "fold_distance", "pair_distance", "fixed_drift")
 

@@ -65,8 +65,8 @@ SEARCH_SPACE: tuple[Dimension, ...] = (
     Dimension("n_pairs", "dictionary", (5000, 15000), meaning="frame pairs sampled"),
     Dimension("n_words", "dictionary", (100, 300, 500), meaning="words of the dictionary"),
     Dimension("gain", "params", low=0.5, high=8.0, log=True, meaning="the servo's gain (1/s)"),
-    Dimension("stall_speed", "params", low=0.25, high=2.0, log=True, when=("sequence",),
-              meaning="the speed below which a sequence moves on to its next goal"),
+    Dimension("stall_speed", "params", low=0.25, high=1.0, log=True, when=("sequence",),
+              meaning="the share of a goal's first-step speed below which a sequence may move on (1: off)"),
     Dimension("hold_converged", "params", (False, True), meaning="hold still once converged on the last goal"),
     Dimension("intermediate_goals", "env", ("carried", "lifted+carried"), when=("sequence",),
               meaning="the lay-down's goals before the final one ('+' joins the stages)"),
@@ -246,8 +246,9 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
     storage = RDBStorage(f"sqlite:///{out / 'study.db'}", heartbeat_interval=HEARTBEAT_S, grace_period=GRACE_S,
                          heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=2))
     study = optuna.create_study(study_name=f"fit-{task}", storage=storage, direction="maximize", load_if_exists=True,
-                                sampler=optuna.samplers.TPESampler(seed=s.seed),
-                                pruner=optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=0))
+                                sampler=optuna.samplers.TPESampler(n_startup_trials=s.startup_trials, seed=s.seed),
+                                pruner=optuna.pruners.MedianPruner(n_startup_trials=s.startup_trials,
+                                                                   n_warmup_steps=0))
     if not study.trials:
         for values in starting_trials:
             study.enqueue_trial(dict(values))
@@ -274,7 +275,7 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
         if left:
             optuna.logging.set_verbosity(optuna.logging.WARNING)
             study.optimize(objective, n_trials=left, timeout=None if s.timeout_min is None else 60 * s.timeout_min,
-                           show_progress_bar=progress, catch=(RuntimeError,))
+                           show_progress_bar=progress, catch=(RuntimeError, ValueError))
         best = study.best_trial
         chosen = trial_recipe(best.params)
         result_held = None if s.held_out is None else _held_out(task, chosen, task_env, s.held_out, cache,

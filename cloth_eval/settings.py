@@ -323,6 +323,8 @@ class FitSettings(_Checked):
     timeout_min: float | None = setting(None, "stop starting trials after this many minutes (null: none)",
                                         _optional(_POSITIVE))
     seed: int = setting(0, "the TPE sampler's seed (a seeded fit draws the same trials)", _integer(0))
+    startup_trials: int = setting(5, "trials drawn at random before TPE models the others; the median pruner "
+                                  "waits for as many finished trials", _integer(1))
     validation_seeds: tuple[int, ...] = setting(tuple(range(500, 520)), "the seeds every trial is scored on",
                                                 _split_seeds("validation"))
     batch: int = setting(5, "seeds per batch; a trial reports its score after each and may be pruned", _integer(1))

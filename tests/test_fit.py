@@ -81,6 +81,28 @@ def test_a_fit_on_ray_scores_its_trials_as_a_local_one(tiny, tmp_path, tmp_path_
         BackendSettings(ray_address="auto")
 
 
+def test_every_value_of_the_search_space_is_one_its_setting_allows():
+    import cloth_envs
+    from cloth_envs.registry import env_keywords
+    from cloth_eval.envs import make_env
+
+    checked = 0
+    for task in cloth_envs.task_ids("robot"):
+        modes = cloth_envs.TASKS[task].goal_modes
+        for dim in fit.SEARCH_SPACE:
+            if (dim.where == "env" and dim.name not in env_keywords(task)) or (dim.when and dim.when[0] not in modes):
+                continue
+            for value in dim.choices or (dim.low, dim.high):
+                if dim.name == "goal_mode" and value not in modes:
+                    continue
+                values = {"goal_mode": dim.when[0] if dim.when else modes[0], dim.name: value}
+                resolved = fit.trial_recipe(values).resolve(task)  # checks the settings and build settings
+                if dim.where == "env":
+                    make_env(task, **resolved.env_kwargs()).close()  # the task checks its own keywords
+                checked += 1
+    assert checked > 3 * len(fit.SEARCH_SPACE)
+
+
 def test_a_killed_fit_resumes_with_no_trial_lost(tmp_path):
     script = textwrap.dedent(f"""
         import os, sys
