@@ -9,8 +9,8 @@ mode, the camera, the dictionary's construction and the servo's settings) by Opt
 It is scored on validation seeds, pooled over ``dictionary_seeds`` (one dictionary per seed of the
 pairs' draw and the K-means) and over ``conditions`` (the task's own cloth unless given): the
 objective is the pooled success rate plus a hundredth of the pooled normalized performance (ties
-go to the closer cloth). The seeds run in batches; after each batch the trial reports its score so
-far and Optuna's median pruner stops trials that trail. Dictionaries and demonstrations go to the
+go to the closer cloth). The seeds run in batches; after each batch the trial reports its success
+rate so far and Optuna's median pruner stops trials that trail. Dictionaries and demonstrations go to the
 sweep's cache (keyed by content), episodes to ``<out>/episodes.jsonl`` (keyed by the sweep's
 config hash and seed), so a repeated trial runs nothing twice.
 
@@ -252,6 +252,8 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
     if not study.trials:
         for values in starting_trials:
             study.enqueue_trial(dict(values))
+    else:  # a resumed fit draws on from where its sampler's seed would repeat the first trials
+        study.sampler = optuna.samplers.TPESampler(n_startup_trials=s.startup_trials, seed=s.seed + len(study.trials))
     episodes = _Episodes(out / "episodes.jsonl")
     on = backend or BackendSettings()
     t0 = time.perf_counter()
@@ -262,7 +264,7 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
         outcomes: list[Mapping[str, Any]] = []
         for step, start in enumerate(range(0, len(seeds), batch)):
             outcomes += episodes.run([(c, s) for c in cells for s in seeds[start:start + batch]], runner)
-            trial.report(_score(outcomes), step)
+            trial.report(sum(o["is_success"] for o in outcomes) / len(outcomes), step)  # ties are not pruned
             if trial.should_prune():
                 raise optuna.TrialPruned()
         trial.set_user_attr("latency_median_ms", _median([o["latency_median_ms"] for o in outcomes]))

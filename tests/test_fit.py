@@ -65,6 +65,11 @@ def test_a_fit_writes_a_recipe_that_servo_for_runs_and_repeats_under_its_seed(ti
     assert again.provenance["backend"]["workers"] == 2
     assert [(t["params"], t["value"]) for t in data["provenance"]["trials"]] == \
         [(t["params"], t["value"]) for t in again.provenance["trials"]]
+    # a fit run on draws new trials, not its first ones again
+    more = fit.fit_recipe("ClothFold-v0", trials=5, out=tmp_path / "a", cache=tmp_path / "cache",
+                          backend=BackendSettings(workers=0), **SETTINGS)
+    gains = [t["params"]["gain"] for t in more.provenance["trials"]]
+    assert len(gains) == 5 and len(set(gains)) == 5
 
 
 def test_a_fit_on_ray_scores_its_trials_as_a_local_one(tiny, tmp_path, tmp_path_factory):
