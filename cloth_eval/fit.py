@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from cloth_eval.recipes import Recipe, recipe_to_data
-from cloth_eval.settings import BackendSettings, FitSettings, from_mapping
+from cloth_eval.settings import BackendSettings, Condition, FitSettings, from_mapping
 
 __all__ = ["SEARCH_SPACE", "Dimension", "FitResult", "fit_recipe", "search_space_table", "trial_recipe"]
 
@@ -238,6 +238,12 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
     from cloth_eval.sweep import make_backend
 
     s = from_mapping(FitSettings, "fit_recipe", values, settings)
+    if isinstance(conditions, (str, Mapping)) or not conditions:
+        raise ValueError(f"conditions must be a non-empty list of sweep conditions, got {conditions!r}")
+    for i, c in enumerate(conditions):  # checked before any trial: a bad one would fail every trial
+        if not isinstance(c, Mapping):
+            raise ValueError(f"conditions[{i}] must be a mapping of condition settings, got {c!r}")
+        from_mapping(Condition, f"conditions[{i}]", {k: v for k, v in c.items() if k != "name"})
     task, task_env = task_name(env_id), dict(task_env or {})
     out, cache = Path(out), Path(DEFAULT_CACHE if cache is None else cache)
     seeds, dictionary_seeds, batch, max_steps = list(s.validation_seeds), s.dictionary_seeds, s.batch, s.max_steps

@@ -138,3 +138,13 @@ def test_a_killed_fit_resumes_with_no_trial_lost(tmp_path):
     done = [t for t in trials if t.state == optuna.trial.TrialState.COMPLETE]
     assert len(done) == 2 and trials[1].state == optuna.trial.TrialState.FAIL
     assert done[1].params == trials[1].params  # the killed trial ran again with its parameters
+
+
+def test_a_fit_refuses_bad_conditions_before_any_trial(tmp_path):
+    for conditions, message in [(({"material": "towl"},), r"conditions\[0\]\.material must be one of"),
+                                ({"material": "towel"}, r"conditions must be a non-empty list"),
+                                ((), r"conditions must be a non-empty list"),
+                                (("towel",), r"conditions\[0\] must be a mapping")]:
+        with pytest.raises(ValueError, match=message):
+            fit.fit_recipe("ClothFold-v0", out=tmp_path / "fit", conditions=conditions)
+    assert not (tmp_path / "fit").exists()

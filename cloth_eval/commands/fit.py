@@ -27,12 +27,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--task-env", default=None, help="JSON object of your variant's env arguments")
     p.add_argument("--out", required=True, help="the fit's folder (study, episodes, recipe, plot)")
     p.add_argument("--cache", default=None, help="demonstrations and dictionaries (default outputs/cache)")
+    p.add_argument("--conditions", default=None,
+                   help="JSON list of the sweep conditions a trial's score is pooled over, e.g. "
+                        "'[{\"name\": \"default\"}, {\"material\": \"towel\"}, {\"randomize_physics\": true}]' "
+                        "(default: the task's own cloth)")
     add_arguments(FitSettings, p)
     add_arguments(BackendSettings, p)  # --backend, --workers, --ray-address
     a = p.parse_args(argv)
+    conditions = ({"name": "default"},) if a.conditions is None else _conditions(a.conditions)
     res = fit_recipe(a.env, parse_env_kwargs(a.task_env, "--task-env"), settings=from_arguments(FitSettings, a),
-                     backend=from_arguments(BackendSettings, a), out=a.out, cache=a.cache)
+                     backend=from_arguments(BackendSettings, a), out=a.out, cache=a.cache, conditions=conditions)
     held = "" if res.held_out is None else (f", held out {res.held_out['seeds']}: success "
                                             f"{100 * res.held_out['success_rate']:.0f}%")
     print(f"{a.env}: {res.trials} trials, chosen score {res.score:.3f}{held} -> {res.recipe_file}")
     return 0
+
+
+def _conditions(text: str) -> list:
+    import json
+
+    try:
+        out = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"--conditions must be a JSON list of condition objects, got {text!r} ({err})") from None
+    if not isinstance(out, list):
+        raise ValueError(f"--conditions must be a JSON list of condition objects, got {text!r}")
+    return out
