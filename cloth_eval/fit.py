@@ -72,6 +72,8 @@ SEARCH_SPACE: tuple[Dimension, ...] = (
               meaning="the lay-down's goals before the final one ('+' joins the stages)"),
     Dimension("carried_overshoot", "env", low=0.8, high=1.6, when=("sequence",),
               meaning="how far beyond the goal the carried goal holds the edge (cloth lengths)"),
+    Dimension("over_height", "env", low=0.01, high=0.04, when=("sequence",),
+              meaning="the fold's held edge above the table at its 'over' goal (metres)"),
 )
 
 

@@ -214,6 +214,20 @@ def test_place_carried_overshoot_sets_how_far_beyond_the_target_the_carried_goal
         gym.make("ClothPlace-v0", carried_overshoot="far")
 
 
+def test_fold_over_height_sets_the_held_edge_of_the_over_goal() -> None:
+    over = {}
+    for height in (None, 0.015):
+        env = gym.make("ClothFold-v0", goal_mode="sequence", **({} if height is None else {"over_height": height}))
+        _, info = env.reset(seed=3)
+        over[height] = next(g for g in info["goals"] if g.name == "over")
+        env.close()
+    assert np.allclose(over[None].robot_grippers[:, 2], 0.03) and np.allclose(over[0.015].robot_grippers[:, 2], 0.015)
+    assert np.allclose(over[None].robot_grippers[:, :2], over[0.015].robot_grippers[:, :2])
+    for bad in (0.0, 0.2):
+        with pytest.raises(ValueError, match=r"over_height must lie in \[0.005, 0.05\]"):
+            gym.make("ClothFold-v0", over_height=bad)
+
+
 def test_info_contract(env_id: str) -> None:
     env = gym.make(env_id)
     env.reset(seed=0)

@@ -10,7 +10,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.env import ClothEnv
 from cloth_envs.goals import Goal, fold_part
 from cloth_envs.metrics import fold_distance
-from cloth_envs.validation import check_nonnegative, check_positive
+from cloth_envs.validation import check_interval, check_nonnegative, check_positive
 
 HELD = ("corner_mp", "corner_pp")  # the far edge (+y in the cloth frame) folds onto the near one
 INTERMEDIATE_TOLERANCE = 0.025  # mean particle distance (m) at which lifted/upright count as reached
@@ -40,7 +40,7 @@ class ClothFoldEnv(ClothEnv):
     - Goal: ``goal_image``, ``goal_particles`` (moving half on its mirror partners, one layer up) and
       ``goal_gripper_positions`` r*; also in the reset info. ``goal_mode="sequence"`` adds the half
       ``lifted`` (turned 45 degrees about the crease), ``upright`` (90 degrees) and ``over`` (laid
-      over but slid 4 cm past the fold, its held edge 3 cm up).
+      over but slid 4 cm past the fold, its held edge ``over_height``, 3 cm, up).
 
     Version history (changes made under ``v0``; the rule for new ids: "Versioning" in
     ``docs/environments.md``):
@@ -50,12 +50,17 @@ class ClothFoldEnv(ClothEnv):
       (was 3 cm) on a cloth with a Young's modulus of 4e4 Pa or more, so that it folds the
       unstretchable cloth; the task's own episodes and the expert's on the default cloth are
       unchanged.
+    - 0.4.0: the keyword ``over_height`` (the ``over`` goal's height of the held edge); its default
+      keeps v0's episodes.
 
     Its own keywords (the others: :class:`~cloth_envs.env.ClothEnv`):
 
     :param success_threshold: fold distance counted as success, metres.
     :param position_noise: half-range of the random start offset, metres.
     :param yaw_noise: half-range of the random start rotation, radians.
+    :param over_height: the height (metres, 0.005 to 0.05) of the held edge at the ``over`` goal of
+        ``goal_mode="sequence"``: a stiff cloth laid from lower springs back less (the scripted expert
+        keeps its own heights whatever it is).
     """
 
     default_material = "stretchable"
@@ -63,13 +68,15 @@ class ClothFoldEnv(ClothEnv):
     _episode_state_attrs = ClothEnv._episode_state_attrs + ("_fixed_initial", "_flat")
 
     def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03,
-                 yaw_noise: float = 0.2, **kwargs: Any) -> None:
+                 yaw_noise: float = 0.2, over_height: float = OVER_HEIGHT, **kwargs: Any) -> None:
         success_threshold = check_positive("success_threshold", success_threshold)
+        over_height = check_interval("over_height", over_height, 0.005, 0.05)
         position_noise = check_nonnegative("position_noise", position_noise)
         yaw_noise = check_nonnegative("yaw_noise", yaw_noise)
         super().__init__(**kwargs)
         EzPickle.__init__(self, success_threshold=success_threshold, position_noise=position_noise,
-                          yaw_noise=yaw_noise, **kwargs)
+                          yaw_noise=yaw_noise, over_height=over_height, **kwargs)
+        self.over_height = over_height
         self.success_threshold = success_threshold
         self.position_noise = position_noise
         self.yaw_noise = yaw_noise
@@ -95,7 +102,7 @@ class ClothFoldEnv(ClothEnv):
 
     def _over(self, final: Goal) -> Goal:
         """``over``: the moving half laid on the other but slid ``OVERSHOOT`` beyond it (along the
-        held corners' path), its held edge ``OVER_HEIGHT`` above the table; laying the half down
+        held corners' path), its held edge ``over_height`` above the table; laying the half down
         from there and pulling it back leaves it flat."""
         start = self._flat[[self.sim.mesh.keypoints[k] for k in self.held]]
         path = (final.robot_grippers - start)[:, :2].mean(axis=0)
@@ -103,7 +110,7 @@ class ClothFoldEnv(ClothEnv):
         particles = np.array(final.particles)
         particles[self._moving] += shift
         grippers = final.robot_grippers + shift
-        grippers[:, 2] = OVER_HEIGHT
+        grippers[:, 2] = self.over_height
         return Goal("over", particles, grippers, tolerance=INTERMEDIATE_TOLERANCE, at_rest=True)
 
     def _folded(self, fraction: float, name: str, tolerance: float) -> Goal:
