@@ -341,13 +341,14 @@ def _write_recipe(path: Path, task: str, rec: Recipe, provenance: Mapping[str, A
 
 
 def _plot(study: Any, path: Path) -> Path | None:
-    """The search's history (each trial's score, the best so far) as a PNG."""
+    """The search's history as a PNG: each finished trial's score, the best so far, and each pruned
+    trial at the success rate it had when it was stopped."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    done = [t for t in study.trials if t.value is not None]
+    done = [t for t in study.trials if t.state.name == "COMPLETE"]
     if not done:
         return None
     fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -356,9 +357,10 @@ def _plot(study: Any, path: Path) -> Path | None:
     best = [max(ys[: i + 1]) for i in range(len(ys))]
     ax.scatter(xs, ys, s=14, label="trial (validation score)")
     ax.step(xs, best, where="post", color="C1", label="best so far")
-    pruned = [t.number for t in study.trials if t.state.name == "PRUNED"]
+    pruned = [t for t in study.trials if t.state.name == "PRUNED" and t.intermediate_values]
     if pruned:
-        ax.scatter(pruned, [0] * len(pruned), marker="x", color="grey", s=14, label="pruned")
+        ax.scatter([t.number for t in pruned], [t.intermediate_values[max(t.intermediate_values)] for t in pruned],
+                   marker="x", color="grey", s=14, label="pruned (its success so far)")
     ax.set_xlabel("trial")
     ax.set_ylabel("success + 0.01 x normalized performance")
     ax.legend(loc="lower right", fontsize=8)

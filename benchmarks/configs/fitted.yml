@@ -1,0 +1,24 @@
+# The recipes the recipe search fitted (benchmarks/results/fits/<fit>/recipe.yml, docs/fit.md) beside
+# each task's `best` recipe and the scripted expert, on held-out seeds under the conditions of
+# docs/results.md "Materials and randomized physics" and randomized visuals:
+#   python -m benchmarks.sweep benchmarks/configs/fitted.yml --cache outputs/cache
+name: fitted
+tasks: [ClothFlatten-v0]
+seeds: 2000-2019
+conditions:
+  - name: default
+  - name: towel
+    material: towel
+  - name: unstretchable
+    material: unstretchable
+  - name: physics
+    randomize_physics: true
+  - name: visuals
+    randomize_visuals: true
+methods:
+  - {recipe: benchmarks/results/fits/flatten/recipe.yml, name: fitted-default-cloth}
+  - {recipe: best}
+  - method: expert
+report:
+  bootstrap_reps: 2000
+  seed: 0
