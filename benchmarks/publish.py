@@ -5,7 +5,7 @@ and regenerate the result tables of the README and of the results page ``docs/re
     python -m benchmarks.publish [--sweep outputs/sweeps/full] [--servo outputs/sweeps/servo] \
         [--materials outputs/sweeps/materials] [--materials-best outputs/sweeps/materials-best] \
         [--dictionary-seeds outputs/sweeps/dictionary_seeds] [--human-goals outputs/sweeps/human-goals] \
-        [--human-fold outputs/sweeps/human-fold] \
+        [--human-fold outputs/sweeps/human-fold] [--fitted outputs/sweeps/fitted] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
         [--readme README.md] [--page docs/results.md]
@@ -20,7 +20,8 @@ profile: single goal against the task's goal sequence, default and randomized vi
 ``materials`` (the materials profile: default against mixed-material dictionaries),
 ``materials-best`` and ``materials-best-drops`` (the best recipe across materials and randomized
 physics, and each condition's paired change from the default cloth),
-``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``human-goals`` (the
+``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``fitted`` (the recipes the
+recipe search fitted beside the ``best`` recipe and the expert, across conditions), ``human-goals`` (the
 stretch's one goal against its goal set that follows the person), ``human-fold`` (the human fold's
 hand-meeting servo against the dictionary servos), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
@@ -186,6 +187,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the materials profile's sweep folder (default against mixed-material dictionaries)")
     p.add_argument("--materials-best", type=Path, default=Path("outputs/sweeps/materials-best"),
                    help="the materials-best profile's sweep folder (the best recipe across materials)")
+    p.add_argument("--fitted", type=Path, default=Path("outputs/sweeps/fitted"),
+                   help="the fitted profile's sweep folder (the recipes the recipe search wrote)")
     p.add_argument("--dictionary-seeds", type=Path, default=Path("outputs/sweeps/dictionary_seeds"),
                    help="the dictionary-seeds profile's sweep folder (one servo, dictionaries of 4 seeds)")
     p.add_argument("--human-goals", type=Path, default=Path("outputs/sweeps/human-goals"),
@@ -279,6 +282,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         robot = cloth_envs.task_ids("robot")
         blocks["materials-best"] = results_table(summary, robot, ("best", "best-mixed", "expert"), best_labels)
         blocks["materials-best-drops"] = drops_table(summary, robot, ("best", "best-mixed", "expert"), best_labels)
+    if (a.fitted / "summary.json").is_file():
+        _copy_present(a.fitted, ("summary.md", "summary.json", "plan.json", "bars.png"), a.results / a.fitted.name)
+        summary = json.loads((a.fitted / "summary.json").read_text())
+        fits = [m for m in dict.fromkeys(k.split("|")[1] for k in summary["per_cell"]) if m.startswith("fitted-")]
+        fit_labels = {**labels, "best": "HOW+HOG servo, the `best` recipe",
+                      **{m: f"HOW+HOG servo, the recipe fitted on the {m[len('fitted-'):].replace('-', ' ')}"
+                         for m in fits}}
+        blocks["fitted"] = results_table(summary, cloth_envs.task_ids("robot"), (*fits, "best", "expert"), fit_labels)
     if (a.dictionary_seeds / "summary.json").is_file():
         _copy_present(a.dictionary_seeds, ("summary.md", "summary.json", "plan.json"),
                       a.results / a.dictionary_seeds.name)
