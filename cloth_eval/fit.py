@@ -12,7 +12,9 @@ objective is the pooled success rate plus a hundredth of the pooled normalized p
 go to the closer cloth). The seeds run in batches; after each batch the trial reports its success
 rate so far and Optuna's median pruner stops trials that trail. Dictionaries and demonstrations go to the
 sweep's cache (keyed by content), episodes to ``<out>/episodes.jsonl`` (keyed by the sweep's
-config hash and seed), so a repeated trial runs nothing twice.
+config hash and seed), so a repeated trial runs nothing twice. A trial's demonstrations, dictionaries
+and episodes run on the sweep's backends (:class:`cloth_eval.settings.BackendSettings`: two local
+worker processes by default, or Ray tasks).
 
 The study lives in Optuna's SQLite storage (``<out>/study.db``) with a heartbeat: a fit that is
 killed continues where it stopped when run again (its running trial is retried from its
@@ -260,7 +262,7 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
     if not study.trials:
         for values in starting_trials:
             study.enqueue_trial(dict(values))
-    else:  # a resumed fit draws on from where its sampler's seed would repeat the first trials
+    else:  # resumed: a sampler seeded anew, so that it does not draw the study's first trials again
         study.sampler = optuna.samplers.TPESampler(n_startup_trials=s.startup_trials, seed=s.seed + len(study.trials))
     episodes = _Episodes(out / "episodes.jsonl")
     on = backend or BackendSettings()
