@@ -21,14 +21,20 @@ def gym_id(env_id: str) -> str:
 
 def parse_env_kwargs(text: str | None, flag: str = "--env-kwargs") -> dict[str, Any] | None:
     """A CLI's JSON object of env arguments (None stays None); ``ValueError`` naming ``flag`` otherwise."""
+    return parse_json(text, flag, dict, "a JSON object of env arguments")
+
+
+def parse_json(text: str | None, flag: str, kind: type, what: str) -> Any:
+    """A CLI flag's JSON value of type ``kind`` (None stays None); ``ValueError`` naming ``flag`` and ``what``
+    it must be otherwise."""
     if text is None:
         return None
     try:
         out = json.loads(text)
     except json.JSONDecodeError as err:
-        raise ValueError(f"{flag} must be a JSON object, got {text!r} ({err})") from None
-    if not isinstance(out, dict):
-        raise ValueError(f"{flag} must be a JSON object of env arguments, got {text!r}")
+        raise ValueError(f"{flag} must be {what}, got {text!r} ({err})") from None
+    if not isinstance(out, kind):
+        raise ValueError(f"{flag} must be {what}, got {text!r}")
     return out
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from typing import Sequence
 
-from cloth_eval.envs import parse_env_kwargs
+from cloth_eval.envs import parse_env_kwargs, parse_json
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -34,7 +34,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     add_arguments(FitSettings, p)
     add_arguments(BackendSettings, p)  # --backend, --workers, --ray-address
     a = p.parse_args(argv)
-    conditions = ({"name": "default"},) if a.conditions is None else _conditions(a.conditions)
+    conditions = parse_json(a.conditions, "--conditions", list, "a JSON list of condition objects")
+    conditions = ({"name": "default"},) if conditions is None else conditions
     res = fit_recipe(a.env, parse_env_kwargs(a.task_env, "--task-env"), settings=from_arguments(FitSettings, a),
                      backend=from_arguments(BackendSettings, a), out=a.out, cache=a.cache, conditions=conditions)
     held = "" if res.held_out is None else (f", held out {res.held_out['seeds']}: success "
@@ -42,14 +43,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"{a.env}: {res.trials} trials, chosen score {res.score:.3f}{held} -> {res.recipe_file}")
     return 0
 
-
-def _conditions(text: str) -> list:
-    import json
-
-    try:
-        out = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"--conditions must be a JSON list of condition objects, got {text!r} ({err})") from None
-    if not isinstance(out, list):
-        raise ValueError(f"--conditions must be a JSON list of condition objects, got {text!r}")
-    return out
