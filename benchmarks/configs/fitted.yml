@@ -1,9 +1,10 @@
-# The recipes the recipe search fitted (benchmarks/results/fits/<fit>/recipe.yml, docs/fit.md) beside
+# The recipes the recipe search fitted on each task's own cloth (benchmarks/results/fits/default-cloth.yml,
+# from the fits in benchmarks/results/fits/<fit>/, docs/fit.md) beside
 # each task's `best` recipe and the scripted expert, on held-out seeds under the conditions of
 # docs/results.md "Materials and randomized physics" and randomized visuals:
 #   python -m benchmarks.sweep benchmarks/configs/fitted.yml --cache outputs/cache
 name: fitted
-tasks: [ClothFlatten-v0]
+tasks: [ClothFlatten-v0, ClothFold-v0]
 seeds: 2000-2019
 conditions:
   - name: default
@@ -16,7 +17,7 @@ conditions:
   - name: visuals
     randomize_visuals: true
 methods:
-  - {recipe: benchmarks/results/fits/flatten/recipe.yml, name: fitted-default-cloth}
+  - {recipe: benchmarks/results/fits/default-cloth.yml, name: fitted-default-cloth}
   - {recipe: best}
   - method: expert
 report:
