@@ -222,7 +222,8 @@ def test_evaluate_cli_lists_methods_and_refuses_flags_a_method_does_not_take(cap
     with pytest.raises(SystemExit):
         evaluate_servo.main(["--method", "random", "--local-demos", "5"])
     assert "takes no --local-demos" in capsys.readouterr().err
-    for bad, message in (("{camera: wide}", "--env-kwargs must be a JSON object, got '{camera: wide}'"),
+    for bad, message in (("{camera: wide}", "--env-kwargs must be a JSON object of env arguments, got "
+                                            "'{camera: wide}'"),
                          ('["wide"]', "--env-kwargs must be a JSON object of env arguments")):
         with pytest.raises(SystemExit):
             evaluate_servo.main(["--method", "random", "--env-kwargs", bad])

@@ -85,12 +85,14 @@ def test_every_setting_has_a_meaning_and_a_rule_that_refuses_a_bad_value() -> No
            "human_speed": 0.0, "human_amplitude": -1.0, "human_tug": "x", "human_pause": 1.5, "human_switch": -0.1,
            "human_hand_size": 0.0}
     fit = {"trials": 0, "timeout_min": -1.0, "seed": -1, "validation_seeds": "2000", "batch": 0,
-           "dictionary_seeds": [0], "held_out": "500", "max_steps": 0}
-    for f in settings.declarations(settings.FitSettings):
-        assert f.metadata["meaning"] and f.metadata["rule"].allowed
-        with pytest.raises((TypeError, ValueError), match=f.name):
-            settings.FitSettings(**{f.name: fit[f.name]})
-    assert set(fit) == {f.name for f in settings.declarations(settings.FitSettings)}
+           "dictionary_seeds": [0], "held_out": "500", "max_steps": 0, "startup_trials": 0}
+    backend = {"backend": "slurm", "workers": -1, "ray_address": ""}
+    for cls, values in ((settings.FitSettings, fit), (settings.BackendSettings, backend)):
+        for f in settings.declarations(cls):
+            assert f.metadata["meaning"] and f.metadata["rule"].allowed
+            with pytest.raises((TypeError, ValueError), match=f.name):
+                cls(**{f.name: values[f.name]})
+        assert set(values) == {f.name for f in settings.declarations(cls)}
     for cls in (DictionarySettings, Condition):
         for f in settings.declarations(cls):
             assert f.metadata["meaning"] and f.metadata["rule"].allowed
