@@ -210,10 +210,15 @@ def _cells(task: str, rec: Recipe, dictionary_seeds: Sequence[int], conditions: 
     return list(plan.cells)
 
 
-def _score(outcomes: Sequence[Mapping[str, Any]]) -> float:
+def _rates(outcomes: Sequence[Mapping[str, Any]]) -> tuple[float, float]:
+    """The success rate and the mean normalized performance of episode outcomes."""
     n = len(outcomes)
-    success = sum(o["is_success"] for o in outcomes) / n
-    return success + 0.01 * sum(o["normalized_performance"] for o in outcomes) / n
+    return sum(o["is_success"] for o in outcomes) / n, sum(o["normalized_performance"] for o in outcomes) / n
+
+
+def _score(outcomes: Sequence[Mapping[str, Any]]) -> float:
+    success, performance = _rates(outcomes)
+    return success + 0.01 * performance
 
 
 def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settings: FitSettings | None = None,
@@ -274,7 +279,7 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
         outcomes: list[Mapping[str, Any]] = []
         for step, start in enumerate(range(0, len(seeds), batch)):
             outcomes += episodes.run([(c, s) for c in cells for s in seeds[start:start + batch]], runner)
-            trial.report(sum(o["is_success"] for o in outcomes) / len(outcomes), step)  # ties are not pruned
+            trial.report(_rates(outcomes)[0], step)  # the success rate: ties are not pruned
             if trial.should_prune():
                 raise optuna.TrialPruned()
         trial.set_user_attr("latency_median_ms", _median([o["latency_median_ms"] for o in outcomes]))
@@ -320,11 +325,9 @@ def _held_out(task: str, rec: Recipe, task_env: Mapping[str, Any], held: Sequenc
               max_steps: int | None, episodes: _Episodes, backend: Any) -> dict[str, Any]:
     """The chosen recipe's success and normalized performance on the seeds ``held`` (dictionary seed 0)."""
     cell = _cells(task, rec, (0,), ({"name": "default"},), held, cache, task_env, max_steps, backend)[0]
-    outcomes = episodes.run([(cell, s) for s in held], backend)
-    n = len(outcomes)
+    success, performance = _rates(episodes.run([(cell, s) for s in held], backend))
     return {"seeds": f"{held[0]}-{held[-1]}" if list(held) == list(range(held[0], held[-1] + 1)) else list(held),
-            "success_rate": sum(o["is_success"] for o in outcomes) / n,
-            "normalized_performance": sum(o["normalized_performance"] for o in outcomes) / n}
+            "success_rate": success, "normalized_performance": performance}
 
 
 def _version() -> str:

@@ -3,10 +3,10 @@
 ``cloth_eval/shipped_dictionaries/`` (:data:`SHIPPED`) holds each as the sweep's cache would: the
 file ``<task>-<feature>-<key16>.npz`` (deflated; loaded without pickle and checked against its
 SHA-256 like any dictionary) and its ``.json`` record (the key, build settings, dataset id and
-package versions). The sweep's plan, and so ``servo_for`` and ``make demo``, takes a shipped file
-where the cache has none of the same name: the same key means the same build settings,
-demonstrations and package versions, so the servo is the one a build here would give. Under other
-package versions the key differs and the dictionary is built as usual.
+package versions). :func:`cloth_eval.builds.dictionary_job`, and so ``servo_for``, the sweep's plan
+and ``make demo``, takes a shipped file where the cache has none of the same name: the same key means
+the same build settings, demonstrations and package versions, so the servo is the one a build here
+would give. Under other package versions the key differs and the dictionary is built as usual.
 :func:`cloth_eval.preset.ship_dictionaries` (``python -m scripts.ship_dictionaries``) rebuilds them
 for the installed versions.
 """

@@ -282,7 +282,7 @@ class VisualFeedbackDictionary:
 
     def save(self, path: str | os.PathLike, compress: bool = False) -> None:
         """Write the dictionary to ``path`` (an ``.npz`` file; the name is used as given), deflated
-        with ``compress`` (about 60% of the size, for files that ship; the arrays are the same)."""
+        with ``compress`` (a smaller file holding the same arrays, for files that ship)."""
         header = json.dumps(self.header(), sort_keys=True)
         path = os.fspath(path)
         tmp = path + ".tmp"

@@ -18,8 +18,8 @@ are the settings dataclasses of :mod:`cloth_eval.settings`), :mod:`~cloth_eval.s
 (:func:`run_sweep`) and :mod:`~cloth_eval.sweep.report` (``summary.md``, plots, strips).
 """
 
-from cloth_eval.sweep.backends import BACKENDS, LocalBackend, Outcome, RayBackend, make_backend
-from cloth_eval.settings import Condition, DictionarySettings, per_task
+from cloth_eval.sweep.backends import LocalBackend, Outcome, RayBackend, make_backend
+from cloth_eval.settings import BACKENDS, Condition, DictionarySettings, per_task
 from cloth_eval.sweep.config import (CONFIG_FORMAT, SEED_SPLITS, MethodEntry, ReportSettings, SweepConfig, TaskEntry,
                                      load_config, parse_config)
 from cloth_eval.sweep.jobs import build_dictionary_file, collect_demonstrations, demonstration_units, run_row

@@ -10,8 +10,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
-from cloth_envs.validation import check_choice
-from cloth_eval.settings import BACKENDS
+from cloth_eval.settings import BackendSettings
 
 
 def _watch_parent(parent: int) -> None:
@@ -141,11 +140,8 @@ def _package_dir(_: Any) -> str:
 
 def make_backend(backend: str = "local", workers: int = 2, ray_address: str | None = None,
                  ray_init: Mapping[str, Any] | None = None):
-    check_choice("backend", backend, BACKENDS)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
-        raise ValueError(f"workers must be an integer >= 0 (0: in this process), got {workers!r}")
-    if backend == "ray":
-        return RayBackend(workers, ray_address, ray_init)
-    if ray_address is not None:
-        raise ValueError(f"ray_address={ray_address!r} needs backend='ray', not {backend!r}")
-    return LocalBackend(workers)
+    """The backend of these settings, checked by :class:`cloth_eval.settings.BackendSettings`'s rules."""
+    on = BackendSettings(backend=backend, workers=workers, ray_address=ray_address)
+    if on.backend == "ray":
+        return RayBackend(on.workers, on.ray_address, ray_init)
+    return LocalBackend(on.workers)
