@@ -39,6 +39,7 @@ from cloth_eval.envs import gym_id, task_name
 
 from cloth_eval.episodes import evaluate
 from cloth_eval.reports import file_sha256, write_json
+from cloth_eval.rl_augment import resolve_policy_kwargs
 from cloth_eval.rl_models import RUN_FORMAT, ModelPolicy, algo_class, eval_rows, load_model
 from cloth_eval.seeds import RL_EVAL_SEEDS, rl_train_seed
 
@@ -330,8 +331,9 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
     kept, :data:`KEEP_CHECKPOINTS`) happen after a policy update, at most one evaluation per
     update. PPO trains whole rollouts (:func:`planned_steps`), so a run may end past the budget.
     The config's ``last_run`` holds this process's steps (``from_timesteps`` -> ``to_timesteps``)
-    and wall time; ``num_timesteps`` the steps reached, ``train_wall_s`` the time of all of them
-    (every process of the run, as of its newest checkpoint).
+    and wall time; ``num_timesteps`` the steps reached, ``train_wall_s`` and ``train_cpu_s`` the
+    wall and CPU time (all threads of the process) of all of them (every process of the run, as of
+    its newest checkpoint).
     """
     import stable_baselines3
     import torch
@@ -355,7 +357,7 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
                 "train_env_seeds": [rl_train_seed(seed, i) for i in range(n_envs)],
                 "eval_seeds": [int(s) for s in eval_seeds], "eval_freq": eval_freq}
     cfg_path = out / "config.json"
-    wall_before = 0.0
+    wall_before = cpu_before = 0.0
     if cfg_path.is_file():
         old = json.loads(cfg_path.read_text())
         fixed = [k for k in settings if k not in ("total_timesteps", "eval_freq")]  # a resume may extend the budget
@@ -367,11 +369,12 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
             raise ValueError(f"{out}: the settings differ from the run there; resume needs the same settings "
                              "(or use another folder)")
         wall_before = float(old.get("train_wall_s", 0.0))
+        cpu_before = float(old.get("train_cpu_s", 0.0))
     update_threads_n = int(update_threads or n_envs)
     settings["speed"] = {"vec_env": vec_env, "torch_threads": int(torch_threads), "update_threads": update_threads_n}
     venv = make_train_env(env_id, n_envs, seed, env_kwargs, frame_stack, vec_env)
     cls = algo_class(algo)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         ckpt = _latest_checkpoint(out) if resume else None
         done = 0
@@ -379,7 +382,8 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
             model = load_model(ckpt[0], env=venv, check=False).model
             done = model.num_timesteps
         else:
-            model = cls(policy, venv, seed=int(seed), verbose=0, device="cpu", **hp)
+            model = cls(policy, venv, seed=int(seed), verbose=0, device="cpu",
+                        **{**hp, "policy_kwargs": resolve_policy_kwargs(hp.get("policy_kwargs"))})
         settings["model_observation_shape"] = list(model.observation_space.shape)
         settings["action_space"] = {"low": float(venv.action_space.low.min()),
                                     "high": float(venv.action_space.high.max()),
@@ -389,6 +393,7 @@ def train(algo: str, env_id: str, out: str | os.PathLike, *, total_timesteps: in
         def record(step: int) -> None:  # at the start and at each checkpoint: a resume continues from it
             settings["num_timesteps"] = int(step)
             settings["train_wall_s"] = round(wall_before + time.perf_counter() - t0, 1)
+            settings["train_cpu_s"] = round(cpu_before + time.process_time() - c0, 1)
             settings["last_run"] = {"from_timesteps": int(done), "to_timesteps": int(step), "steps": int(step - done),
                                     "wall_s": round(time.perf_counter() - t0, 1)}
             write_json(cfg_path, settings)

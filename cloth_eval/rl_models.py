@@ -23,6 +23,7 @@ import numpy as np
 
 from cloth_eval.envs import task_name
 from cloth_eval.reports import file_sha256, write_json
+from cloth_eval.rl_augment import resolve_policy_kwargs
 
 RUN_FORMAT = "cloth_servo_suite.rl_run/1"
 ALGOS = ("ppo", "sac")
@@ -75,10 +76,14 @@ def _constant(value: float):
 
 def env_arguments(cfg: Mapping[str, Any]) -> dict[str, Any]:
     """The ``gym.make`` keyword arguments of a run's env (``config.json`` ``cfg``): its
-    ``env_kwargs`` with ``obs_mode`` and ``image_size`` always named (the model's observation)."""
+    ``env_kwargs`` with ``obs_mode`` and ``image_size`` always named (the model's observation;
+    ``obs_mode="state"`` has no image size)."""
+    kwargs = dict(cfg.get("env_kwargs", {}))
+    if kwargs.get("obs_mode") == "state":
+        return kwargs
     shape = cfg.get("model_observation_shape")
     size: Any = 128 if not shape else (shape[1] if shape[1] == shape[2] else [shape[1], shape[2]])
-    return {"obs_mode": "rgb", "image_size": size, **dict(cfg.get("env_kwargs", {}))}
+    return {"obs_mode": "rgb", "image_size": size, **kwargs}
 
 
 @dataclass(frozen=True)
@@ -108,7 +113,9 @@ def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True) 
     with zipfile.ZipFile(file) as zf:
         stored = json.loads(zf.read("data").decode())
     hp = cfg["hyperparams"]
-    obs_space = gym.spaces.Box(0, 255, tuple(cfg["model_observation_shape"]), np.uint8)
+    shape = tuple(cfg["model_observation_shape"])
+    obs_space = gym.spaces.Box(-np.inf, np.inf, shape, np.float32) if cfg["env_kwargs"].get("obs_mode") == "state" \
+        else gym.spaces.Box(0, 255, shape, np.uint8)
     act = cfg["action_space"]
     act_space = gym.spaces.Box(np.float32(act["low"]), np.float32(act["high"]), (act["dim"],), np.float32)
     known = {
@@ -122,6 +129,7 @@ def load_model(path: str | os.PathLike, env: Any = None, *, check: bool = True) 
         "train_freq": int(hp.get("train_freq", 1)),  # SAC: SB3 turns an int into TrainFreq(n, "step")
         "ep_info_buffer": deque(maxlen=100),
         "ep_success_buffer": deque(maxlen=100),
+        "policy_kwargs": resolve_policy_kwargs(hp.get("policy_kwargs")) or {},
     }
     custom = {}  # every other pickled entry (last observations, buffer classes) is left to SB3's default
     for key, item in stored.items():
@@ -329,9 +337,11 @@ def _budget(cfg: Mapping[str, Any]) -> str:
     wall = cfg.get("train_wall_s")
     if wall is None:
         return out + "; wall time not recorded"
-    return out + f"; wall time {wall:,.1f} s (`train_wall_s`" + (
+    out += f"; wall time {wall:,.1f} s (`train_wall_s`" + (
         ")" if "last_run" in cfg else
         "; a run from before `last_run` was recorded that was stopped and resumed kept only the time after its resume)")
+    cpu = cfg.get("train_cpu_s")
+    return out + ("" if cpu is None else f", CPU time {cpu:,.1f} s (`train_cpu_s`)")
 
 
 def _held_out_lines(sha: str, algo: str, task: str, results: str | os.PathLike) -> list[str]:
@@ -384,9 +394,13 @@ def model_card(run: str | os.PathLike, results: str | os.PathLike = RESULTS) -> 
     else:
         valid = "not recorded (no `eval.csv`)"
     kind = {"best_model.zip": "the best validation model", "final_model.zip": "the final model"}[file.name]
-    size = args["image_size"]
-    size = f"{size}x{size}" if isinstance(size, int) else "x".join(str(k) for k in size)
-    lines = [f"# {cls} on {task} (pixels, {size})", "",
+    if args.get("obs_mode") == "state":
+        seen, observation = "state", f"{shape} float32: grippers, keypoints and particles"
+    else:
+        size = args["image_size"]
+        seen = "pixels, " + (f"{size}x{size}" if isinstance(size, int) else "x".join(str(k) for k in size))
+        observation = f"{shape} uint8, channels first; SB3 transposes the env's images itself"
+    lines = [f"# {cls} on {task} ({seen})", "",
              f"`{file.name}`: {kind} of a Stable-Baselines3 {cls} run (`{cfg['policy']}`)"
              + (", saved without the optimizers' state (inference only; a training cannot resume from it)"
                 if cfg.get("exported_from") else "") + ". Written by `cloth_eval.rl_models.model_card` from "
@@ -396,7 +410,7 @@ def model_card(run: str | os.PathLike, results: str | os.PathLike = RESULTS) -> 
              f"torch {versions.get('torch', '?')} |",
              f"| task | `{task}` |",
              f"| env arguments | `{', '.join(f'{k}={_literal(v)}' for k, v in args.items())}` (the model's "
-             f"observation: {shape} uint8, channels first; SB3 transposes the env's images itself) |",
+             f"observation: {observation}) |",
              f"| frame stack | {'none' if stack == 1 else f'{stack} frames (`VecFrameStack`, below)'} |",
              f"| training budget | {_budget(cfg)} |",
              f"| best validation | {valid} |",

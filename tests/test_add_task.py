@@ -296,7 +296,7 @@ def test_the_smoke_training_runs(task: cloth_envs.TaskSpec, tmp_path: Path, monk
                                  capsys: pytest.CaptureFixture) -> None:
     monkeypatch.chdir(tmp_path)
     run(for_test(block("python", "# the RL hyperparameters and a short smoke run")))
-    assert capsys.readouterr().out.startswith("30000 {'obs_mode': 'rgb', 'image_size': 64}")
+    assert capsys.readouterr().out.startswith("300000 {'obs_mode': 'rgb', 'image_size': 64}")
     folder = tmp_path / "outputs" / "rl" / "ppo" / TEST_ID / "smoke"
     assert (folder / "final_model.zip").is_file() and (folder / "eval.csv").is_file()
 

@@ -185,7 +185,8 @@ def test_committed_models_have_cards_whose_lines_load_and_evaluate(model: Path) 
     (env_id,), kwargs = calls["gym.make"]
     shape = cfg["model_observation_shape"]
     assert env_id == cfg["env_id"] and kwargs == rl_models.env_arguments(cfg)
-    assert kwargs.items() >= cfg["env_kwargs"].items() and kwargs["image_size"] == shape[1] == shape[2]
+    assert kwargs.items() >= cfg["env_kwargs"].items()
+    assert kwargs.get("obs_mode") == "state" or kwargs["image_size"] == shape[1] == shape[2]
     assert calls[f"{cfg['algo'].upper()}.load"][0] == [model.relative_to(REPO).as_posix()]
 
 
@@ -259,3 +260,66 @@ def test_the_threaded_training_env_gives_the_worker_processes_transitions() -> N
         threads.close()
     with pytest.raises(ValueError, match=r"vec_env must be one of \('subproc', 'cloth'\), got 'ray'"):
         rl.make_train_env(ENV, 2, 0, kwargs, vec_env="ray")
+
+
+def test_random_shift_moves_whole_pixels_in_training_only() -> None:
+    from gymnasium import spaces
+
+    from cloth_eval.rl_augment import ShiftedNatureCNN, random_shift, resolve_policy_kwargs
+
+    torch.manual_seed(0)
+    images = torch.rand(64, 3, 36, 36)
+    shifted = random_shift(images, 4)
+    assert shifted.shape == images.shape and not torch.equal(shifted, images)
+    padded = torch.nn.functional.pad(images, (4, 4, 4, 4), mode="replicate")
+    for k in range(len(images)):  # each image is a crop of its padded self at a whole-pixel offset
+        crops = [(dy, dx) for dy in range(9) for dx in range(9)
+                 if torch.equal(shifted[k], padded[k, :, dy:dy + 36, dx:dx + 36])]
+        assert crops, f"image {k} is not a whole-pixel shift"
+    offsets = {(dy, dx) for k in range(len(images)) for dy in range(9) for dx in range(9)
+               if torch.equal(shifted[k], padded[k, :, dy:dy + 36, dx:dx + 36])}
+    assert len(offsets) > 20  # drawn per image, not one shift for the batch
+
+    cnn = ShiftedNatureCNN(spaces.Box(0, 255, (3, 36, 36), np.uint8), features_dim=8, pad=2)
+    cnn.eval()
+    assert torch.equal(cnn(images), cnn(images))  # evaluation (rollouts, predict): the image as rendered
+    cnn.train()
+    assert not torch.equal(cnn(images), cnn(images))
+    with pytest.raises(ValueError, match="pad must be an integer >= 1"):
+        ShiftedNatureCNN(spaces.Box(0, 255, (3, 36, 36), np.uint8), pad=0)
+    assert resolve_policy_kwargs({"features_extractor_class": "cloth_eval.rl_augment.ShiftedNatureCNN"}) == \
+        {"features_extractor_class": ShiftedNatureCNN}
+    with pytest.raises(ValueError, match="features_extractor_class: 'cloth_eval.nowhere.Net' is not an importable"):
+        resolve_policy_kwargs({"features_extractor_class": "cloth_eval.nowhere.Net"})
+
+
+def test_sac_trains_with_the_shifted_cnn_and_state_ppo_loads_scores_and_exports(tmp_path, monkeypatch) -> None:
+    from cloth_eval.rl_augment import ShiftedNatureCNN
+
+    sac = rl.train("sac", ENV, tmp_path / "sac", total_timesteps=6, n_envs=1, eval_seeds=[1500], eval_freq=10**6,
+                   overrides={"learning_starts": 2, "buffer_size": 16, "batch_size": 2,
+                              "env_kwargs": {"obs_mode": "rgb", "image_size": 36}}, progress=False)
+    assert sac["hyperparams"]["policy_kwargs"]["features_extractor_class"] == \
+        "cloth_eval.rl_augment.ShiftedNatureCNN"  # config.json names the class
+    assert isinstance(rl_models.load_model(tmp_path / "sac").model.actor.features_extractor, ShiftedNatureCNN)
+
+    hp = rl.HYPERPARAMS_DIR / "ppo_state.yml"
+    assert rl.load_hyperparams("ppo", ENV, hp)["env_kwargs"] == {"obs_mode": "state"}
+    out = tmp_path / "ppo-state"
+    cfg = rl.train("ppo", ENV, out, total_timesteps=64, n_envs=1, hyperparams=hp, eval_seeds=[1500], eval_freq=64,
+                   overrides={"n_steps": 64, "batch_size": 32, "n_epochs": 1}, progress=False)
+    assert cfg["policy"] == "MlpPolicy" and cfg["train_cpu_s"] > 0
+    assert rl_models.env_arguments(cfg) == {"obs_mode": "state"}
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("something was unpickled")
+
+    monkeypatch.setattr(cloudpickle, "loads", refuse)
+    monkeypatch.setattr(pickle, "loads", refuse)
+    res = evaluate(ENV, "ppo", [TEST_SEEDS[0]], params={"model": str(out)}, max_steps=4, progress=False)
+    assert res["per_seed"][0]["steps"] == 4
+    monkeypatch.undo()
+    exported = rl_models.export_model(out, tmp_path / "export")
+    card = (exported.parent / "README.md").read_text()
+    assert "(state)" in card and "float32" in card and "CPU time" in card
+    assert run_card(exported.parent / "README.md")["gym.make"] == ([ENV], {"obs_mode": "state"})

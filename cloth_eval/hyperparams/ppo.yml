@@ -1,8 +1,9 @@
 # PPO on the cloth tasks' pixels, in rl-baselines3-zoo's hyperparams format (one key per env id).
 #   python -m scripts.train_rl --algo ppo --env ClothFold-v0
 #   python -m rl_zoo3.train --algo ppo --env ClothFold-v0 --gym-packages cloth_envs -conf cloth_eval/hyperparams/ppo.yml
-# Budget of the full profile: 30k env steps per task, 2 envs (scripts.train_rl's --vec-env), 64x64
-# images (CnnPolicy = NatureCNN; 128x128 renders and convolves ~4x the pixels).
+# Budget: 300k env steps per task (the committed baselines, benchmarks/rl_baselines.py), 2 envs
+# (scripts.train_rl's --vec-env), 64x64 images (CnnPolicy = NatureCNN; 128x128 renders and convolves
+# ~4x the pixels).
 # No frame stack and no VecNormalize: the image shows the grippers and the cloth, and SB3 scales
 # pixels to [0, 1] itself.
 # `default`: the shared settings, and the entry of a registered task without a key of its own
@@ -10,7 +11,7 @@
 default: &defaults
   policy: CnnPolicy
   n_envs: 2
-  n_timesteps: 30000
+  n_timesteps: 300000
   env_kwargs:
     obs_mode: rgb
     image_size: 64
