@@ -53,7 +53,9 @@ class ClothEnv(gym.Env, EzPickle):
     jitter), as a robot knows its camera (``how_policy``'s pose words warp goal images with it).
     ``cameras`` gives, per observation camera, its ``intrinsics`` (3x3), ``camera_to_world`` and
     ``world_to_camera`` (4x4, OpenCV axes) at the pose it renders from, jitter included, so that a
-    depth image unprojects to world points (:mod:`cloth_envs.observations`).
+    depth image unprojects to world points (:mod:`cloth_envs.observations`), and the episode's
+    ``background_image`` and ``goal_images`` in that camera's view (a controller that joins several
+    views learns each one's background and goals).
 
     Goals (:mod:`cloth_envs.goals`): ``goal_mode="single"`` is the task's final configuration;
     ``"sequence"`` prepends intermediate goals built from the task's geometry and advances when the
@@ -122,6 +124,7 @@ class ClothEnv(gym.Env, EzPickle):
     _episode_state_attrs: ClassVar[tuple[str, ...]] = (
         "_p0", "goals", "goal_index", "_reached", "goal_mode", "_last_good_state", "elapsed_steps",
         "_np_random_seed", "background_image", "_condition_rng", "_points_rng", "_goal_renders",
+        "_camera_views",
     )
 
     def __init__(
@@ -211,6 +214,8 @@ class ClothEnv(gym.Env, EzPickle):
         self._condition_rng: np.random.Generator | None = None  # material and visuals draws (reset)
         self._points_rng: np.random.Generator | None = None  # point-cloud sampling (reset)
         self._goal_renders: list[dict[str, np.ndarray]] = []  # per goal, the layout's goal entries
+        #: Per observation camera, the episode's ``background_image`` and ``goal_images`` in its view.
+        self._camera_views: dict[str, dict[str, np.ndarray]] = {}
         #: The episode's scene without the cloth and grippers (as the reset info's ``background_image``).
         self.background_image: np.ndarray | None = None
 
@@ -275,7 +280,7 @@ class ClothEnv(gym.Env, EzPickle):
         renders = self._goal_renders[self.goal_index] if self._goal_renders else {}
         context = None if not layout.context else layout.context_entries(
             self.sim, [g.image for g in self.goals], [g.cost for g in self.goals], self.background_image,
-            self.robot_gripper_positions())
+            self.robot_gripper_positions(), self._camera_views)
         return layout.observe(self.sim, self._points_rng, goal_image, renders, context)
 
     def robot_gripper_positions(self) -> np.ndarray:
@@ -351,14 +356,15 @@ class ClothEnv(gym.Env, EzPickle):
     def _goal_settle_substeps(self, goal: Goal) -> int:
         return 0 if goal.at_rest or self.goal_settle <= 0 else self.sim.substeps(self.goal_settle)
 
-    def _render_goal_views(self, goal: Goal) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """``goal``'s image (as :meth:`render_goal`) and the observation layout's other goal entries,
-        rendered in one placement of its configuration."""
+    def _render_goal_views(self, goal: Goal) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """``goal``'s image (as :meth:`render_goal`), the layout's other goal entries, and its image from
+        each other observation camera, rendered in one placement of its configuration."""
         sim, layout = self.sim, self.observation_layout
 
-        def views() -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        def views() -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
             image = sim.render(*self.image_shape)
-            return image, layout.goal_renders(sim, self._points_rng) if layout.needs_goal_renders else {}
+            renders = layout.goal_renders(sim, self._points_rng) if layout.needs_goal_renders else {}
+            return image, renders, {cam: sim.render(*self.image_shape, cam) for cam in layout.other_cameras}
 
         return sim.in_configuration(goal.particles, self._goal_grippers(goal), self._goal_settle_substeps(goal), views)
 
@@ -381,8 +387,9 @@ class ClothEnv(gym.Env, EzPickle):
             raise RuntimeError(f"{type(self).__name__}._make_goals('single') gave {len(goals)} goals")
         views = [self._render_goal_views(g) for g in goals]
         self.goals = [replace(g, cost=float(k) if g.cost is None else float(g.cost), image=image)
-                      for k, (g, (image, _)) in enumerate(zip(goals, views))]
-        self._goal_renders = [renders for _, renders in views] if self.observation_layout.needs_goal_renders else []
+                      for k, (g, (image, _, _)) in enumerate(zip(goals, views))]
+        self._goal_renders = [renders for _, renders, _ in views] if self.observation_layout.needs_goal_renders else []
+        self._goal_views = [(image, others) for image, _, others in views]  # the reset's camera views
         self.goal_index = 0
         self._reached = []
         self._update_goal()
@@ -412,6 +419,7 @@ class ClothEnv(gym.Env, EzPickle):
         self._last_good_state = sim.get_state()
         self._p0 = self._performance_start()
         self.background_image = sim.render_background(*self.image_shape)
+        self._camera_views = layout.camera_views(sim, self._goal_views, self.background_image)
         info = self._info(unstable=False)
         info.update(
             goal_image=self.goal_image.copy(),
@@ -422,7 +430,8 @@ class ClothEnv(gym.Env, EzPickle):
             goal_mode=self.goal_mode,
             background_image=self.background_image.copy(),
             table_homography=sim.table_homography(*self.image_shape),
-            cameras=layout.camera_info(sim),
+            cameras={cam: {**calibration, **{k: v.copy() for k, v in self._camera_views[cam].items()}}
+                     for cam, calibration in layout.camera_info(sim).items()},
         )
         self.render()  # a no-op unless render_mode="human"
         return self._observation(), info

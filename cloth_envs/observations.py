@@ -38,11 +38,14 @@ key                                  value
 ``context/goal_count``               (1,) int64: how many goals the episode has (the rest are zeros)
 ``context/table_homography``         (3, 3) float64: table plane (m) to the scene camera's pixels
 ``context/<camera>/projection``      (3, 4) float64 per observation camera: intrinsics @ world_to_camera
+``context/<camera>/background_image`` with ``cameras=``, per camera: its view without the cloth
+``context/<camera>/goal_images``     with ``cameras=``, per camera: (G, H, W, 3) every goal in its view
 ===================================  ===========================================================
 
 ``G`` is the task's ``max_goals`` (the most goals an episode has in any goal mode). The entries are
 the reset info's ``background_image``, ``goal_images``, ``goal_costs``, ``table_homography`` and
-``cameras`` (``intrinsics @ world_to_camera[:3]``), bit for bit.
+``cameras`` (``intrinsics @ world_to_camera[:3]``, and each camera's ``background_image`` and
+``goal_images``), bit for bit.
 """
 
 from __future__ import annotations
@@ -201,20 +204,31 @@ class ObservationLayout:
             CONTEXT_PREFIX + "goal_count": spaces.Box(1, m, (1,), np.int64),
             CONTEXT_PREFIX + "table_homography": spaces.Box(-np.inf, np.inf, (3, 3), np.float64),
         }
-        out.update({f"{CONTEXT_PREFIX}{cam}/projection": spaces.Box(-np.inf, np.inf, (3, 4), np.float64)
-                    for cam in self.cameras})
+        for cam in self.cameras:
+            out[f"{CONTEXT_PREFIX}{cam}/projection"] = spaces.Box(-np.inf, np.inf, (3, 4), np.float64)
+            if self.keyed:
+                out[f"{CONTEXT_PREFIX}{cam}/background_image"] = spaces.Box(0, 255, (h, w, 3), np.uint8)
+                out[f"{CONTEXT_PREFIX}{cam}/goal_images"] = spaces.Box(0, 255, (m, h, w, 3), np.uint8)
         return out
 
     def context_entries(self, sim: ClothSimulator, goal_images: Sequence[np.ndarray], goal_costs: Sequence[float],
-                        background: np.ndarray, configuration: np.ndarray) -> dict[str, np.ndarray]:
+                        background: np.ndarray, configuration: np.ndarray,
+                        camera_views: dict[str, dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
         """The episode-context entries now: the episode's goal images and costs, its ``background``
-        image and the robot's ``configuration`` (the reset info's arrays, in the module doc's layout)."""
+        image, the robot's ``configuration`` and (with ``cameras=``) each camera's
+        ``camera_views`` (its ``background_image`` and ``goal_images``): the reset info's arrays, in
+        the module doc's layout."""
         m = len(goal_images)
         if m > self.goal_slots:
             raise RuntimeError(f"episode_context holds {self.goal_slots} goals (the task's max_goals), this episode "
                                f"has {m}: raise the task class's max_goals")
-        images = np.zeros((self.goal_slots, *self.image_shape, 3), np.uint8)
-        images[:m] = goal_images
+
+        def slots(stack: Sequence[np.ndarray]) -> np.ndarray:
+            out = np.zeros((self.goal_slots, *self.image_shape, 3), np.uint8)
+            out[:m] = stack
+            return out
+
+        images = slots(goal_images)
         costs = np.zeros(self.goal_slots)
         costs[:m] = goal_costs
         out = {"configuration": np.asarray(configuration, np.float64).ravel().copy(),
@@ -223,7 +237,21 @@ class ObservationLayout:
                CONTEXT_PREFIX + "table_homography": sim.table_homography(*self.image_shape)}
         for cam, calibration in self.camera_info(sim).items():
             out[f"{CONTEXT_PREFIX}{cam}/projection"] = calibration["intrinsics"] @ calibration["world_to_camera"][:3]
+            if self.keyed:
+                out[f"{CONTEXT_PREFIX}{cam}/background_image"] = camera_views[cam]["background_image"].copy()
+                out[f"{CONTEXT_PREFIX}{cam}/goal_images"] = slots(camera_views[cam]["goal_images"])
         return out
+
+    def camera_views(self, sim: ClothSimulator, goal_views: Sequence[tuple[np.ndarray, dict[str, np.ndarray]]],
+                     background: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
+        """Per observation camera, the episode's ``goal_images`` (G, H, W, 3) and ``background_image``
+        in its view: ``goal_views`` holds each goal's scene-camera image and its images from the
+        :attr:`other_cameras`, ``background`` the scene camera's background (the others are rendered)."""
+        h, w = self.image_shape
+        return {cam: {"goal_images": np.stack([image if cam == self.scene_camera else others[cam]
+                                               for image, others in goal_views]),
+                      "background_image": background if cam == self.scene_camera else
+                      sim.render_background(h, w, cam)} for cam in self.cameras}
 
     @property
     def other_cameras(self) -> tuple[str, ...]:

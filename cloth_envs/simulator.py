@@ -383,13 +383,13 @@ class ClothSimulator:
         nominal = Pinhole(self._nominal["cam_pos"][cam].copy(), rotation.reshape(3, 3), float(m.cam_fovy[cam]))
         return nominal.table_homography(height, width, self.cloth_height)
 
-    def render_background(self, height: int = 128, width: int = 128) -> np.ndarray:
-        """RGB uint8 image (height, width, 3) of the scene without the cloth and the grippers (robot
-        spheres and human hands): the empty table a camera sees before the cloth is laid down, with
-        the current visuals (light, camera jitter). Hidden through MuJoCo's scene options only (flex
-        group 0 and geom group :data:`GRIPPER_GEOM_GROUP` off for this one update), so :meth:`render`
-        is unchanged."""
-        return self._renderer(height, width, "rgb", scene_option=self._background_option()).render()
+    def render_background(self, height: int = 128, width: int = 128, camera: str | None = None) -> np.ndarray:
+        """RGB uint8 image (height, width, 3) from ``camera`` (``None``: the scene camera) of the scene
+        without the cloth and the grippers (robot spheres and human hands): the empty table a camera
+        sees before the cloth is laid down, with the current visuals (light, camera jitter). Hidden
+        through MuJoCo's scene options only (flex group 0 and geom group :data:`GRIPPER_GEOM_GROUP`
+        off for this one update), so :meth:`render` is unchanged."""
+        return self._renderer(height, width, "rgb", camera, scene_option=self._background_option()).render()
 
     def _background_option(self) -> mujoco.MjvOption:
         option = mujoco.MjvOption()

@@ -3,7 +3,9 @@
 Format (written by :func:`collect`): a Minari dataset (HDF5 storage, images stored raw, not
 JPEG) with
 
-* observations: the env's ``obs_mode="rgb"`` image (H, W, 3) uint8, T+1 per episode;
+* observations: the env's ``obs_mode="rgb"`` image (H, W, 3) uint8, T+1 per episode; with
+  ``env_kwargs`` ``cameras`` (several), every camera's view side by side in their order (H, K * W, 3)
+  (:func:`how_policy.features.side_by_side`), the image a multi-camera dictionary reads;
 * actions: the (6,) float32 actions sent to the env, T per episode;
 * rewards: the env reward (``normalized_performance``);
 * infos (T+1 entries, index 0 is the reset): the fixed keys of :data:`INFO_KEYS` plus every
@@ -49,6 +51,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Sequence
 
+import gymnasium as gym
 import numpy as np
 
 from cloth_eval.envs import control_rate_of, make_env, task_name
@@ -217,10 +220,38 @@ def load_trajectories(spec: str | os.PathLike, root: str | os.PathLike | None = 
     return trajs, meta
 
 
+def recorded_background(info: dict, env_kwargs: dict) -> np.ndarray:
+    """The background image of a reset ``info`` as a dataset of ``env_kwargs`` records its frames: the
+    scene camera's, or with ``cameras`` every camera's side by side."""
+    from how_policy.features import side_by_side
+
+    cameras = env_kwargs.get("cameras")
+    if not cameras:
+        return info["background_image"]
+    return side_by_side([info["cameras"][c]["background_image"] for c in cameras])
+
+
+class SideBySide(gym.ObservationWrapper):
+    """An env with ``cameras=`` seen as one image: the cameras' views side by side in their order
+    (``obs_mode="rgb"``), the observation space a Box of that shape; everything else is the env's."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.cameras = tuple(env.unwrapped.observation_layout.cameras)
+        h, w = env.unwrapped.image_shape
+        self.observation_space = gym.spaces.Box(0, 255, (h, w * len(self.cameras), 3), np.uint8)
+
+    def observation(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        from how_policy.features import side_by_side
+
+        return side_by_side([observation[f"{c}/image"] for c in self.cameras])
+
+
 def attach_goal_images(trajs: Sequence[Trajectory], meta: dict) -> None:
     """Regenerate each trajectory's goal image and background image (``info["background_image"]``, the
-    scene without the cloth that background-subtraction features learn from) by resetting the recorded
-    env with its seed, and check the goal image against the recorded SHA-256.
+    scene without the cloth that background-subtraction features learn from; with several cameras
+    every camera's side by side, :func:`recorded_background`) by resetting the recorded env with its
+    seed, and check the goal image against the recorded SHA-256.
 
     The background has no recorded checksum (datasets predate it); the goal image's checks that the
     reset regenerated the recorded episode (same env code, visuals and renderer), and the background
@@ -235,7 +266,7 @@ def attach_goal_images(trajs: Sequence[Trajectory], meta: dict) -> None:
         for t in todo:
             if t.seed not in cache:
                 _, info = env.reset(seed=t.seed)
-                cache[t.seed] = info["goal_image"], info["background_image"]
+                cache[t.seed] = info["goal_image"], recorded_background(info, meta.get("env_kwargs", {}))
             img, background = cache[t.seed]
             if not np.array_equal(image_digest(img), t.goal_digest):
                 raise ValueError(
@@ -461,6 +492,8 @@ def collect(env_id: str, seeds: Sequence[int], source: str = "expert", out: str 
         shutil.rmtree(target)
     state: dict[str, Any] = {"seed": None, "source": None, "goal_digest": None, "metric_keys": []}
     env = make_env(env_id, max_steps=max_steps, obs_mode="rgb", **env_kwargs)
+    if env_kwargs.get("cameras"):
+        env = SideBySide(env)
     _, info0 = env.reset(seed=seeds[0])
     state["metric_keys"] = metric_keys(info0)
     record = {

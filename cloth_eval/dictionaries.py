@@ -23,7 +23,8 @@ from cloth_eval.settings import DictionarySettings
 
 def fit_feature(name: str, trajs: Sequence[Trajectory], n_frames: int = 64, seed: int = 0, **params: Any):
     """A feature ``name`` whose foreground colour mixture is fitted on ``n_frames`` training
-    frames drawn (seeded) from all trajectories."""
+    frames drawn (seeded) from all trajectories (``params``: :func:`how_policy.features.make_feature`'s,
+    ``views`` included)."""
     from how_policy.features import make_feature
 
     feat = make_feature(name, **params)
@@ -155,9 +156,12 @@ def goal_frames(trajs: Sequence[Trajectory], meta: dict) -> list[np.ndarray]:
 
 def observation_settings(meta: dict, trajs: Sequence[Trajectory]) -> dict[str, Any]:
     """The env settings the demonstrations were seen under (recorded in a dictionary's meta): the
-    camera, the image size (height, width), randomized visuals and the material (None: the task's)."""
+    camera (several joined by ``"+"``: their views side by side), the image size (height, width; of
+    the side-by-side image), randomized visuals and the material (None: the task's)."""
     kw = meta.get("env_kwargs", {})
-    return {"camera": kw.get("camera", "main"), "image_size": [int(n) for n in trajs[0].images.shape[1:3]],
+    cameras = kw.get("cameras")
+    return {"camera": "+".join(cameras) if cameras else kw.get("camera", "main"),
+            "image_size": [int(n) for n in trajs[0].images.shape[1:3]],
             "randomize_visuals": bool(kw.get("randomize_visuals", False)), "material": kw.get("material")}
 
 
@@ -177,7 +181,8 @@ def build_from_trajectories(trajs: Sequence[Trajectory], meta: dict, build: Dict
     build = build or DictionarySettings()
     feature, seed, pairs = build.feature, build.seed, build.pairs
     t0 = time.perf_counter()
-    feat = fit_feature(feature, trajs, n_frames=build.fit_frames, seed=seed, **(feature_params or {}))
+    views = len(meta.get("env_kwargs", {}).get("cameras") or ()) or 1  # the cameras side by side in each frame
+    feat = fit_feature(feature, trajs, n_frames=build.fit_frames, seed=seed, views=views, **(feature_params or {}))
     if features is None:
         attach_backgrounds(feat, trajs, {"path": ", ".join(meta.get("datasets", [])), **meta})
         features = trajectory_features(feat, trajs, progress=progress, desc=f"features {feature}")

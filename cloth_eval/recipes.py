@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from cloth_eval.policies import DICTIONARY_METHODS
-from cloth_eval.settings import Condition, DictionarySettings, declarations, from_mapping
+from cloth_eval.settings import CAMERA_RULE, Condition, DictionarySettings, camera_env, declarations, from_mapping
 
 
 def condition_keys() -> tuple[str, ...]:
@@ -48,7 +48,9 @@ class Recipe:
     :param method: the registry method (``"how"``: the dictionary servo; ``"meet"``: the hand-meeting
         servo, which has no dictionary).
     :param goal_mode: the env's and the servo's goal mode (``None``: the task's default).
-    :param camera: the camera of the demonstrations and of the servo's env (``None``: the env's default).
+    :param camera: the camera of the demonstrations and of the servo's env (``None``: the env's default),
+        or several joined by ``"+"`` (``"main+top"``: the dictionary servo reads their views side by
+        side; :func:`cloth_eval.settings.camera_views`).
     :param env: further arguments of the servo's env (the demonstrations are recorded with the task's
         own and the camera).
     :param dictionary: the dictionary's build settings (the fields of a sweep's dictionary section:
@@ -85,7 +87,8 @@ class ResolvedRecipe:
     :param task: the task id.
     :param method: the registry method.
     :param goal_mode: the env's and the servo's goal mode.
-    :param camera: the camera of the servo's env and of the demonstrations (None: the env's default).
+    :param camera: the camera of the servo's env and of the demonstrations (None: the env's default;
+        several joined by ``"+"``).
     :param env: further env arguments of the servo's env (the recipe's and the variant's).
     :param condition: the variant's condition settings (material, randomized physics or visuals).
     :param params: the method's parameters (None: the method's default), without the dictionary file.
@@ -139,7 +142,7 @@ class ResolvedRecipe:
         if params is None:
             params = {k: v for k, v in self.params.items() if v is not None}
         return {**get_spec(self.method).env_kwargs(params),
-                **self.env, **({"camera": self.camera} if self.camera else {}), **self.condition.env_kwargs()}
+                **self.env, **camera_env(self.camera), **self.condition.env_kwargs()}
 
 
 RECIPE_FORMAT = "cloth_servo_suite.recipe/1"
@@ -251,7 +254,6 @@ def _resolve(rec: Recipe, task: str, dictionary: Mapping[str, Any] | None, param
     from dataclasses import replace
 
     import cloth_envs
-    from cloth_envs.scene import CAMERAS
     from cloth_envs.validation import check_choice
 
     from cloth_eval.envs import task_name
@@ -265,9 +267,7 @@ def _resolve(rec: Recipe, task: str, dictionary: Mapping[str, Any] | None, param
             raise ValueError(f"{name} must be a mapping of {what}, got {value!r}")
     check_task_env(f"{where} task_env", {k: v for k, v in task_env.items() if k != "camera"})
     variant = dict(task_env)
-    camera = variant.pop("camera", None) or rec.camera
-    if camera is not None:
-        check_choice(f"{where} camera", camera, CAMERAS)
+    camera = CAMERA_RULE.check(f"{where} camera", variant.pop("camera", None) or rec.camera)
     own = {k: variant.pop(k) for k in list(variant) if k in condition_keys()}  # material, randomize_*
     condition = from_mapping(Condition, f"{where} task_env", own)
     env = check_env_section(f"{where} env", {**rec.env, **variant}, task)

@@ -87,6 +87,32 @@ def _cameras() -> tuple[str, ...]:
     return tuple(CAMERAS)
 
 
+def camera_views(name: str, value: Any) -> tuple[str, ...]:
+    """The cameras of a camera setting: one camera name, or several joined by ``"+"`` (``"main+top"``:
+    the views of ``main`` and ``top`` side by side, the first the env's scene camera)."""
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"{name} must be a camera name of {_cameras()} or several joined by '+' "
+                         f"(e.g. 'main+top'), got {value!r}")
+    label = f"{name} {value!r}: each camera" if "+" in value else name
+    views = tuple(check_choice(label, v, _cameras()) for v in value.split("+"))
+    if len(set(views)) != len(views):
+        raise ValueError(f"{name} must join distinct cameras, got {value!r}")
+    return views
+
+
+def camera_env(camera: str | None) -> dict[str, Any]:
+    """The env arguments of a camera setting (:func:`camera_views`): ``camera``, and with several views
+    ``cameras`` (the observation renders each of them)."""
+    if not camera:
+        return {}
+    views = camera_views("camera", camera)
+    return {"camera": views[0]} if len(views) == 1 else {"camera": views[0], "cameras": views}
+
+
+CAMERA_RULE = _optional(Rule("a camera name, or several joined by '+' ('main+top': their views side by side)",
+                             lambda name, v: "+".join(camera_views(name, v))))
+
+
 def _check_material(name: str, value: Any) -> str | dict[str, float]:
     """A preset name, or a mapping of :class:`cloth_envs.Material`'s fields as the full Material's fields."""
     from collections.abc import Mapping
@@ -189,9 +215,9 @@ class DictionarySettings(_Checked):
                                          stage="demonstrations")
     randomize_visuals: bool = setting(False, "record the demonstrations with randomized visuals (cloth colour, "
                                       "light, camera jitter drawn per seed)", _FLAG, stage="demonstrations")
-    camera: str | None = setting(None, "the demonstrations' camera (null: the env's default); set from the "
-                                 "method's camera", _optional(_choice(_cameras)), stage="demonstrations",
-                                 config=False)
+    camera: str | None = setting(None, "the demonstrations' camera, or cameras joined by '+' whose views are "
+                                 "recorded side by side (null: the env's default); set from the method's camera",
+                                 CAMERA_RULE, stage="demonstrations", config=False)
     env: dict[str, Any] | None = setting(None, "further env arguments of the demonstrations, a variant of the task "
                                          "({cloth_size: 0.3, material: towel}; null: the task's own); servo_for's "
                                          "env arguments", _optional(Rule("a mapping of env arguments", check_task_env)),
@@ -220,8 +246,8 @@ class DictionarySettings(_Checked):
 
     def demo_env_kwargs(self) -> dict[str, Any]:
         """The env kwargs of the demonstrations beyond the ``materials`` (only those set)."""
-        own = {k: getattr(self, k) for k in ("randomize_visuals", "camera") if getattr(self, k) not in (None, False)}
-        return {**own, **(self.env or {})}
+        own = {"randomize_visuals": True} if self.randomize_visuals else {}
+        return {**own, **camera_env(self.camera), **(self.env or {})}
 
 
 @dataclass(frozen=True)

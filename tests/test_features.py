@@ -195,3 +195,34 @@ def test_foreground_mask_picks_the_cloth() -> None:
     assert (mask & truth).sum() / (mask | truth).sum() >= 0.9
     with pytest.raises(ValueError, match="no foreground"):
         make_feature("hog").foreground_mask(img)
+
+
+@pytest.mark.parametrize("segmentation", ["gmm", "mog2"])
+def test_several_views_side_by_side_join_one_feature_per_view(segmentation: str) -> None:
+    from how_policy.features import MultiViewFeature, side_by_side
+
+    views = [_img(k, 64, 64) for k in range(3)]
+    backgrounds = [np.full((64, 64, 3), 40 * (k + 1), np.uint8) for k in range(3)]
+    joined = _make_feature("how+hog", views=3, segmentation=segmentation)
+    assert isinstance(joined, MultiViewFeature) and joined.needs_background == (segmentation == "mog2")
+    joined.set_background(side_by_side(backgrounds))
+    joined.fit([side_by_side(views)])
+    out = joined(side_by_side(views))
+    assert out.shape == (joined.dim((64, 192, 3)),) == (3 * 2784,)
+    for k in range(3):  # view k's part is that view's own feature, with its own background and mixture
+        one = _make_feature("how+hog", segmentation=segmentation)
+        one.set_background(backgrounds[k])
+        one.fit([views[k]])
+        np.testing.assert_array_equal(out[k * 2784:(k + 1) * 2784], one(views[k]))
+    again = feature_from_config(json.loads(json.dumps(joined.config())))
+    again.set_background(side_by_side(backgrounds))
+    np.testing.assert_array_equal(again(side_by_side(views)), out)
+    assert joined.foreground_mask(side_by_side(views)).shape == (64, 192)
+    with pytest.raises(ValueError, match="width 190 is not 3 views"):
+        joined(side_by_side(views)[:, :190])
+    with pytest.raises(ValueError, match="views must be an integer >= 1"):
+        _make_feature("how", views=0)
+    with pytest.raises(ValueError, match="unknown parameter"):
+        _make_feature("how", views=2, wavelength=3)
+    with pytest.raises(ValueError, match="one or more views of one shape"):
+        side_by_side([views[0], views[1][:32]])

@@ -297,3 +297,39 @@ def test_the_episode_context_is_the_reset_infos_at_every_step(env_id: str) -> No
             np.testing.assert_array_equal(obs[key], first[key])
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("env_id", ["ClothHumanFold-v0", "ClothPlace-v0"])
+def test_every_camera_has_its_background_and_goals_in_the_context(env_id: str) -> None:
+    cameras = ("top", "main") if env_id == "ClothPlace-v0" else ("main", "top")  # the scene camera second, too
+    mode = cloth_envs.TASKS[env_id].goal_modes[-1]
+    env = gym.make(env_id, obs_mode="rgb_goal", cameras=cameras, episode_context=True, goal_mode=mode,
+                   image_size=48, max_episode_steps=3)
+    try:
+        obs, info = env.reset(seed=7)
+        assert env.observation_space.contains(obs)
+        m = int(obs["context/goal_count"][0])
+        sim, scene = env.unwrapped.sim, env.unwrapped.sim.config.camera
+        for cam in cameras:
+            views = info["cameras"][cam]
+            np.testing.assert_array_equal(obs[f"context/{cam}/goal_images"][:m], views["goal_images"])
+            assert not obs[f"context/{cam}/goal_images"][m:].any()
+            np.testing.assert_array_equal(obs[f"context/{cam}/background_image"], views["background_image"])
+            np.testing.assert_array_equal(views["background_image"], sim.render_background(48, 48, cam))
+            # the current goal in this camera's view, as the layout renders the observation's goal entries
+            np.testing.assert_array_equal(views["goal_images"][env.unwrapped.goal_index], obs[f"{cam}/goal_image"])
+        np.testing.assert_array_equal(info["cameras"][scene]["goal_images"], info["goal_images"])
+        assert not np.array_equal(info["cameras"]["top"]["goal_images"], info["cameras"]["main"]["goal_images"])
+        first = obs
+        obs, *_ = env.step(env.action_space.sample() * 0 + 0.5)
+        for cam in cameras:  # fixed for the episode
+            for key in (f"context/{cam}/goal_images", f"context/{cam}/background_image"):
+                np.testing.assert_array_equal(obs[key], first[key])
+    finally:
+        env.close()
+    plain = gym.make(env_id, obs_mode="rgb_goal", episode_context=True)  # one camera: no per-camera images
+    try:
+        assert not any(k.endswith(("/goal_images", "/background_image")) and k.count("/") == 2
+                       for k in plain.observation_space.spaces)
+    finally:
+        plain.close()

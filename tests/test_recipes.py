@@ -6,6 +6,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -278,3 +279,53 @@ def test_the_recipes_are_files_checked_on_load(tmp_path):
     with pytest.raises(ValueError, match="has no recipe for ClothPlace-v0"):
         path.write_text(yaml.safe_dump(good))
         recipes.recipe(str(path), "ClothPlace-v0")
+
+
+def test_a_recipe_over_several_cameras_records_builds_and_runs_their_views_side_by_side(tmp_path, monkeypatch):
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from how_policy.dictionary import VisualFeedbackDictionary
+    from how_policy.features import MultiViewFeature
+    from cloth_eval.datasets import load_trajectories
+
+    tiny = recipes.Recipe(goal_mode="sequence", camera="main+top",
+                          dictionary={"seeds": "0-1", "max_steps": 6, "n_pairs": 40, "n_words": 8, "fit_frames": 6},
+                          params={"gain": 3.0})
+    monkeypatch.setitem(recipes.RECIPES, "tiny", {"ClothFold-v0": tiny})
+    policy, env_kwargs = servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, image_size=48)
+    assert env_kwargs["camera"] == "main" and env_kwargs["cameras"] == ("main", "top")
+    assert policy.views == ("main", "top") and isinstance(policy.servo.feature, MultiViewFeature)
+    built = list((tmp_path / "dictionaries").glob("*.npz"))
+    seen = VisualFeedbackDictionary.load(built[0]).meta["observation"]
+    assert seen["camera"] == "main+top" and seen["image_size"] == [48, 96]
+    trajs, meta = load_trajectories(next((tmp_path / "datasets").rglob("data")), with_goal_images=True)
+    assert trajs[0].images.shape[1:] == (48, 96, 3) and trajs[0].background_image.shape == (48, 96, 3)
+    env = make_env("ClothFold-v0", **meta["env_kwargs"])  # the demonstrations' env: the recorded first frame
+    obs, _ = env.reset(seed=trajs[0].seed)
+    env.close()
+    np.testing.assert_array_equal(trajs[0].images[0], np.concatenate([obs["main/image"], obs["top/image"]], axis=1))
+    # the same actions from the episode loop and from SB3's evaluate_policy on a DummyVecEnv
+    mine = evaluate("ClothFold-v0", policy=policy, env_kwargs=env_kwargs, seeds="2000", max_steps=4, progress=False)
+    venv = DummyVecEnv([lambda: make_env("ClothFold-v0", max_steps=4, **env_kwargs)])
+    venv.seed(2000)
+    mean, _ = evaluate_policy(policy, venv, n_eval_episodes=1, warn=False)
+    venv.close()
+    assert mean == pytest.approx(mine["mean_return"], abs=1e-5)
+    # refused by name: an env without the dictionary's cameras, and pose words (one camera's homography)
+    main = make_env("ClothFold-v0", obs_mode="rgb_goal", image_size=48, episode_context=True)
+    with pytest.raises(ValueError, match=r"camera='main\+top' and image_size=\(48, 96\), this env has "
+                                         r"camera='main' and image_size=\(48, 48\)"):
+        make_policy("how", main, dictionary=str(built[0]))
+    other = make_env("ClothFold-v0", obs_mode="rgb_goal", image_size=48, episode_context=True,
+                     cameras=("main", "wide"))
+    with pytest.raises(ValueError, match=r"camera='main\+top'.*this env has camera='main\+wide'"):
+        make_policy("how", other, dictionary=str(built[0]))
+    both = make_env("ClothFold-v0", **{**env_kwargs, "goal_mode": "sequence"})
+    with pytest.raises(ValueError, match="pose_words reads one camera's view"):
+        make_policy("how", both, dictionary=str(built[0]), pose_words=4, approach_error=0.6)
+    with pytest.raises(ValueError, match=r"recipe camera 'main\+side': each camera must be one of "
+                                         r"\['main', 'wide', 'top'\], got 'side'"):
+        servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, camera="main+side")
+    with pytest.raises(ValueError, match="must join distinct cameras"):
+        servo_for("ClothFold-v0", recipe="tiny", cache=tmp_path, camera="main+main")

@@ -16,10 +16,13 @@ from cloth_eval.envs import make_env
 
 HUMAN_IDS = cloth_envs.task_ids("human")
 # What a vision policy observes: images, the episode context and the robot's own configuration.
-OBSERVED = {"image", "goal_image", "main/image", "top/image", *CONTEXT_KEYS}
+OBSERVED = {"image", "goal_image", "main/image", "top/image", "main/goal_image", "top/goal_image", *CONTEXT_KEYS,
+            *(f"context/{c}/{k}" for c in ("main", "wide", "top")
+              for k in ("projection", "background_image", "goal_images"))}
 # What its builder may read of the env: the task's settings and its grippers and hands (class facts), the
-# camera and the image size.
-VISIBLE_ENV = ("goal_mode", "max_step", "metadata", "image_shape", "robot_grippers", "human_keypoints")
+# camera, the observation's layout (its cameras) and the image size.
+VISIBLE_ENV = ("goal_mode", "max_step", "metadata", "image_shape", "robot_grippers", "human_keypoints",
+               "observation_layout")
 
 
 class _Only:
@@ -51,7 +54,7 @@ def _actions(env_id: str, policy: Any, env_kwargs: dict, seed: int) -> tuple[np.
     env = make_env(env_id, max_steps=40, **env_kwargs)
     try:
         obs, info = env.reset(seed=seed)
-        assert set(obs) <= OBSERVED | {f"context/{c}/projection" for c in ("main", "wide", "top")}, sorted(obs)
+        assert set(obs) <= OBSERVED, sorted(obs)
         start = env.unwrapped.human_positions().copy()
         actions, first = [], np.array([True])
         done, moved = False, 0.0
@@ -77,14 +80,17 @@ def _hidden_servo_for(env_id: str, monkeypatch, **kwargs: Any) -> tuple[Any, dic
         return servo_for(env_id, **kwargs)
 
 
-@pytest.mark.parametrize("env_id", HUMAN_IDS)
-def test_hiding_the_person_changes_no_action_of_the_servo(env_id: str, tmp_path, monkeypatch) -> None:
+@pytest.mark.parametrize("env_id, camera", [*((t, None) for t in HUMAN_IDS), ("ClothHumanFold-v0", "main+top")])
+def test_hiding_the_person_changes_no_action_of_the_servo(env_id: str, camera: str | None, tmp_path,
+                                                          monkeypatch) -> None:
     best = recipes.RECIPES["best"].get(env_id, recipes.Recipe())  # its goal mode and goal choice
-    tiny = recipes.Recipe(goal_mode=best.goal_mode,
+    tiny = recipes.Recipe(goal_mode=best.goal_mode, camera=camera,
                           dictionary={"seeds": "0-1", "max_steps": 8, "n_pairs": 40, "n_words": 8, "fit_frames": 6},
                           params={**best.params, "gain": 2.0, "keep_separation": True})
     monkeypatch.setitem(recipes.RECIPES, "tiny", {env_id: tiny})
     policy, env_kwargs = servo_for(env_id, recipe="tiny", cache=tmp_path)
+    if camera is not None:  # the dictionary servo over several cameras: their views side by side
+        assert policy.views == ("main", "top") and env_kwargs["cameras"] == ("main", "top")
     seen, moved = _actions(env_id, policy, env_kwargs, 2000)
     hidden, _ = _actions(env_id, _hidden_servo_for(env_id, monkeypatch, recipe="tiny", cache=tmp_path)[0],
                          env_kwargs, 2000)

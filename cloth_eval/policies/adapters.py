@@ -38,19 +38,32 @@ MEETING_CAMERAS = ("main", "top")  # the two views the hand-meeting servo triang
 _EPISODE_KEYS = tuple(k for k in CONTEXT_KEYS if k.startswith(CONTEXT_PREFIX))  # fixed for an episode
 
 
+def env_camera(env: Any) -> tuple[str, list[int]]:
+    """What a dictionary servo reads in ``env``: its camera (the observation's cameras joined by ``"+"``
+    where the env was made with several, whose views the servo reads side by side) and that image's
+    (height, width)."""
+    cloth = env.unwrapped
+    layout = cloth.observation_layout
+    h, w = cloth.image_shape
+    if layout.keyed and len(layout.cameras) > 1:
+        return "+".join(layout.cameras), [h, w * len(layout.cameras)]
+    return (layout.cameras[0] if layout.keyed else cloth.sim.config.camera), [h, w]
+
+
 def check_env_fits(built_for: Mapping[str, Any] | None, env: Any) -> None:
-    """ValueError unless ``env`` renders with the camera and image size a dictionary was built from
+    """ValueError unless ``env`` renders with the camera(s) and image size a dictionary was built from
     (``built_for``: its meta's ``observation``; None: not recorded, nothing to check). Visuals and
     material may differ: they are the conditions a servo is evaluated under."""
     if built_for is None or env is None:
         return
-    cloth = env.unwrapped
-    here = {"camera": cloth.sim.config.camera, "image_size": list(cloth.image_shape)}
+    camera, size = env_camera(env)
+    here = {"camera": camera, "image_size": size}
     there = {k: built_for.get(k) for k in here}
     if here != there:
         raise ValueError(f"the dictionary was built from demonstrations with camera={there['camera']!r} and "
                          f"image_size={tuple(there['image_size'])}, this env has camera={here['camera']!r} and "
-                         f"image_size={tuple(here['image_size'])}; make the env with the dictionary's settings")
+                         f"image_size={tuple(here['image_size'])}; make the env with the dictionary's settings "
+                         "(a camera joined by '+': gym.make(..., camera=first, cameras=(each camera)))")
 
 
 def require_context(method: str, keys: Any) -> None:
@@ -68,11 +81,14 @@ class ContextServo:
     :param make_servo: builds one env's servo (a :class:`how_policy.servo.ServoPolicyBase` or
         :class:`how_policy.meeting.HandMeetingServo`).
     :param method: the registry method, for error messages.
+    :param views: the cameras whose views the servo reads side by side (None: the observation's one
+        camera).
     """
 
-    def __init__(self, make_servo: Callable[[], Any], method: str) -> None:
+    def __init__(self, make_servo: Callable[[], Any], method: str, views: tuple[str, ...] | None = None) -> None:
         self._make_servo = make_servo
         self.method = method
+        self.views = views
         self.servos: list[Any] = [make_servo()]
         self._started: list[dict[str, np.ndarray] | None] = [None]
 
@@ -129,14 +145,29 @@ class GoalListServo(ContextServo):
     costs, for a sequence) from the context and chooses the goal from the image itself; the
     observation's ``goal_image`` (the env's current goal, which would reveal the hidden choice) is
     not read. In ``single`` mode the observation's ``goal_image`` is the goal (``obs_mode="rgb_goal"``).
+    With ``views`` (a dictionary of several cameras) every image the servo gets (the observation, the
+    goals, the background) is those cameras' views side by side, from the observation's and the
+    context's per-camera entries.
     A servo with ``needs_background`` (``segmentation="mog2"``) gets the context's background before any
     goal image is seen; with ``needs_scene`` (``pose_words``) the background and table homography; with
     ``needs_configuration`` (``keep_separation``, ``pose_words``) the robot's configuration at every
     step (the proprioception a real robot reports, not the cloth's state).
     """
 
+    def _joined(self, observation: Mapping[str, np.ndarray], name: str, context: bool = False) -> np.ndarray:
+        """Entry ``name`` of the observation (``context``: of the episode context), with ``views`` the
+        cameras' entries side by side (their last two image axes: width, channels)."""
+        if self.views is None:
+            return observation[(CONTEXT_PREFIX if context else "") + name]
+        keys = [f"{CONTEXT_PREFIX if context else ''}{c}/{name}" for c in self.views]
+        missing = [k for k in keys if k not in observation]
+        if missing:
+            raise ValueError(f"method {self.method!r} reads the views of cameras {list(self.views)} (its "
+                             f"dictionary's), the observation lacks {missing}: make the env with cameras={self.views}")
+        return np.concatenate([observation[k] for k in keys], axis=-2)
+
     def _begin(self, servo: Any, observation: Mapping[str, np.ndarray]) -> None:
-        background = observation[CONTEXT_PREFIX + "background_image"]
+        background = self._joined(observation, "background_image", context=True)
         if servo.needs_background:
             servo.feature.set_background(background)
             servo.reset()  # goal features cached under the previous background are stale
@@ -145,15 +176,15 @@ class GoalListServo(ContextServo):
         if servo.goal_mode != "single":
             m = int(observation[CONTEXT_PREFIX + "goal_count"][0])
             costs = observation[CONTEXT_PREFIX + "goal_costs"][:m] if servo.goal_mode == "sequence" else None
-            servo.set_goals(list(observation[CONTEXT_PREFIX + "goal_images"][:m]), costs)
+            servo.set_goals(list(self._joined(observation, "goal_images", context=True)[:m]), costs)
 
     def _view(self, servo: Any, observation: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        view = {"image": observation["image"]}
+        view = {"image": self._joined(observation, "image")}
         if servo.goal_mode == "single":
-            if "goal_image" not in observation:
+            if ("goal_image" if self.views is None else f"{self.views[0]}/goal_image") not in observation:
                 raise ValueError(f"method {self.method!r} with goal_mode='single' reads the observation's "
                                  "'goal_image': make the env with obs_mode='rgb_goal'")
-            view["goal_image"] = observation["goal_image"]
+            view["goal_image"] = self._joined(observation, "goal_image")
         if servo.needs_configuration:
             view["configuration"] = observation["configuration"]
         return view

@@ -92,7 +92,14 @@ def _servo(kind: str) -> Callable[..., Any]:
         params.setdefault("max_step", float(env.unwrapped.max_step))
         params.setdefault("control_rate", control_rate_of(env))
         cls = {"how": DictionaryServoPolicy, "interaction": InteractionMatrixServo, "broyden": BroydenServo}[kind]
-        return GoalListServo(lambda: cls(dictionary, feature_from_config(dictionary.feature_config), **params), kind)
+        camera = (built_for or {}).get("camera") or ""
+        views = tuple(camera.split("+")) if "+" in camera else None
+        adapter = GoalListServo(lambda: cls(dictionary, feature_from_config(dictionary.feature_config), **params),
+                                kind, views)
+        if views is not None and adapter.servo.needs_scene:
+            raise ValueError(f"method {kind!r}: pose_words reads one camera's view and its table homography; this "
+                             f"dictionary joins the views of {list(views)} (build it with one camera for pose_words)")
+        return adapter
 
     return build
 

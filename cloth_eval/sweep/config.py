@@ -13,7 +13,7 @@ from typing import Any, Mapping, Sequence
 from cloth_envs.validation import check_choice, check_int, check_keys
 from cloth_eval.recipes import check_env_section, recipe
 from cloth_eval.seeds import check_split_seeds
-from cloth_eval.settings import (Condition, DictionarySettings, check_per_task, declarations,
+from cloth_eval.settings import (CAMERA_RULE, Condition, DictionarySettings, check_per_task, declarations,
                                  from_mapping, is_per_task, per_task)
 
 CONFIG_FORMAT = "cloth_servo_suite.sweep_config/1"
@@ -154,7 +154,6 @@ def _method_entries(where: str, data: Any, tasks: Sequence[str], dictionary: Dic
 
 def _method_entry(where: str, data: Any, tasks: Sequence[str], dictionary: DictionarySettings) -> MethodEntry:
     import cloth_envs
-    from cloth_envs.scene import CAMERAS
 
     from cloth_eval.policies import DICTIONARY_METHODS, POLICIES
 
@@ -188,7 +187,7 @@ def _method_entry(where: str, data: Any, tasks: Sequence[str], dictionary: Dicti
                              (" (a run folder, e.g. outputs/rl/ppo/{task}/seed0)" if "model" in missing else ""))
         goal_mode = at["goal_mode"] or cloth_envs.TASKS[t].goal_mode
         check_choice(f"{where}.goal_mode ({t})", goal_mode, cloth_envs.TASKS[t].goal_modes)
-        camera = at["camera"] if at["camera"] is None else check_choice(f"{where}.camera", at["camera"], CAMERAS)
+        camera = CAMERA_RULE.check(f"{where}.camera", at["camera"])
         build = None
         if method in DICTIONARY_METHODS and own.get("dictionary") is None:
             name = f"{where}.dictionary" + (f".{t if t in d['dictionary'] else 'default'}"

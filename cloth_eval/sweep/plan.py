@@ -10,6 +10,7 @@ from typing import Any, Mapping
 
 from cloth_eval.builds import DictionaryJob, dictionary_job
 from cloth_eval.reports import file_sha256
+from cloth_eval.settings import camera_env
 from cloth_eval.sweep.config import SweepConfig
 from cloth_eval.sweep.keys import CELL_FORMAT, digest, package_versions
 
@@ -133,8 +134,7 @@ def make_plan(config: SweepConfig, out: str | os.PathLike, versions: Mapping[str
                     skipped.append(f"condition {cond.name!r} on {task}: human_speed applies to human tasks only")
                     continue
                 camera = on.camera
-                env_kwargs = {**method_env, **on.env, **({"camera": camera} if camera else {}),
-                              **cond.env_kwargs()}
+                env_kwargs = {**method_env, **on.env, **camera_env(camera), **cond.env_kwargs()}
                 h = digest({"format": CELL_FORMAT, "task": task, "method": entry.method, "params": hashed,
                             "goal_mode": goal_mode, "env_kwargs": _episode_kwargs(env_kwargs),
                             "max_steps": config.max_steps,

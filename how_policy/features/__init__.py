@@ -9,7 +9,8 @@ Blocks (each L2-normalised, concatenated in the order named):
 * ``"color"``: hue-saturation histogram (16 x 8) of the foreground pixels -> 128 values.
 
 Any ``"+"``-combination is accepted, e.g. ``"how+hog"`` (2784 values) or ``"how+hog+color"`` (2912).
-Dimensions do not depend on the image size.
+Dimensions do not depend on the image size. ``views=k`` (k >= 2) reads ``k`` cameras' views side by
+side and joins one such feature per view (:mod:`how_policy.features.views`; k times the values).
 
 Example:
 
@@ -58,6 +59,7 @@ from how_policy.features.foreground import ForegroundGMM
 from how_policy.features.gabor import GaborBank
 from how_policy.features.hog import HOGBlock
 from how_policy.features.how import HOWBlock
+from how_policy.features.views import MultiViewFeature, side_by_side, split_views
 
 __all__ = [
     "Feature",
@@ -72,6 +74,9 @@ __all__ = [
     "HOGBlock",
     "ColorBlock",
     "MIN_SIZE",
+    "MultiViewFeature",
+    "side_by_side",
+    "split_views",
     "make_feature",
     "available_features",
     "feature_from_config",
@@ -125,13 +130,20 @@ def _check_param(name: str, value: Any, default: Any) -> None:
         raise ValueError(f"feature parameter {name} must be {kind} (default {default!r}), got {value!r}")
 
 
-def make_feature(name: str, **params: Any) -> CompositeFeature:
+def make_feature(name: str, views: int = 1, **params: Any) -> CompositeFeature | MultiViewFeature:
     """Build a feature from its name (``"how"``, ``"hog"``, ``"color"`` or a ``"+"``-combination).
 
     :param name: block names joined by ``"+"``; the output concatenates them in this order.
+    :param views: how many cameras' views lie side by side in each image (1: one camera; more: a
+        :class:`MultiViewFeature` of one such feature per view).
     :param params: parameters of the blocks (see the module docstring); unknown names raise ``ValueError``.
     :return: the feature (unfitted: its foreground mixture is fitted by ``fit`` or on the first image).
     """
+    if isinstance(views, bool) or not isinstance(views, numbers.Integral) or views < 1:
+        raise ValueError(f"views must be an integer >= 1 (cameras side by side), got {views!r}")
+    if views > 1:
+        make_feature(name, **params)  # the parameters checked once, before the views are built
+        return MultiViewFeature(lambda: make_feature(name, **params), int(views))
     parts = _parse_name(name)
     classes = [_BLOCKS[p] for p in parts]
     accepted: dict[str, Any] = {}
@@ -166,16 +178,26 @@ def upgrade_config(cfg: dict[str, Any]) -> dict[str, Any]:
     background subtraction existed do; their behaviour is unchanged."""
     if not isinstance(cfg, dict) or "name" not in cfg:
         raise ValueError("config must be a dict with a 'name' (as produced by Feature.config())")
-    params = make_feature(cfg["name"], **_legacy_params(cfg)).config()["params"]
+    params = make_feature(cfg["name"], **_legacy_params(cfg)).config()["params"]  # views share their params
     return {**cfg, "params": params}
 
 
-def feature_from_config(cfg: dict[str, Any]) -> CompositeFeature:
+def feature_from_config(cfg: dict[str, Any]) -> CompositeFeature | MultiViewFeature:
     """Rebuild a feature from :meth:`Feature.config` (also after a JSON round trip); outputs are identical.
-    A config without ``segmentation`` (from before background subtraction) gives the colour mixture."""
+    A config without ``segmentation`` (from before background subtraction) gives the colour mixture;
+    one without ``views`` one camera's feature."""
     if not isinstance(cfg, dict) or "name" not in cfg:
         raise ValueError("config must be a dict with a 'name' (as produced by Feature.config())")
-    feat = make_feature(cfg["name"], **_legacy_params(cfg))
+    views = cfg.get("views", 1)
+    feat = make_feature(cfg["name"], views=views, **_legacy_params(cfg))
+    if isinstance(feat, MultiViewFeature):
+        states = (cfg.get("state") or {}).get("views") or [None] * feat.views
+        if len(states) != feat.views:
+            raise ValueError(f"config: {feat.views} views but {len(states)} view states")
+        for one, state in zip(feat.features, states):
+            if one.foreground is not None:
+                one.foreground.load_state((state or {}).get("foreground"))
+        return feat
     state = (cfg.get("state") or {}).get("foreground")
     if feat.foreground is not None:
         feat.foreground.load_state(state)
