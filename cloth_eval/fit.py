@@ -61,7 +61,8 @@ class Dimension:
 
 SEARCH_SPACE: tuple[Dimension, ...] = (
     Dimension("goal_mode", "recipe", ("single", "sequence"), meaning="the goal mode (the task's modes only)"),
-    Dimension("camera", "recipe", ("main", "wide"), meaning="the camera of the demonstrations and the servo"),
+    Dimension("camera", "recipe", ("main", "wide", "main+top", "wide+top"),
+              meaning="the camera of the demonstrations and the servo ('+': the views side by side)"),
     Dimension("demos", "dictionary", (20, 60), meaning="expert demonstrations (seeds 0..demos-1)"),
     Dimension("pairs", "dictionary", ("random", "final", "next"), meaning="which frames make a word sample"),
     Dimension("n_pairs", "dictionary", (5000, 15000), meaning="frame pairs sampled"),
@@ -264,9 +265,14 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
                                 sampler=optuna.samplers.TPESampler(n_startup_trials=s.startup_trials, seed=s.seed),
                                 pruner=optuna.pruners.MedianPruner(n_startup_trials=s.startup_trials,
                                                                    n_warmup_steps=0))
+    space = json.loads(json.dumps([d.__dict__ for d in SEARCH_SPACE]))
     if not study.trials:
+        study.set_user_attr("search_space", space)
         for values in starting_trials:
             study.enqueue_trial(dict(values))
+    elif study.user_attrs.get("search_space", space) != space:
+        raise ValueError(f"{out}: its study searched another search space than today's SEARCH_SPACE (a dimension "
+                         "was added or changed), so its trials cannot continue: fit into another out folder")
     else:  # resumed: a sampler seeded anew, so that it does not draw the study's first trials again
         study.sampler = optuna.samplers.TPESampler(n_startup_trials=s.startup_trials, seed=s.seed + len(study.trials))
     episodes = _Episodes(out / "episodes.jsonl")

@@ -228,6 +228,21 @@ def test_fold_over_height_sets_the_held_edge_of_the_over_goal() -> None:
             gym.make("ClothFold-v0", over_height=bad)
 
 
+def test_human_fold_meet_gap_moves_the_goals_robot_corners_and_nothing_else() -> None:
+    goals, first = {}, {}
+    for gap in (None, -0.02):
+        env = gym.make("ClothHumanFold-v0", image_size=48, **({} if gap is None else {"meet_gap": gap}))
+        obs, info = env.reset(seed=3)
+        goals[gap], first[gap] = info["goals"], obs
+        env.close()
+    for default, past in zip(goals[None], goals[-0.02]):
+        np.testing.assert_allclose(past.robot_grippers - default.robot_grippers, [[0.0, 0.032, 0.0]] * 2, atol=1e-12)
+        np.testing.assert_array_equal(past.other_grippers, default.other_grippers)
+    np.testing.assert_array_equal(first[None], first[-0.02])  # the episode itself is the same
+    with pytest.raises(ValueError, match=r"meet_gap must lie in \[-0.05, 0.05\]"):
+        gym.make("ClothHumanFold-v0", meet_gap=0.1)
+
+
 def test_info_contract(env_id: str) -> None:
     env = gym.make(env_id)
     env.reset(seed=0)

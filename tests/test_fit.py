@@ -148,3 +148,12 @@ def test_a_fit_refuses_bad_conditions_before_any_trial(tmp_path):
         with pytest.raises(ValueError, match=message):
             fit.fit_recipe("ClothFold-v0", out=tmp_path / "fit", conditions=conditions)
     assert not (tmp_path / "fit").exists()
+
+
+def test_a_fit_refuses_to_resume_a_study_of_another_search_space(tiny, tmp_path, monkeypatch):
+    kw = {"out": tmp_path / "fit", "cache": tmp_path / "cache", "backend": BackendSettings(workers=0), **SETTINGS}
+    fit.fit_recipe("ClothFold-v0", trials=1, **kw)
+    wider = (*TINY, Dimension("camera", "recipe", ("main", "main+top")))
+    monkeypatch.setattr(fit, "SEARCH_SPACE", wider)
+    with pytest.raises(ValueError, match="searched another search space than today's SEARCH_SPACE"):
+        fit.fit_recipe("ClothFold-v0", trials=2, **kw)

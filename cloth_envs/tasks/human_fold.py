@@ -10,7 +10,7 @@ from gymnasium.utils import EzPickle
 from cloth_envs.human_env import HumanClothEnv
 from cloth_envs.goals import Goal, folded_in_air
 from cloth_envs.human import Intention
-from cloth_envs.validation import check_nonnegative, check_positive
+from cloth_envs.validation import check_interval, check_nonnegative, check_positive
 from cloth_envs.metrics import mean_distance
 
 ROBOT_HELD = ("corner_mm", "corner_pm")  # the near edge (-y)
@@ -57,11 +57,15 @@ class ClothHumanFoldEnv(HumanClothEnv):
     - v0 (0.1.0): first release; no expert or goal revision since.
     - 0.3.0: the person's axes ``human_amplitude``, ``human_tug``, ``human_pause``, ``human_switch`` and
       ``human_hand_size`` (:class:`~cloth_envs.human_env.HumanClothEnv`); their defaults keep v0's episodes.
+    - 0.4.0: the keyword ``meet_gap`` (where the goals put the robot's corners); its default keeps v0's
+      episodes.
 
     Its own keywords (the others: :class:`~cloth_envs.human_env.HumanClothEnv` and :class:`~cloth_envs.env.ClothEnv`):
 
     :param success_threshold: pair distance counted as success, metres.
     :param position_noise: half-range of the random offset of the held towel, metres.
+    :param meet_gap: how far (metres, -0.05 to 0.05) the goals' robot corners stop short of the person's
+        hands, toward the robot; negative: past them (the success criterion does not change).
     """
 
     default_material = "towel"
@@ -72,13 +76,17 @@ class ClothHumanFoldEnv(HumanClothEnv):
     human_side = (0.0, 1.0)
     intentions = INTENTIONS
 
-    def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03, **kwargs: Any) -> None:
+    def __init__(self, success_threshold: float = 0.04, position_noise: float = 0.03, meet_gap: float = MEET_GAP,
+                 **kwargs: Any) -> None:
         success_threshold = check_positive("success_threshold", success_threshold)
         position_noise = check_nonnegative("position_noise", position_noise)
+        meet_gap = check_interval("meet_gap", meet_gap, -0.05, 0.05)
         super().__init__(**kwargs)
-        EzPickle.__init__(self, success_threshold=success_threshold, position_noise=position_noise, **kwargs)
+        EzPickle.__init__(self, success_threshold=success_threshold, position_noise=position_noise,
+                          meet_gap=meet_gap, **kwargs)
         self.success_threshold = success_threshold
         self.position_noise = position_noise
+        self.meet_gap = meet_gap
         self._moving, self._fixed = self.sim.mesh.mirror_pairs(axis=1)
 
     def _setup_episode(self) -> None:
@@ -92,7 +100,7 @@ class ClothHumanFoldEnv(HumanClothEnv):
         goals = []
         for intention in intentions:
             hands = self._human_start + intention.final_offset
-            robot = hands + [0.0, -MEET_GAP, 0.0]
+            robot = hands + [0.0, -self.meet_gap, 0.0]
             particles = folded_in_air(self._flat, self._moving, fixed_edge, robot, axis_of_fold=1,
                                       layer=2 * self.sim.config.vertex_radius)
             goals.append(Goal(intention.name, particles, robot, hands, tolerance=self.success_threshold))

@@ -119,6 +119,11 @@ def check_tasks(where: str, value: Any) -> tuple[str, ...]:
     return tuple(value)
 
 
+def _on_task(values: Mapping[str, Any], task: str) -> dict[str, Any]:
+    """``task``'s entries of ``values`` (each a value, or per task: :func:`cloth_eval.settings.per_task`)."""
+    return {k: per_task(v, task) for k, v in values.items() if not is_per_task(v) or task in v or "default" in v}
+
+
 def _method_entries(where: str, data: Any, tasks: Sequence[str], dictionary: DictionarySettings) \
         -> tuple[MethodEntry, ...]:
     """The entries of one item of ``methods``: one, or for a recipe (:meth:`cloth_eval.recipes.Recipe.resolve`
@@ -143,8 +148,7 @@ def _method_entries(where: str, data: Any, tasks: Sequence[str], dictionary: Dic
                              f"[{{{conditions[0]}: ...}}])")
         for t in tasks:
             r = recipe(name, t).resolve(t, dictionary=d.get("dictionary"), base=dictionary, where=f"on {t}",
-                                        params={k: per_task(v, t) for k, v in overrides.items()
-                                                if not is_per_task(v) or t in v or "default" in v}, **task_env)
+                                        params=_on_task(overrides, t), **_on_task(task_env, t))
             groups.setdefault(r.method, {})[t] = TaskEntry(params=r.params, goal_mode=r.goal_mode, camera=r.camera,
                                                            env=r.env, dictionary=r.dictionary)
     except (TypeError, ValueError) as exc:
