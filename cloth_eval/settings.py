@@ -424,9 +424,9 @@ def is_per_task(value: Any) -> bool:
 
 def per_task(value: Any, task: str) -> Any:
     """``task``'s value: a per-task mapping's entry for the task (else its ``default``), a string with
-    ``{task}`` replaced, anything else as it is."""
+    ``{task}`` replaced (an entry's too), anything else as it is."""
     if is_per_task(value):
-        return value[task] if task in value else value["default"]
+        value = value[task] if task in value else value["default"]
     if isinstance(value, str):
         return value.replace("{task}", task)
     return value
