@@ -33,7 +33,7 @@ FORMAT = "cloth_servo_suite.disturbance/1"
 # One colour and legend label per method in every plot (others: matplotlib's cycle, the method's name).
 STYLE = {"expert": ("C0", "-", "expert (privileged)"), "best": ("C4", "--", "the task's best recipe"),
          "how": ("C1", "-", "HOW+HOG servo"), "interaction": ("C2", "-", "L+ servo"),
-         "ppo": ("C3", "-", "PPO (pixels)")}
+         "ppo": ("C3", "-", "PPO (pixels)"), "how-two-views": ("C5", "-", "HOW+HOG servo, main+top views")}
 
 
 def default_levels(task: str) -> dict[str, float]:

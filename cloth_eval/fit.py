@@ -60,7 +60,7 @@ class Dimension:
 
 
 SEARCH_SPACE: tuple[Dimension, ...] = (
-    Dimension("goal_mode", "recipe", ("single", "sequence"), meaning="the goal mode (the task's modes only)"),
+    Dimension("goal_mode", "recipe", ("single", "sequence", "set"), meaning="the goal mode (the task's modes only)"),
     Dimension("camera", "recipe", ("main", "wide", "main+top", "wide+top"),
               meaning="the camera of the demonstrations and the servo ('+': the views side by side)"),
     Dimension("demos", "dictionary", (20, 60), meaning="expert demonstrations (seeds 0..demos-1)"),
