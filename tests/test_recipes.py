@@ -312,6 +312,10 @@ def test_a_recipe_over_several_cameras_records_builds_and_runs_their_views_side_
     mean, _ = evaluate_policy(policy, venv, n_eval_episodes=1, warn=False)
     venv.close()
     assert mean == pytest.approx(mine["mean_return"], abs=1e-5)
+    single = {**env_kwargs, "goal_mode": "single"}  # one goal: the observation's goal views side by side
+    res = evaluate("ClothFold-v0", "how", seeds="2000", params={"dictionary": str(built[0]), "goal_mode": "single"},
+                   env_kwargs=single, max_steps=3, progress=False)
+    assert res["per_seed"][0]["steps"] == 3
     # refused by name: an env without the dictionary's cameras, and pose words (one camera's homography)
     main = make_env("ClothFold-v0", obs_mode="rgb_goal", image_size=48, episode_context=True)
     with pytest.raises(ValueError, match=r"camera='main\+top' and image_size=\(48, 96\), this env has "
