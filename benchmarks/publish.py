@@ -6,6 +6,7 @@ and regenerate the result tables of the README and of the results page ``docs/re
         [--materials outputs/sweeps/materials] [--materials-best outputs/sweeps/materials-best] \
         [--dictionary-seeds outputs/sweeps/dictionary_seeds] [--human-goals outputs/sweeps/human-goals] \
         [--human-fold outputs/sweeps/human-fold] [--fitted outputs/sweeps/fitted] \
+        [--camera-views outputs/sweeps/camera-views] \
         [--offline outputs/offline_direction] [--study outputs/velocity_study] [--rl outputs/rl] \
         [--goal-resolution outputs/goal_resolution_main outputs/goal_resolution_wide] \
         [--readme README.md] [--page docs/results.md]
@@ -23,7 +24,8 @@ physics, and each condition's paired change from the default cloth),
 ``dictionary-seeds`` (one servo with dictionaries of four random seeds), ``fitted`` (the recipes the
 recipe search fitted beside the ``best`` recipe and the expert, across conditions), ``human-goals`` (the
 stretch's one goal against its goal set that follows the person), ``human-fold`` (the human fold's
-hand-meeting servo against the dictionary servos), ``offline`` (the
+hand-meeting servo against the dictionary servos), ``camera-views`` (each robot task's ``best`` recipe
+with one camera and with two), ``offline`` (the
 three-protocol feature table), ``study`` (the parameter study) and ``rl`` (the RL runs' budgets
 and training times; each run's model goes in as ``best_model.zip`` without its optimizer state,
 :func:`cloth_eval.rl_models.export_model`). A block whose
@@ -195,6 +197,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the human-goals profile's sweep folder (the stretch's one goal against its goal set)")
     p.add_argument("--human-fold", type=Path, default=Path("outputs/sweeps/human-fold"),
                    help="the human-fold profile's sweep folder (the hand-meeting servo against the dictionary servos)")
+    p.add_argument("--camera-views", type=Path, default=Path("outputs/sweeps/camera-views"),
+                   help="the camera-views profile's sweep folder (the best recipes with one camera and with two)")
     p.add_argument("--offline", type=Path, default=Path("outputs/offline_direction"), help="output stem")
     p.add_argument("--study", type=Path, default=Path("outputs/velocity_study"), help="output stem")
     p.add_argument("--rl", type=Path, default=Path("outputs/rl"))
@@ -311,9 +315,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         _copy_present(a.human_fold, ("summary.md", "summary.json", "plan.json"), a.results / a.human_fold.name)
         fold_labels = {**labels, "best": "hand-meeting servo, the `best` recipe (hands triangulated from two views)",
                        "how": "HOW+HOG servo, goal set", "interaction": "L+ servo, goal set"}
+        fold_labels["how-two-views"] = "HOW+HOG servo, goal set, main and top views side by side"
         blocks["human-fold"] = results_table(json.loads((a.human_fold / "summary.json").read_text()),
-                                             ["ClothHumanFold-v0"], ("best", "how", "interaction", "zero", "expert"),
-                                             fold_labels)
+                                             ["ClothHumanFold-v0"], ("best", "how-two-views", "how", "interaction",
+                                                                     "zero", "expert"), fold_labels)
+    if (a.camera_views / "summary.json").is_file():
+        _copy_present(a.camera_views, ("summary.md", "summary.json", "plan.json", "bars.png"),
+                      a.results / a.camera_views.name)
+        view_labels = {"best": "HOW+HOG servo, the `best` recipe (one camera)",
+                       "best-no-pose-words": "the same without pose words",
+                       "best-and-top": "the same without pose words, its camera and the top camera side by side"}
+        blocks["camera-views"] = results_table(json.loads((a.camera_views / "summary.json").read_text()),
+                                               cloth_envs.task_ids("robot"), tuple(view_labels), view_labels)
     for stem, name in ((a.offline, "offline"), (a.study, "study")):
         if stem.with_suffix(".json").is_file():
             _copy_present(stem.parent, [stem.name + ext for ext in (".json", ".csv", ".png")], a.results)
@@ -334,7 +347,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for cfg_path in runs:
             run = cfg_path.parent
             cfg = json.loads(cfg_path.read_text())
-            dest = a.results / "rl" / cfg["algo"] / cfg["env_id"]
+            dest = a.results / "rl" / run.parent.parent.name / cfg["env_id"]  # <root>/<label>/<task>/seed<k>
             if any((run / name).is_file() for name in ("best_model.zip", "final_model.zip")):
                 export_model(run, dest)  # the weights with config.json and eval.csv, for RL rows from a fresh clone
             else:
