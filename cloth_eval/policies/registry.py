@@ -92,11 +92,11 @@ def _servo(kind: str) -> Callable[..., Any]:
         params.setdefault("max_step", float(env.unwrapped.max_step))
         params.setdefault("control_rate", control_rate_of(env))
         cls = {"how": DictionaryServoPolicy, "interaction": InteractionMatrixServo, "broyden": BroydenServo}[kind]
-        camera = (built_for or {}).get("camera") or ""
-        views = tuple(camera.split("+")) if "+" in camera else None
+        layout = env.unwrapped.observation_layout  # cameras=: the servo reads their views side by side
+        views = tuple(layout.cameras) if layout.keyed else None
         adapter = GoalListServo(lambda: cls(dictionary, feature_from_config(dictionary.feature_config), **params),
                                 kind, views)
-        if views is not None and adapter.servo.needs_scene:
+        if views is not None and len(views) > 1 and adapter.servo.needs_scene:
             raise ValueError(f"method {kind!r}: pose_words reads one camera's view and its table homography; this "
                              f"dictionary joins the views of {list(views)} (build it with one camera for pose_words)")
         return adapter
