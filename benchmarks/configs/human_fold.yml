@@ -3,7 +3,7 @@
 # the main and top views) beside the full profile's dictionary servos (300-word dictionaries from 20
 # demonstrations, gain 1, the goal set), holding still and the scripted expert; default and randomized
 # visuals, the person 1.5x faster; held-out seeds 2000-2019.
-# 1 task x 5 methods x 3 conditions x 20 seeds = 300 episodes (1 dictionary).
+# 1 task x 6 methods x 3 conditions x 20 seeds = 360 episodes (2 dictionaries).
 name: human-fold
 tasks: [ClothHumanFold-v0]
 seeds: 2000-2019
@@ -23,6 +23,14 @@ methods:
     goal_mode: set
     params: {gain: 1.0}
   - recipe: best
+  # the dictionary servo over the main and top cameras (their views side by side; docs/controller.md
+  # "Several cameras"), chosen on validation seeds 500-529 pooled over dictionary seeds 0 and 1
+  - method: how
+    name: how-two-views
+    goal_mode: set
+    camera: main+top
+    dictionary: {seeds: 0-59, n_pairs: 15000, n_words: 500, pairs: final}
+    params: {gain: 2.0, rho: 0.03}
 dictionary:
   seeds: 0-19
   feature: how+hog
