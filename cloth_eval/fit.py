@@ -77,7 +77,18 @@ SEARCH_SPACE: tuple[Dimension, ...] = (
               meaning="how far beyond the goal the carried goal holds the edge (cloth lengths)"),
     Dimension("over_height", "env", low=0.01, high=0.04, when=("sequence",),
               meaning="the fold's held edge above the table at its 'over' goal (metres)"),
+    Dimension("final_approach", "params", ("off", "approach", "approach+pose"), when=("sequence",),
+              meaning="on the last goal: 'approach' caps the speed near it (approach_error 0.6, approach_speed "
+                      "0.4); '+pose' also codes 80 pose words (one camera only: dropped with views joined)"),
+    Dimension("local_words", "params", (False, True),
+              meaning="code the last goal over the goal-local words of the 10 demonstrations ending nearest it "
+                      "(the dictionary keeps every 3rd frame's)"),
 )
+APPROACH = {"approach_error": 0.6, "approach_speed": 0.4}
+"""The servo settings of ``final_approach="approach"`` (the place recipe's)."""
+POSE = {"pose_words": 80}
+LOCAL = ({"local_stride": 3}, {"local_demos": 10})
+"""``local_words``' build setting and servo setting."""
 
 
 def search_space_table() -> str:
@@ -118,6 +129,14 @@ def trial_recipe(values: Mapping[str, Any]) -> Recipe:
             dictionary["seeds"] = f"0-{int(values['demos']) - 1}"
         elif dim.name == "intermediate_goals":
             env[dim.name] = values[dim.name].split("+")
+        elif dim.name == "final_approach":
+            stages = values[dim.name].split("+")
+            params.update({**(APPROACH if "approach" in stages else {}),
+                           **(POSE if "pose" in stages and "+" not in (values.get("camera") or "") else {})})
+        elif dim.name == "local_words":
+            if values[dim.name]:
+                dictionary.update(LOCAL[0])
+                params.update(LOCAL[1])
         else:
             {"dictionary": dictionary, "params": params, "env": env}[dim.where][dim.name] = values[dim.name]
     if goal_mode == "single" and dictionary.get("pairs") == "next":

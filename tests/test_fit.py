@@ -157,3 +157,14 @@ def test_a_fit_refuses_to_resume_a_study_of_another_search_space(tiny, tmp_path,
     monkeypatch.setattr(fit, "SEARCH_SPACE", wider)
     with pytest.raises(ValueError, match="searched another search space than today's SEARCH_SPACE"):
         fit.fit_recipe("ClothFold-v0", trials=2, **kw)
+
+
+def test_the_final_approach_and_local_words_dimensions_set_the_place_recipes_settings():
+    rec = fit.trial_recipe({"goal_mode": "sequence", "camera": "wide", "final_approach": "approach+pose",
+                            "local_words": True})
+    assert rec.params == {**fit.APPROACH, **fit.POSE, **fit.LOCAL[1]} and rec.dictionary["local_stride"] == 3
+    rec.resolve("ClothPlace-v0")  # the settings' rules and the pose words' need of an approach hold
+    joined = fit.trial_recipe({"goal_mode": "sequence", "camera": "wide+top", "final_approach": "approach+pose",
+                               "local_words": False})
+    assert joined.params == fit.APPROACH and "local_stride" not in joined.dictionary  # pose words: one camera only
+    assert fit.trial_recipe({"goal_mode": "sequence", "final_approach": "off"}).params == {}
