@@ -16,7 +16,6 @@ held-out seeds.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,7 +28,6 @@ REPO = Path(__file__).resolve().parents[1]
 ROOT = Path("outputs/rl")
 EXPORTS = REPO / "benchmarks" / "results" / "rl-baselines"
 ROBOT = tuple(cloth_envs.task_ids("robot"))
-HUMAN = tuple(t for t in cloth_envs.task_ids() if t not in ROBOT)
 
 
 @dataclass(frozen=True)
@@ -61,10 +59,11 @@ def run_folder(run: BaselineRun, task: str, root: Path = ROOT) -> Path:
 def standing(folder: Path) -> dict:
     """Where a run folder stands: ``steps``, ``budget`` (None before it starts), ``finished``,
     ``wall_h`` and ``cpu_h``."""
-    cfg_path = folder / "config.json"
-    if not cfg_path.is_file():
+    from cloth_eval.rl_models import run_config
+
+    if not (folder / "config.json").is_file():
         return {"steps": 0, "budget": None, "finished": False, "wall_h": 0.0, "cpu_h": 0.0}
-    cfg = json.loads(cfg_path.read_text())
+    cfg = run_config(folder)
     steps = int(cfg.get("num_timesteps", 0))
     return {"steps": steps, "budget": int(cfg["total_timesteps"]), "wall_h": cfg.get("train_wall_s", 0.0) / 3600,
             "cpu_h": cfg.get("train_cpu_s", 0.0) / 3600,

@@ -381,7 +381,8 @@ class ClothEnv(gym.Env, EzPickle):
             self._reached.append(self.goal_index)
             self.goal_index = min(self.goal_index + 1, len(self.goals) - 1)
 
-    def _start_goals(self, mode: str) -> None:
+    def _start_goals(self, mode: str) -> list[tuple[np.ndarray, dict[str, np.ndarray]]]:
+        """Make and render the episode's goals; returns each goal's image and its other cameras' images."""
         goals = self._make_goals(mode)
         if mode == "single" and len(goals) != 1:
             raise RuntimeError(f"{type(self).__name__}._make_goals('single') gave {len(goals)} goals")
@@ -389,10 +390,10 @@ class ClothEnv(gym.Env, EzPickle):
         self.goals = [replace(g, cost=float(k) if g.cost is None else float(g.cost), image=image)
                       for k, (g, (image, _, _)) in enumerate(zip(goals, views))]
         self._goal_renders = [renders for _, renders, _ in views] if self.observation_layout.needs_goal_renders else []
-        self._goal_views = [(image, others) for image, _, others in views]  # the reset's camera views
         self.goal_index = 0
         self._reached = []
         self._update_goal()
+        return [(image, others) for image, _, others in views]
 
     # ----------------------------------------------------------------- Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -415,11 +416,11 @@ class ClothEnv(gym.Env, EzPickle):
         sim.set_visuals(self._condition_rng, self.visual_ranges, layout.other_cameras)
         self.elapsed_steps = 0
         self._setup_episode()
-        self._start_goals(self.goal_mode)
+        goal_views = self._start_goals(self.goal_mode)
         self._last_good_state = sim.get_state()
         self._p0 = self._performance_start()
         self.background_image = sim.render_background(*self.image_shape)
-        self._camera_views = layout.camera_views(sim, self._goal_views, self.background_image)
+        self._camera_views = layout.camera_views(sim, goal_views, self.background_image)
         info = self._info(unstable=False)
         info.update(
             goal_image=self.goal_image.copy(),

@@ -53,6 +53,7 @@ from typing import Any, Iterator, Sequence
 
 import gymnasium as gym
 import numpy as np
+from how_policy.features import side_by_side
 
 from cloth_eval.envs import control_rate_of, make_env, task_name
 
@@ -223,8 +224,6 @@ def load_trajectories(spec: str | os.PathLike, root: str | os.PathLike | None = 
 def recorded_background(info: dict, env_kwargs: dict) -> np.ndarray:
     """The background image of a reset ``info`` as a dataset of ``env_kwargs`` records its frames: the
     scene camera's, or with ``cameras`` every camera's side by side."""
-    from how_policy.features import side_by_side
-
     cameras = env_kwargs.get("cameras")
     if not cameras:
         return info["background_image"]
@@ -242,8 +241,6 @@ class SideBySide(gym.ObservationWrapper):
         self.observation_space = gym.spaces.Box(0, 255, (h, w * len(self.cameras), 3), np.uint8)
 
     def observation(self, observation: dict[str, np.ndarray]) -> np.ndarray:
-        from how_policy.features import side_by_side
-
         return side_by_side([observation[f"{c}/image"] for c in self.cameras])
 
 

@@ -322,7 +322,7 @@ def fit_recipe(env_id: str, task_env: Mapping[str, Any] | None = None, *, settin
         chosen = trial_recipe(best.params)
         result_held = None if s.held_out is None else _held_out(task, chosen, task_env, s.held_out, cache,
                                                                  max_steps, episodes, runner)
-    provenance = {"task": task, "task_env": task_env, "search_space": [d.__dict__ for d in SEARCH_SPACE],
+    provenance = {"task": task, "task_env": task_env, "search_space": space,
                   "kmeans_dims": KMEANS_DIMS, "validation_seeds": list(seeds),
                   "dictionary_seeds": list(dictionary_seeds),
                   "conditions": [dict(c) for c in conditions], "settings": dataclasses.asdict(s),

@@ -142,7 +142,6 @@ def make_feature(name: str, views: int = 1, **params: Any) -> CompositeFeature |
     if isinstance(views, bool) or not isinstance(views, numbers.Integral) or views < 1:
         raise ValueError(f"views must be an integer >= 1 (cameras side by side), got {views!r}")
     if views > 1:
-        make_feature(name, **params)  # the parameters checked once, before the views are built
         return MultiViewFeature(lambda: make_feature(name, **params), int(views))
     parts = _parse_name(name)
     classes = [_BLOCKS[p] for p in parts]
